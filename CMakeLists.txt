@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(aos VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless the user asks otherwise: the benchmarks and the simulator are only
+# meaningful optimised, and CGAL warns when configured without it.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(AOS_BUILD_TESTS "Build the GoogleTest suite and the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
+find_package(CGAL REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# Warnings for our own targets only (never global flags).
+add_library(aos_warnings INTERFACE)
+target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+add_subdirectory(src/common)
+add_subdirectory(geometry)
+add_subdirectory(src/cli)
+
+if(AOS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

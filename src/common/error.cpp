@@ -1,0 +1,39 @@
+#include "src/common/error.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace aos {
+
+namespace {
+std::string non_finite(double value) {
+  if (std::isnan(value)) return "nan";
+  return value > 0 ? "inf" : "-inf";
+}
+}  // namespace
+
+std::string format_double(double value) {
+  if (!std::isfinite(value)) return non_finite(value);
+  char buffer[64];
+  const int n = std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+  return std::string(buffer, static_cast<size_t>(n));
+}
+
+std::string format_short(double value) {
+  if (!std::isfinite(value)) return non_finite(value);
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+namespace internal {
+void demand_failed(const char* condition, const char* file, int line) {
+  std::fprintf(stderr, "AOS internal error: AOS_DEMAND(%s) failed at %s:%d\n", condition,
+               file, line);
+  std::abort();
+}
+}  // namespace internal
+
+}  // namespace aos
