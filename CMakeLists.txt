@@ -16,7 +16,7 @@ option(AOS_BUILD_TESTS "Build the GoogleTest suite and the benchmarks" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp)
+pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp mpfr)
 find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -4,6 +4,8 @@ add_library(aos_geometry STATIC
   oriented_box.cpp
   box_iou_fast.cpp
   box_iou_exact.cpp
+  box_iou_exact_reference.cpp
+  internal/exact_rounding.cpp
 )
 target_include_directories(aos_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_geometry

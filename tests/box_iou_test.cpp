@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/box_iou.h"
+#include "geometry/internal/exact_rounding.h"
 #include "geometry/oriented_box.h"
 
 namespace aos::geometry {
@@ -265,6 +266,20 @@ TEST(BoxIouProperties, FastAgreesWithExactSymmetricAndBounded) {
   }
   EXPECT_GT(overlapping, 1500);  // the sample really exercises overlaps
   RecordProperty("max_abs_fast_minus_exact", std::to_string(worst));
+}
+
+// Two independent exact algorithms (integer/MPFR-certified and plain rationals in A's
+// normalised frame) must return the same correctly rounded doubles.
+TEST(BoxIouExact, MatchesTheRationalReferenceBitForBit) {
+  RandomPairs pairs(77);
+  for (int i = 0; i < 1500; ++i) {
+    const auto [a, b] = pairs.next(i);
+    const IouResult fast_exact = box_iou_exact(a, b);
+    const IouResult reference = internal::box_iou_exact_reference(a, b);
+    ASSERT_EQ(fast_exact.iou, reference.iou) << "pair " << i;
+    ASSERT_EQ(fast_exact.intersection_volume, reference.intersection_volume) << "pair " << i;
+    ASSERT_EQ(fast_exact.union_volume, reference.union_volume) << "pair " << i;
+  }
 }
 
 TEST(BoxIouProperties, InvariantUnderCommonRigidMotionAndScale) {
