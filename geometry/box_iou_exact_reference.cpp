@@ -21,6 +21,7 @@ struct ExactTolerance {
     return sgn(x) == 0 && sgn(y) == 0;
   }
   static bool equal(const mpq_class& x, const mpq_class& y) { return x == y; }
+  static bool beyond(const mpq_class& x, const mpq_class& y) { return x > y; }
 };
 
 // M = R diag(size / 2), exact.

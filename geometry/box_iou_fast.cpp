@@ -22,11 +22,72 @@ struct DoubleTolerance {
   static bool equal(double x, double y) {
     return std::abs(x - y) <= kCoplanarTolerance * (std::abs(x) + std::abs(y));
   }
+  static bool beyond(double x, double y) {
+    return x - y > kCoplanarTolerance * (std::abs(x) + std::abs(y));
+  }
 };
 
-}  // namespace
+bool is_yaw_only(const Eigen::Matrix3d& r) {
+  return r(1, 1) == 1.0 && r(0, 1) == 0.0 && r(2, 1) == 0.0 && r(1, 0) == 0.0 && r(1, 2) == 0.0;
+}
 
-IouResult box_iou_fast(const OrientedBox& a, const OrientedBox& b) {
+// Keeps the part of a 2D polygon with coordinate `axis` <= bound (sign = +1) or
+// >= -bound (sign = -1).
+int clip_axis(const double (&in)[10][2], int n, int axis, double sign, double bound,
+              double (&out)[10][2]) {
+  int m = 0;
+  const double* prev = in[n - 1];
+  double prev_d = sign * prev[axis] - bound;
+  for (int i = 0; i < n; ++i) {
+    const double* cur = in[i];
+    const double cur_d = sign * cur[axis] - bound;
+    if ((prev_d <= 0.0) != (cur_d <= 0.0)) {
+      const double t = prev_d / (prev_d - cur_d);
+      out[m][0] = prev[0] + t * (cur[0] - prev[0]);
+      out[m][1] = prev[1] + t * (cur[1] - prev[1]);
+      ++m;
+    }
+    if (cur_d <= 0.0) {
+      out[m][0] = cur[0];
+      out[m][1] = cur[1];
+      ++m;
+    }
+    prev = cur;
+    prev_d = cur_d;
+  }
+  return m;
+}
+
+// Both boxes rotate about +y only: the intersection is a footprint polygon (B's rectangle
+// clipped by A's, in A's frame) times the overlap of the vertical extents.
+double yaw_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
+  const double y_overlap = std::min(a.center.y() + 0.5 * a.size.y(), b.center.y() + 0.5 * b.size.y()) -
+                           std::max(a.center.y() - 0.5 * a.size.y(), b.center.y() - 0.5 * b.size.y());
+  if (y_overlap <= 0.0) return 0.0;
+  // 2D coordinates (x, z) in A's frame: p_A = R_A^T (p_W - c_A).
+  const Eigen::Matrix3d r = a.rotation.transpose() * b.rotation;
+  const Eigen::Vector3d c = a.rotation.transpose() * (b.center - a.center);
+  const double ex[2] = {0.5 * b.size.x() * r(0, 0), 0.5 * b.size.x() * r(2, 0)};
+  const double ez[2] = {0.5 * b.size.z() * r(0, 2), 0.5 * b.size.z() * r(2, 2)};
+  double poly[10][2], scratch[10][2];
+  const double su[4] = {-1, 1, 1, -1}, sv[4] = {-1, -1, 1, 1};
+  for (int k = 0; k < 4; ++k) {
+    poly[k][0] = c.x() + su[k] * ex[0] + sv[k] * ez[0];
+    poly[k][1] = c.z() + su[k] * ex[1] + sv[k] * ez[1];
+  }
+  const double hx = 0.5 * a.size.x(), hz = 0.5 * a.size.z();
+  int n = clip_axis(poly, 4, 0, 1.0, hx, scratch);
+  if (n > 0) n = clip_axis(scratch, n, 0, -1.0, hx, poly);
+  if (n > 0) n = clip_axis(poly, n, 1, 1.0, hz, scratch);
+  if (n > 0) n = clip_axis(scratch, n, 1, -1.0, hz, poly);
+  double twice_area = 0.0;
+  for (int i = 0, j = n - 1; i < n; j = i++) {
+    twice_area += poly[j][0] * poly[i][1] - poly[i][0] * poly[j][1];
+  }
+  return std::abs(0.5 * twice_area) * y_overlap;
+}
+
+double general_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
   // Normalised frame of A: x = M_A^{-1} (p_W - c_A) maps A onto [-1,1]^3.
   const Eigen::Matrix3d ma_inv =
       (0.5 * a.size).cwiseInverse().asDiagonal() * a.rotation.inverse();
@@ -41,12 +102,19 @@ IouResult box_iou_fast(const OrientedBox& a, const OrientedBox& b) {
   internal::IouScratch<double> scratch;
   double det_abs = 0.0;
   internal::intersection_volume3<double, DoubleTolerance>(m, c, scratch, det_abs);
-
   // Normalised volumes: A is 8, the intersection volume3 / 3.
+  return std::clamp(scratch.volume3 / 24.0, 0.0, 1.0) * a.volume();
+}
+
+}  // namespace
+
+IouResult box_iou_fast(const OrientedBox& a, const OrientedBox& b) {
   const double volume_a = a.volume();
   const double volume_b = b.volume();
-  const double fraction_of_a = std::clamp(scratch.volume3 / 24.0, 0.0, 1.0);
-  const double intersection = std::min(fraction_of_a * volume_a, std::min(volume_a, volume_b));
+  const double raw = is_yaw_only(a.rotation) && is_yaw_only(b.rotation)
+                         ? yaw_intersection_volume(a, b)
+                         : general_intersection_volume(a, b);
+  const double intersection = std::clamp(raw, 0.0, std::min(volume_a, volume_b));
   IouResult result;
   result.intersection_volume = intersection;
   result.union_volume = volume_a + volume_b - intersection;

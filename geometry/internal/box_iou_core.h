@@ -8,7 +8,9 @@
 // (A's centre) as reference point: sum over boundary faces of height * area.
 //
 // `Tol` supplies the comparisons: exactly zero for the exact method, relative tolerance
-// for the fast one. Coplanarity of a B face with an A face is decided once and used by
+// for the fast one (negligible_against, equal, and beyond(x, y): x > y by more than the
+// tolerance, used by the face rejections so that a face touching the other box's span,
+// e.g. a shared face, is never dropped by rounding). Coplanarity of a B face with an A face is decided once and used by
 // both face loops, so a shared face is counted exactly once (same outward normal) or
 // twice with opposite signs (touching faces, which cancel).
 
@@ -167,7 +169,10 @@ void intersection_volume3(const S (&m)[3][3], const S (&c)[3], IouScratch<S>& w,
   // Faces of A: x_k = s, coordinates (x_i, x_j); height 1, area factor 1.
   for (int k = 0; k < 3; ++k) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
+    // B spans c_k -+ extent along x_k; a face plane outside that span misses B.
+    const S extent = abs(m[k][0]) + abs(m[k][1]) + abs(m[k][2]);
     for (const int s : {-1, 1}) {
+      if (Tol::beyond(c[k] - extent, s) || Tol::beyond(s, c[k] + extent)) continue;
       for (int g = 0; g < 3; ++g) {
         Slab2<S>& slab = w.slabs[g];
         slab.a = normal[g][i];
@@ -186,9 +191,14 @@ void intersection_volume3(const S (&m)[3][3], const S (&c)[3], IouScratch<S>& w,
   // area factor of face (g, t) is det + t * (N_g . c).
   for (int g = 0; g < 3; ++g) {
     const int p = (g + 1) % 3, r = (g + 2) % 3;
+    // A spans -+ sum |N_g| along N_g; a face plane outside that span misses A.
+    const S extent = abs(normal[g][0]) + abs(normal[g][1]) + abs(normal[g][2]);
     for (int ti = 0; ti < 2; ++ti) {
       const int t = ti == 0 ? -1 : 1;
       if (same_normal[g][ti]) continue;  // counted as A's face
+      if (t == 1) w.tmp = n_dot_c[g] + det;
+      else w.tmp = n_dot_c[g] - det;
+      if (Tol::beyond(w.tmp, extent) || Tol::beyond(-extent, w.tmp)) continue;
       for (int axis = 0; axis < 3; ++axis) {
         Slab2<S>& slab = w.slabs[axis];
         slab.a = m[axis][p];
