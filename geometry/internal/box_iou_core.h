@@ -15,6 +15,7 @@
 // twice with opposite signs (touching faces, which cancel).
 
 #include <array>
+#include <utility>
 
 namespace aos::geometry::internal {
 
@@ -35,7 +36,7 @@ struct Slab2 {
 
 template <typename S>
 struct IouScratch {
-  Polygon2<S> polygon, clipped;
+  Polygon2<S> polygon, clipped, extra;
   std::array<Slab2<S>, 3> slabs;
   S distance_prev, distance_cur, t, reach, area, volume3, tmp;
 };
@@ -68,6 +69,47 @@ void clip_half_plane(const Polygon2<S>& in, const S& a, const S& b, const S& q,
   }
 }
 
+// Generic slab clip: two Sutherland-Hodgman passes, in -> w.extra -> out.
+template <typename S>
+void clip_slab(Slab2<S>& slab, const Polygon2<S>& in, Polygon2<S>& out, IouScratch<S>& w) {
+  clip_half_plane(in, slab.a, slab.b, slab.q, slab.bound, w.extra, w);
+  slab.a = -slab.a, slab.b = -slab.b, slab.q = -slab.q;
+  clip_half_plane(w.extra, slab.a, slab.b, slab.q, slab.bound, out, w);
+}
+
+// Double slab clip in one pass: each edge may leave through either side of the band
+// -bound <= a*u + b*v + q <= bound, so up to two crossings are emitted in travel order.
+inline void clip_slab(Slab2<double>& slab, const Polygon2<double>& in, Polygon2<double>& out,
+                      IouScratch<double>&) {
+  const double lo = -slab.bound - slab.q, hi = slab.bound - slab.q;  // band on a*u + b*v
+  int m = 0;
+  double pu = in.u[in.n - 1], pv = in.v[in.n - 1];
+  double pd = slab.a * pu + slab.b * pv;
+  for (int i = 0; i < in.n; ++i) {
+    const double cu = in.u[i], cv = in.v[i];
+    const double cd = slab.a * cu + slab.b * cv;
+    const bool p_below = pd < lo, c_below = cd < lo;
+    const bool p_above = pd > hi, c_above = cd > hi;
+    const bool cross_lo = p_below != c_below, cross_hi = p_above != c_above;
+    if (cross_lo | cross_hi) {
+      const double inv = 1.0 / (cd - pd);
+      const double du = cu - pu, dv = cv - pv;
+      if (cross_lo && cross_hi) {  // through the whole band: order by direction
+        const double first = pd < cd ? lo : hi, second = pd < cd ? hi : lo;
+        const double t1 = (first - pd) * inv, t2 = (second - pd) * inv;
+        out.u[m] = pu + t1 * du, out.v[m] = pv + t1 * dv, ++m;
+        out.u[m] = pu + t2 * du, out.v[m] = pv + t2 * dv, ++m;
+      } else {
+        const double t = ((cross_lo ? lo : hi) - pd) * inv;
+        out.u[m] = pu + t * du, out.v[m] = pv + t * dv, ++m;
+      }
+    }
+    if (!c_below && !c_above) out.u[m] = cu, out.v[m] = cv, ++m;
+    pu = cu, pv = cv, pd = cd;
+  }
+  out.n = m;
+}
+
 // w.area = area of [-1,1]^2 within w.slabs.
 template <typename S>
 void clipped_square_area(IouScratch<S>& w) {
@@ -90,26 +132,25 @@ void clipped_square_area(IouScratch<S>& w) {
     w.area = 4;
     return;
   }
-  Polygon2<S>& p = w.polygon;
-  p.n = 4;
-  p.u[0] = -1, p.v[0] = -1;
-  p.u[1] = 1, p.v[1] = -1;
-  p.u[2] = 1, p.v[2] = 1;
-  p.u[3] = -1, p.v[3] = 1;
+  Polygon2<S>* p = &w.polygon;
+  Polygon2<S>* other = &w.clipped;
+  p->n = 4;
+  p->u[0] = -1, p->v[0] = -1;
+  p->u[1] = 1, p->v[1] = -1;
+  p->u[2] = 1, p->v[2] = 1;
+  p->u[3] = -1, p->v[3] = 1;
   for (int s = 0; s < 3; ++s) {
     if (!needs_clip[s]) continue;
-    Slab2<S>& slab = w.slabs[s];
-    clip_half_plane(p, slab.a, slab.b, slab.q, slab.bound, w.clipped, w);
-    slab.a = -slab.a, slab.b = -slab.b, slab.q = -slab.q;
-    clip_half_plane(w.clipped, slab.a, slab.b, slab.q, slab.bound, p, w);
-    if (p.n == 0) {
+    clip_slab(w.slabs[s], *p, *other, w);
+    std::swap(p, other);
+    if (p->n == 0) {
       w.area = 0;
       return;
     }
   }
   w.area = 0;
-  for (int i = 0, j = p.n - 1; i < p.n; j = i++) {
-    w.area += p.u[j] * p.v[i] - p.u[i] * p.v[j];
+  for (int i = 0, j = p->n - 1; i < p->n; j = i++) {
+    w.area += p->u[j] * p->v[i] - p->u[i] * p->v[j];
   }
   w.area /= 2;
   if (w.area < 0) w.area = 0;  // only reachable through rounding in the fast method
