@@ -6,8 +6,12 @@ add_library(aos_geometry STATIC
   box_iou_exact.cpp
   box_iou_exact_reference.cpp
   internal/exact_rounding.cpp
+  scene_mesh.cpp
+  camera.cpp
+  room.cpp
+  visibility.cpp
 )
 target_include_directories(aos_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_geometry
   PUBLIC aos_common Eigen3::Eigen
-  PRIVATE aos_warnings PkgConfig::GMPXX)
+  PRIVATE aos_warnings PkgConfig::GMPXX CGAL::CGAL)

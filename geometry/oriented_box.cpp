@@ -134,7 +134,8 @@ OrientedBox box_from_corners(const std::array<Eigen::Vector3d, 8>& corners) {
   const bool mirrored = rotation.determinant() < 0.0;
   if (mirrored) rotation.col(2) = -rotation.col(2);
 
-  const double tolerance = kCornerRelativeTolerance * std::max(diagonal, largest_coordinate);
+  const double tolerance = std::max(kCornerShapeTolerance * diagonal,
+                                    kCornerCoordinateTolerance * largest_coordinate);
   double worst = 0.0;
   int worst_corner = 0;
   for (int k = 0; k < 8; ++k) {

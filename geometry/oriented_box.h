@@ -46,15 +46,18 @@ OrientedBox box_from_quaternion(const Eigen::Vector3d& center, const Eigen::Vect
 OrientedBox box_from_rotation(const Eigen::Vector3d& center, const Eigen::Vector3d& size,
                               const Eigen::Matrix3d& rotation);
 
-/// Relative tolerance of box_from_corners (see there).
-inline constexpr double kCornerRelativeTolerance = 2e-3;
+/// Tolerances of box_from_corners (see there): relative to the box diagonal, and relative
+/// to the largest absolute corner coordinate (rounding of exported coordinates).
+inline constexpr double kCornerShapeTolerance = 2e-3;
+inline constexpr double kCornerCoordinateTolerance = 5e-3;
 
 /// Recovers a box from 8 corners in the corners() order (either handedness is accepted:
 /// a mirrored order describes the same point set). The centre is the corner mean, the
 /// axes the averaged edge directions made orthonormal (polar decomposition). Every corner
-/// must lie within kCornerRelativeTolerance * max(box diagonal, largest |corner coordinate|)
-/// of the fitted box's corner; that admits float32 corners rounded to 4 significant digits
-/// and rejects a 1% skew.
+/// must lie within max(2e-3 * box diagonal, 5e-3 * largest |corner coordinate|) of the
+/// fitted box's corner: that admits float32 corners rounded to 4 significant digits (each
+/// coordinate off by up to 5e-4 of its magnitude) and rejects a 1% skew of a box near the
+/// origin.
 /// @throws InputError "corners do not form a rectangular box: ..." or for non-finite
 ///         values, a degenerate (zero-size) box.
 OrientedBox box_from_corners(const std::array<Eigen::Vector3d, 8>& corners);
