@@ -6,6 +6,7 @@ add_library(aos_geometry STATIC
   box_iou_exact.cpp
   box_iou_exact_reference.cpp
   internal/exact_rounding.cpp
+  box_pair_csv.cpp
   scene_mesh.cpp
   camera.cpp
   room.cpp

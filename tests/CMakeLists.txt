@@ -6,12 +6,22 @@ add_executable(geometry_tests
   oriented_box_test.cpp
   room_test.cpp
   visibility_test.cpp
+  box_pair_csv_test.cpp
 )
 target_link_libraries(geometry_tests PRIVATE aos_geometry GTest::gtest_main aos_warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests aos_iou_cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main aos_warnings)
+target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>")
+add_dependencies(cli_tests aos_iou)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).
 find_package(benchmark REQUIRED)
 add_executable(iou_bench bench/iou_bench.cpp)
 target_link_libraries(iou_bench PRIVATE aos_geometry benchmark::benchmark aos_warnings)
 set_target_properties(iou_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(geometry_bench bench/geometry_bench.cpp)
+target_link_libraries(geometry_bench PRIVATE aos_geometry benchmark::benchmark aos_warnings)
+set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

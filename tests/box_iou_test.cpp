@@ -25,6 +25,8 @@ struct AnalyticCase {
   double iou;
 };
 
+void PrintTo(const AnalyticCase& c, std::ostream* os) { *os << c.name; }
+
 class AnalyticIou : public testing::TestWithParam<AnalyticCase> {};
 
 TEST_P(AnalyticIou, ExactAndFastMatchTheClosedForm) {

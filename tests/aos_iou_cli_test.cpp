@@ -1,0 +1,96 @@
+// The aos_iou binary end to end: outputs, exit codes, atomic output files.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class AosIouCli : public testing::Test {
+ protected:
+  fs::path dir = fs::temp_directory_path() /
+                 ("aos_iou_cli_" + std::to_string(::getpid()) + "_" +
+                  testing::UnitTest::GetInstance()->current_test_info()->name());
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+
+  void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }
+
+  Outcome run(const std::string& args) {
+    const std::string cmd = std::string(AOS_IOU_BINARY) + " " + args + " >" + (dir / "stdout").string() +
+                            " 2>" + (dir / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+  }
+};
+
+TEST_F(AosIouCli, OnePairPrints17SignificantDigits) {
+  const Outcome r = run("--a 0,0,0,1,1,1,0 --b 0.5,0,0,1,1,1,0");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "0.33333333333333331\n");
+  EXPECT_EQ(run("--a 0,0,0,1,1,1,0 --b 0.5,0,0,1,1,1,0 --method fast").out, "0.33333333333333331\n");
+}
+
+TEST_F(AosIouCli, PairsFileToStdoutAndToAnAtomicFile) {
+  write("pairs.csv",
+        "ax,ay,az,asx,asy,asz,ayaw,bx,by,bz,bsx,bsy,bsz,byaw\n"
+        "0,0,0,1,1,1,0,0.5,0,0,1,1,1,0\n"
+        "0,0,0,1,1,1,0,3,0,0,1,1,1,0\n");
+  const Outcome r = run("--pairs " + (dir / "pairs.csv").string());
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "iou,inter_volume,union_volume\n0.33333333333333331,0.5,1.5\n0,0,2\n");
+  const Outcome to_file = run("--pairs " + (dir / "pairs.csv").string() + " --out " + (dir / "out.csv").string());
+  EXPECT_EQ(to_file.code, 0);
+  EXPECT_EQ(to_file.out, "");
+  EXPECT_EQ(slurp(dir / "out.csv"), r.out);
+  const Outcome check = run("--pairs " + (dir / "pairs.csv").string() + " --check");
+  EXPECT_EQ(check.code, 0);
+  EXPECT_NE(check.out.find("pairs: 2\nmax_abs_difference: "), std::string::npos) << check.out;
+}
+
+TEST_F(AosIouCli, BadRowExitsTwoAndWritesNothing) {
+  write("bad.csv",
+        "ax,ay,az,asx,asy,asz,ayaw,bx,by,bz,bsx,bsy,bsz,byaw\n"
+        "0,0,0,1,1,1,0,0.5,0,0,1,1,1,0\n"
+        "0,0,0,1,1,1,0,0.5,0,0,0,1,1,0\n");
+  const Outcome r = run("--pairs " + (dir / "bad.csv").string() + " --out " + (dir / "out.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, (dir / "bad.csv").string() + ":3: column bsx: must be > 0, got 0\n");
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    files += entry.path().filename().string().rfind("out.csv", 0) == 0;
+  }
+  EXPECT_EQ(files, 0);  // neither out.csv nor a temporary
+}
+
+TEST_F(AosIouCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("--a 0,0,0,1,1,1,0").code, 2);  // --a needs --b
+  EXPECT_EQ(run("--method slow --a 0,0,0,1,1,1,0 --b 0,0,0,1,1,1,0").code, 2);
+  const Outcome missing = run("--pairs " + (dir / "none.csv").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err, (dir / "none.csv").string() + ": cannot open for reading\n");
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+}  // namespace
