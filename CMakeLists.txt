@@ -19,6 +19,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GMPXX REQUIRED IMPORTED_TARGET gmpxx gmp mpfr)
 find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # Warnings for our own targets only (never global flags).
@@ -27,6 +28,7 @@ target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(src/common)
 add_subdirectory(geometry)
+add_subdirectory(src/sim)
 add_subdirectory(src/cli)
 
 if(AOS_BUILD_TESTS)

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "src/common/error.h"
+#include "src/common/random.h"
 
 namespace aos::geometry {
 
@@ -22,18 +23,6 @@ using Primitive = CGAL::AABB_triangle_primitive<Kernel, Triangles::const_iterato
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
 Kernel::Point_3 to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
-
-// SplitMix64: a fixed generator so that samples do not depend on the standard library.
-struct SplitMix64 {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-};
 
 }  // namespace
 
@@ -109,7 +98,7 @@ SurfaceSamples sample_surface(const SceneMesh& mesh, int object_id, int count,
   if (tris.empty()) {
     throw InputError("object " + std::to_string(object_id) + " has no triangle of positive area");
   }
-  SplitMix64 rng{seed};
+  Random rng(seed);
   SurfaceSamples samples;
   samples.points.reserve(count);
   samples.normals.reserve(count);

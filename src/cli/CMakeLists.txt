@@ -2,3 +2,7 @@
 add_executable(aos_iou aos_iou.cpp)
 target_link_libraries(aos_iou PRIVATE aos_geometry CLI11::CLI11 aos_warnings)
 set_target_properties(aos_iou PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(aos_sim aos_sim.cpp)
+target_link_libraries(aos_sim PRIVATE aos_simulator CLI11::CLI11 aos_warnings)
+set_target_properties(aos_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,195 @@
+// aos_sim: render a walk through one procedural living room, or measure the simulator's
+// speed. See README "aos_sim" and docs/formats.md.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/sim/env.h"
+#include "src/sim/image_io.h"
+
+namespace {
+
+using aos::InputError;
+using namespace aos::sim;
+
+struct Flags {
+  int room = 1;
+  std::uint64_t seed = 0;
+  std::string target = "Box", start, actions, out;
+  int width = 300, height = 300;
+  bool bench = false;
+  int steps = 20000;
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, sep)) parts.push_back(item);
+  return parts;
+}
+
+AgentPose parse_start(const std::string& text) {
+  const auto parts = split(text, ',');
+  if (parts.size() != 4) throw InputError("--start: expected \"x,z,yaw_deg,horizon_deg\", got '" + text + "'");
+  AgentPose pose;
+  try {
+    size_t used = 0;
+    pose.x = std::stod(parts[0], &used);
+    pose.z = std::stod(parts[1]);
+    pose.yaw_deg = std::stod(parts[2]);
+    const double h = std::stod(parts[3]);
+    pose.horizon_deg = static_cast<int>(h);
+    if (h != pose.horizon_deg) throw std::invalid_argument("horizon");
+  } catch (const std::exception&) {
+    throw InputError("--start: expected four numbers \"x,z,yaw_deg,horizon_deg\", got '" + text + "'");
+  }
+  return pose;
+}
+
+std::vector<Action> parse_actions(const std::string& text) {
+  std::vector<Action> actions;
+  if (text.empty()) return actions;
+  for (const std::string& name : split(text, ',')) {
+    const auto a = action_from_name(name);
+    if (!a) {
+      throw InputError("--actions: unknown action '" + name +
+                       "' (MoveAhead, MoveBack, MoveLeft, MoveRight, RotateLeft, RotateRight, LookUp, LookDown)");
+    }
+    actions.push_back(*a);
+  }
+  return actions;
+}
+
+EnvOptions env_options(const Flags& flags) {
+  if (flags.width < 8 || flags.height < 8 || flags.width > 4096 || flags.height > 4096) {
+    throw InputError("--width/--height must be in 8..4096, got " + std::to_string(flags.width) + "x" +
+                     std::to_string(flags.height));
+  }
+  EnvOptions options;
+  options.camera.width = flags.width;
+  options.camera.height = flags.height;
+  return options;
+}
+
+void write_step(const std::filesystem::path& dir, int step, const Observation& o, const Env& env) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%03d.png", step);
+  const auto rgb = encode_rgb_png(o.rgb, o.width, o.height);
+  const auto depth = encode_depth_png(o.depth, o.width, o.height);
+  const auto seg = encode_instance_png(EnvGroundTruth::instance_image(env), o.width, o.height);
+  auto as_view = [](const std::vector<std::uint8_t>& b) {
+    return std::string_view(reinterpret_cast<const char*>(b.data()), b.size());
+  };
+  aos::write_file_atomically(dir / (std::string("rgb_") + name), as_view(rgb));
+  aos::write_file_atomically(dir / (std::string("depth_") + name), as_view(depth));
+  aos::write_file_atomically(dir / (std::string("seg_") + name), as_view(seg));
+}
+
+int run_walk(const Flags& flags) {
+  if (flags.out.empty()) throw InputError("--out DIR is required (or use --bench)");
+  const auto target = target_category(flags.target);
+  if (!target) {
+    throw InputError("--target: unknown category '" + flags.target +
+                     "' (Box, Newspaper, GarbageCan, WateringCan, HousePlant, Statue)");
+  }
+  if (flags.room < 1 || flags.room > kRoomCount) {
+    throw InputError("--room: must be in 1..30, got " + std::to_string(flags.room));
+  }
+  const std::vector<Action> actions = parse_actions(flags.actions);
+  std::optional<AgentPose> start;
+  if (!flags.start.empty()) start = parse_start(flags.start);
+  Env env(env_options(flags));
+  Observation o = env.reset(SceneSpec{flags.room, flags.seed, *target}, start);
+  const std::filesystem::path dir(flags.out);
+  std::filesystem::create_directories(dir);
+  const double camera_height = env.options().agent.camera_height_m;
+  std::vector<AgentPose> path = {o.pose};
+  std::string poses = pose_json_line(0, "Start", o.pose, camera_height, false) + "\n";
+  write_step(dir, 0, o, env);
+  for (size_t i = 0; i < actions.size(); ++i) {
+    const StepResult r = env.step(actions[i]);
+    const int step = static_cast<int>(i) + 1;
+    write_step(dir, step, r.observation, env);
+    path.push_back(r.pose);
+    poses += pose_json_line(step, std::string(action_name(actions[i])), r.pose, camera_height, r.collided) + "\n";
+  }
+  const Scene& scene = EnvGroundTruth::scene(env);
+  const auto topdown = encode_topdown_png(scene, path, env.options().camera.hfov_deg);
+  aos::write_file_atomically(dir / "topdown.png",
+                             std::string_view(reinterpret_cast<const char*>(topdown.data()), topdown.size()));
+  aos::write_file_atomically(dir / "scene.json", scene_json(scene));
+  aos::write_file_atomically(dir / "poses.jsonl", poses);
+  std::printf("room %d seed %llu target %s: %zu steps, %zu objects, %zu triangles\n", flags.room,
+              static_cast<unsigned long long>(flags.seed), flags.target.c_str(), actions.size() + 1,
+              scene.objects.size(), scene.mesh.triangles.size());
+  std::printf("wrote %s/{rgb,depth,seg}_000..%03zu.png, topdown.png, scene.json, poses.jsonl\n",
+              dir.string().c_str(), actions.size());
+  return 0;
+}
+
+int run_bench(const Flags& flags) {
+  if (flags.steps < 30) throw InputError("--steps must be >= 30, got " + std::to_string(flags.steps));
+  const EnvOptions options = env_options(flags);
+  std::vector<std::shared_ptr<const Scene>> scenes;
+  const auto& targets = target_categories();
+  for (int room = 1; room <= kRoomCount; ++room) {
+    scenes.push_back(std::make_shared<const Scene>(generate_scene(SceneSpec{room, 0, targets[room % 6]})));
+  }
+  Env env(options);
+  aos::Random rng(7);
+  const int per_room = flags.steps / kRoomCount;
+  double seconds = 0.0;
+  long steps = 0, collisions = 0;
+  for (const auto& scene : scenes) {
+    env.reset(scene);  // renderer set-up is per scene, not per step: outside the timing
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < per_room; ++i) {
+      collisions += env.step(static_cast<Action>(rng.index(kActionCount))).collided;
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    steps += per_room;
+  }
+  std::printf("resolution: %dx%d\nrooms: %d\nsteps: %ld\ncollisions: %ld\nseconds: %.3f\n", flags.width,
+              flags.height, kRoomCount, steps, collisions, seconds);
+  std::printf("steps_per_second: %.0f\n", steps / seconds);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_sim: render a walk through a procedural living room (--out), or measure speed (--bench)."};
+  Flags flags;
+  app.add_option("--room", flags.room, "Room number, 1..30");
+  app.add_option("--seed", flags.seed, "Sample seed: appearance, layout, positions");
+  app.add_option("--target", flags.target, "Box, Newspaper, GarbageCan, WateringCan, HousePlant or Statue");
+  app.add_option("--start", flags.start, "\"x,z,yaw_deg,horizon_deg\"; default: derived from the seed");
+  app.add_option("--actions", flags.actions, "Comma-separated actions, e.g. MoveAhead,RotateLeft,LookDown");
+  app.add_option("--width", flags.width, "Image width in pixels (default 300)");
+  app.add_option("--height", flags.height, "Image height in pixels (default 300)");
+  app.add_option("--out", flags.out, "Output folder");
+  app.add_flag("--bench", flags.bench, "Random actions across all 30 rooms; last line steps_per_second: X");
+  app.add_option("--steps", flags.steps, "Steps for --bench (default 20000)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    return flags.bench ? run_bench(flags) : run_walk(flags);
+  } catch (const InputError& e) {
+    std::cerr << "aos_sim: " << e.what() << "\n";
+    return 2;
+  }
+}

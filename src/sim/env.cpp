@@ -1,0 +1,93 @@
+#include "src/sim/env.h"
+
+#include <cmath>
+
+#include "src/common/error.h"
+#include "src/common/random.h"
+
+namespace aos::sim {
+
+AgentPose default_start_pose(const Scene& scene, const geometry::FreeSpace& free_space, std::uint64_t seed,
+                             const AgentOptions&) {
+  Random rng(mix_seed(seed, 0x57A27));
+  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
+  for (const auto& p : scene.room.floor) {
+    x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
+  }
+  for (int attempt = 0; attempt < 100000; ++attempt) {
+    AgentPose pose;
+    pose.x = rng.uniform(x0, x1);
+    pose.z = rng.uniform(z0, z1);
+    pose.yaw_deg = 45.0 * rng.index(8);
+    pose.horizon_deg = rng.chance(0.5) ? 0 : 30;
+    if (free_space.is_free({pose.x, pose.z})) return pose;
+  }
+  AOS_DEMAND(false && "no free start pose in the room");
+  return {};
+}
+
+Env::Env(EnvOptions options) : options_(options) {}
+Env::~Env() = default;
+
+Observation Env::reset(const SceneSpec& spec, std::optional<AgentPose> start) {
+  return reset(std::make_shared<const Scene>(generate_scene(spec)), start);
+}
+
+Observation Env::reset(std::shared_ptr<const Scene> scene, std::optional<AgentPose> start) {
+  AOS_DEMAND(scene != nullptr);
+  auto free_space = std::make_unique<geometry::FreeSpace>(scene->room, options_.agent.body);
+  AgentPose pose = start ? *start : default_start_pose(*scene, *free_space, scene->spec.seed, options_.agent);
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.z) || !std::isfinite(pose.yaw_deg)) {
+    throw InputError("start pose must be finite");
+  }
+  if (pose.horizon_deg != -30 && pose.horizon_deg != 0 && pose.horizon_deg != 30 && pose.horizon_deg != 60) {
+    throw InputError("start horizon_deg must be -30, 0, 30 or 60, got " + std::to_string(pose.horizon_deg));
+  }
+  if (!free_space->is_free({pose.x, pose.z})) {
+    throw InputError("start pose (" + format_short(pose.x) + ", " + format_short(pose.z) +
+                     ") is not free: the agent's disc overlaps an obstacle or leaves the floor");
+  }
+  pose.yaw_deg = std::fmod(std::fmod(pose.yaw_deg, 360.0) + 360.0, 360.0);
+  // A new renderer only when the scene changes: it keeps its buffers.
+  if (scene != scene_ || renderer_ == nullptr) {
+    renderer_ = std::make_unique<Renderer>(scene->mesh, options_.camera);
+  }
+  scene_ = std::move(scene);
+  free_space_ = std::move(free_space);
+  pose_ = pose;
+  return observe();
+}
+
+StepResult Env::step(Action action) {
+  AOS_DEMAND(scene_ != nullptr && "step before reset");
+  const ActionOutcome outcome = apply_action(pose_, action, *free_space_, options_.agent);
+  pose_ = outcome.pose;
+  StepResult result;
+  result.observation = observe();
+  result.success = outcome.success;
+  result.collided = outcome.collided;
+  result.failed = outcome.failed;
+  result.pose = pose_;
+  return result;
+}
+
+Observation Env::observe() {
+  const Eigen::Isometry3d X_WC = camera_pose_of(pose_, options_.agent);
+  renderer_->render(X_WC, frame_);
+  Observation o;
+  o.width = frame_.width;
+  o.height = frame_.height;
+  o.rgb = frame_.rgb;
+  o.depth = frame_.depth;
+  o.intrinsics = options_.camera;
+  o.pose = pose_;
+  o.X_WC = X_WC;
+  return o;
+}
+
+const Scene& EnvGroundTruth::scene(const Env& env) { return *env.scene_; }
+const geometry::FreeSpace& EnvGroundTruth::free_space(const Env& env) { return *env.free_space_; }
+std::span<const std::uint16_t> EnvGroundTruth::instance_image(const Env& env) { return env.frame_.instance; }
+const SceneObject& EnvGroundTruth::target(const Env& env) { return env.scene_->object(env.scene_->target_instance); }
+
+}  // namespace aos::sim

@@ -1,0 +1,86 @@
+#pragma once
+// The simulator's API (docs/simulator.md, "Env"): reset to a scene and a start pose, step
+// with one of the eight actions. Observations carry only what the agent may see: RGB,
+// depth, intrinsics and its own pose. Ground truth lives behind EnvGroundTruth.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+
+#include "geometry/camera.h"
+#include "geometry/room.h"
+#include "src/sim/agent.h"
+#include "src/sim/renderer.h"
+#include "src/sim/scene.h"
+
+namespace aos::sim {
+
+struct EnvOptions {
+  geometry::PinholeCamera camera;  ///< 300 x 300, 90 deg horizontal field of view.
+  AgentOptions agent;
+};
+
+/// Views into the environment's buffers, valid until the next reset or step.
+struct Observation {
+  int width = 0, height = 0;
+  std::span<const std::uint8_t> rgb;  ///< 3 bytes a pixel, row-major, R G B.
+  std::span<const float> depth;       ///< Metres along the optical axis.
+  geometry::PinholeCamera intrinsics;
+  AgentPose pose;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< The agent's own camera pose.
+};
+
+struct StepResult {
+  Observation observation;
+  bool success = true;    ///< AI2-THOR's lastActionSuccess.
+  bool collided = false;
+  bool failed = false;
+  AgentPose pose;
+};
+
+/// A start pose derived deterministically from the seed: a free position, yaw a multiple
+/// of 45 deg, horizon 0 or 30 deg.
+AgentPose default_start_pose(const Scene& scene, const geometry::FreeSpace& free_space, std::uint64_t seed,
+                             const AgentOptions& options = {});
+
+class Env {
+ public:
+  explicit Env(EnvOptions options = {});
+  ~Env();
+
+  /// Generates the scene of `spec` and places the agent at `start` (default_start_pose
+  /// without one). @throws InputError for a bad spec, a horizon not in {-30, 0, 30, 60} or
+  /// a start pose that is not free.
+  Observation reset(const SceneSpec& spec, std::optional<AgentPose> start = std::nullopt);
+  /// The same with a scene built beforehand (shared, not copied).
+  Observation reset(std::shared_ptr<const Scene> scene, std::optional<AgentPose> start = std::nullopt);
+
+  StepResult step(Action action);
+
+  const AgentPose& pose() const { return pose_; }
+  const EnvOptions& options() const { return options_; }
+
+ private:
+  friend class EnvGroundTruth;
+  Observation observe();
+
+  EnvOptions options_;
+  std::shared_ptr<const Scene> scene_;
+  std::unique_ptr<geometry::FreeSpace> free_space_;
+  std::unique_ptr<Renderer> renderer_;
+  Frame frame_;
+  AgentPose pose_;
+};
+
+/// Ground truth for labels, rewards and evaluation only; agent code must not use it.
+class EnvGroundTruth {
+ public:
+  static const Scene& scene(const Env& env);
+  static const geometry::FreeSpace& free_space(const Env& env);
+  /// Instance ids of the last rendered frame (same layout as Observation::depth).
+  static std::span<const std::uint16_t> instance_image(const Env& env);
+  static const SceneObject& target(const Env& env);
+};
+
+}  // namespace aos::sim

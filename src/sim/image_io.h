@@ -1,0 +1,37 @@
+#pragma once
+// PNG encodings of frames and the top-down map (docs/formats.md, "aos_sim output").
+// Every function returns the encoded bytes; callers write them atomically.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "src/sim/agent.h"
+#include "src/sim/scene.h"
+
+namespace aos::sim {
+
+/// 8-bit RGB PNG.
+std::vector<std::uint8_t> encode_rgb_png(std::span<const std::uint8_t> rgb, int width, int height);
+/// 16-bit PNG of depth in millimetres (rounded, saturated at 65535; 0 = no depth), as
+/// TUM / SUN RGB-D store depth.
+std::vector<std::uint8_t> encode_depth_png(std::span<const float> depth_m, int width, int height);
+/// 16-bit PNG of instance ids.
+std::vector<std::uint8_t> encode_instance_png(std::span<const std::uint16_t> ids, int width, int height);
+
+/// Floor plan from above (image x = world x, image y = world z): floor, furniture
+/// footprints, small objects, the target highlighted in red, the agent's path and the
+/// view cone of its last pose.
+std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vector<AgentPose>& path,
+                                             double hfov_deg, int pixels_per_metre = 60);
+
+/// scene.json: {"room", "seed", "target", "target_instance", "objects": [{"instance_id",
+/// "category", "center", "size", "yaw"}, ...]} for every object, structure included.
+std::string scene_json(const Scene& scene);
+
+/// One poses.jsonl line (no newline): step, action, x, y, z, yaw_deg, horizon_deg, collided.
+std::string pose_json_line(int step, const std::string& action, const AgentPose& pose, double camera_height_m,
+                           bool collided);
+
+}  // namespace aos::sim

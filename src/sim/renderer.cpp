@@ -1,0 +1,193 @@
+#include "src/sim/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace aos::sim {
+
+Renderer::Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera, RendererOptions options)
+    : mesh_(mesh), camera_(camera), options_(options) {
+  fx_ = static_cast<float>(camera.focal_px());
+  cx_ = 0.5f * static_cast<float>(camera.width);
+  cy_ = 0.5f * static_cast<float>(camera.height);
+  camera_points_.resize(mesh.positions.size());
+  visible_objects_.reserve(mesh.objects.size());
+}
+
+void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
+  const int w = camera_.width, h = camera_.height;
+  const size_t pixels = static_cast<size_t>(w) * h;
+  if (frame.width != w || frame.height != h || frame.rgb.size() != 3 * pixels) {
+    frame.width = w, frame.height = h;
+    frame.rgb.assign(3 * pixels, 0);
+    frame.depth.assign(pixels, 0.0f);
+    frame.instance.assign(pixels, 0);
+  }
+  if (inverse_depth_.size() != pixels) inverse_depth_.assign(pixels, 0.0f);
+  std::fill(inverse_depth_.begin(), inverse_depth_.end(), 0.0f);
+  std::fill(frame.instance.begin(), frame.instance.end(), 0);
+  std::fill(frame.rgb.begin(), frame.rgb.end(), 0);
+
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  const Eigen::Matrix3f R = X_CW.linear().cast<float>();
+  const Eigen::Vector3f t = X_CW.translation().cast<float>();
+  const float tx = static_cast<float>(camera_.tan_half_hfov()) * 1.02f;
+  const float ty = static_cast<float>(camera_.tan_half_vfov()) * 1.02f;
+  const float near = options_.near_m;
+
+  // Cull objects whose bounds lie outside one frustum plane; sort the rest near to far so
+  // that the depth test rejects hidden pixels early.
+  visible_objects_.clear();
+  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
+  for (int i = 0; i < static_cast<int>(mesh_.objects.size()); ++i) {
+    const Eigen::AlignedBox3f& b = mesh_.objects[i].bounds;
+    bool out[5] = {true, true, true, true, true};
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3f p = R * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(k)) + t;
+      out[0] = out[0] && p.z() < near;
+      out[1] = out[1] && p.x() > p.z() * tx;
+      out[2] = out[2] && -p.x() > p.z() * tx;
+      out[3] = out[3] && p.y() > p.z() * ty;
+      out[4] = out[4] && -p.y() > p.z() * ty;
+    }
+    if (!(out[0] || out[1] || out[2] || out[3] || out[4])) visible_objects_.push_back(i);
+  }
+  std::sort(visible_objects_.begin(), visible_objects_.end(), [&](int a, int b) {
+    return mesh_.objects[a].bounds.exteriorDistance(eye) < mesh_.objects[b].bounds.exteriorDistance(eye);
+  });
+
+  for (const int index : visible_objects_) {
+    const RenderObject& o = mesh_.objects[index];
+    for (int v = o.first_vertex; v < o.first_vertex + o.vertex_count; ++v) {
+      camera_points_[v] = R * mesh_.positions[v] + t;
+    }
+    for (int k = o.first_triangle; k < o.first_triangle + o.triangle_count; ++k) {
+      const RenderTriangle& tri = mesh_.triangles[k];
+      const Eigen::Vector3f& p0 = camera_points_[tri.v[0]];
+      const Eigen::Vector3f& p1 = camera_points_[tri.v[1]];
+      const Eigen::Vector3f& p2 = camera_points_[tri.v[2]];
+      // Back faces point away from the camera centre (the origin of C).
+      if ((p1 - p0).cross(p2 - p0).dot(p0) >= 0.0f) continue;
+      ClipVertex in[3];
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3f& p = camera_points_[tri.v[i]];
+        const Eigen::Vector2f& uv = mesh_.pattern_uv[tri.v[i]];
+        in[i] = {p.x(), p.y(), p.z(), uv.x(), uv.y()};
+      }
+      draw_triangle(tri, in, frame);
+    }
+  }
+  for (size_t i = 0; i < pixels; ++i) {
+    frame.depth[i] = inverse_depth_[i] > 0.0f ? 1.0f / inverse_depth_[i] : 0.0f;
+  }
+}
+
+void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Frame& frame) {
+  const float near = options_.near_m;
+  const bool inside[3] = {in[0].z >= near, in[1].z >= near, in[2].z >= near};
+  if (inside[0] && inside[1] && inside[2]) {
+    raster(t, in[0], in[1], in[2], frame);
+    return;
+  }
+  if (!inside[0] && !inside[1] && !inside[2]) return;
+  // Clip against z = near: at most 4 vertices, drawn as a fan.
+  ClipVertex out[4];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const ClipVertex& a = in[i];
+    const ClipVertex& b = in[(i + 1) % 3];
+    if (inside[i]) out[n++] = a;
+    if (inside[i] != inside[(i + 1) % 3]) {
+      const float s = (near - a.z) / (b.z - a.z);
+      out[n++] = {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), near, a.u + s * (b.u - a.u), a.v + s * (b.v - a.v)};
+    }
+  }
+  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], frame);
+}
+
+void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
+                      Frame& frame) {
+  const int w = camera_.width, h = camera_.height;
+  // Screen positions and the perspective-correct interpolants 1/z, u/z, v/z.
+  double sx[3], sy[3];
+  float iz[3], uz[3], vz[3];
+  const ClipVertex* p[3] = {&a, &b, &c};
+  for (int i = 0; i < 3; ++i) {
+    iz[i] = 1.0f / p[i]->z;
+    sx[i] = static_cast<double>(fx_) * p[i]->x * iz[i] + cx_;
+    sy[i] = static_cast<double>(fx_) * p[i]->y * iz[i] + cy_;
+    uz[i] = p[i]->u * iz[i];
+    vz[i] = p[i]->v * iz[i];
+  }
+  const double area = (sx[1] - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (sy[1] - sy[0]);
+  if (std::abs(area) < 1e-12) return;
+  const double min_x = std::min({sx[0], sx[1], sx[2]}), max_x = std::max({sx[0], sx[1], sx[2]});
+  const double min_y = std::min({sy[0], sy[1], sy[2]}), max_y = std::max({sy[0], sy[1], sy[2]});
+  const int y_begin = std::max(0, static_cast<int>(std::ceil(min_y - 0.5)));
+  const int y_end = std::min(h - 1, static_cast<int>(std::floor(max_y - 0.5)));
+  if (y_begin > y_end || max_x < 0.5 || min_x > w - 0.5) return;
+  // Barycentric coordinate i = A_i * x + B_i * y + C_i (x, y: pixel-centre coordinates).
+  double A[3], B[3], C[3];
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    A[i] = (sy[j] - sy[k]) / area;
+    B[i] = (sx[k] - sx[j]) / area;
+    C[i] = (sx[j] * sy[k] - sx[k] * sy[j]) / area;
+  }
+  auto plane = [&](const float (&f)[3], double& dx, double& dy, double& c0) {
+    dx = A[0] * f[0] + A[1] * f[1] + A[2] * f[2];
+    dy = B[0] * f[0] + B[1] * f[1] + B[2] * f[2];
+    c0 = C[0] * f[0] + C[1] * f[1] + C[2] * f[2];
+  };
+  double iz_dx, iz_dy, iz_c, uz_dx, uz_dy, uz_c, vz_dx, vz_dy, vz_c;
+  plane(iz, iz_dx, iz_dy, iz_c);
+  plane(uz, uz_dx, uz_dy, uz_c);
+  plane(vz, vz_dx, vz_dy, vz_c);
+  constexpr double kEdgeSlack = 1e-9;  // closes hairline cracks between neighbours
+  std::uint8_t* rgb = frame.rgb.data();
+  std::uint16_t* ids = frame.instance.data();
+  float* zbuf = inverse_depth_.data();
+  for (int y = y_begin; y <= y_end; ++y) {
+    const double py = y + 0.5;
+    double lo = 0.5, hi = w - 0.5;  // pixel-centre range
+    bool empty = false;
+    for (int i = 0; i < 3; ++i) {
+      const double rest = B[i] * py + C[i] + kEdgeSlack;
+      if (A[i] > 0) lo = std::max(lo, -rest / A[i]);
+      else if (A[i] < 0) hi = std::min(hi, -rest / A[i]);
+      else if (rest < 0) empty = true;
+    }
+    if (empty || lo > hi) continue;
+    const int x_begin = std::max(0, static_cast<int>(std::ceil(lo - 0.5)));
+    const int x_end = std::min(w - 1, static_cast<int>(std::floor(hi - 0.5)));
+    const float row_iz = static_cast<float>(iz_c + iz_dy * py + iz_dx * 0.5);
+    const float row_uz = static_cast<float>(uz_c + uz_dy * py + uz_dx * 0.5);
+    const float row_vz = static_cast<float>(vz_c + vz_dy * py + vz_dx * 0.5);
+    const float diz = static_cast<float>(iz_dx), duz = static_cast<float>(uz_dx), dvz = static_cast<float>(vz_dx);
+    std::size_t index = static_cast<std::size_t>(y) * w + x_begin;
+    for (int x = x_begin; x <= x_end; ++x, ++index) {
+      const float z_inv = row_iz + diz * x;
+      if (!(z_inv > zbuf[index])) continue;
+      zbuf[index] = z_inv;
+      ids[index] = t.instance;
+      bool second = false;
+      if (t.pattern != Pattern::kSolid) {
+        const float inv = 1.0f / z_inv;
+        const float u = (row_uz + duz * x) * inv, v = (row_vz + dvz * x) * inv;
+        const float fu = std::floor(u), fv = std::floor(v);
+        switch (t.pattern) {
+          case Pattern::kStripes: second = (static_cast<int>(fu) & 1) != 0; break;
+          case Pattern::kChecker: second = ((static_cast<int>(fu) + static_cast<int>(fv)) & 1) != 0; break;
+          case Pattern::kGrid: second = (u - fu) < 0.08f || (v - fv) < 0.08f; break;
+          case Pattern::kSolid: break;
+        }
+      }
+      const std::uint8_t* colour = second ? t.rgb_b.data() : t.rgb_a.data();
+      rgb[3 * index] = colour[0];
+      rgb[3 * index + 1] = colour[1];
+      rgb[3 * index + 2] = colour[2];
+    }
+  }
+}
+
+}  // namespace aos::sim
