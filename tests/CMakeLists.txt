@@ -11,6 +11,15 @@ add_executable(geometry_tests
 target_link_libraries(geometry_tests PRIVATE aos_geometry GTest::gtest_main aos_warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(sim_tests
+  sim_agent_test.cpp
+  sim_renderer_test.cpp
+  sim_scene_test.cpp
+)
+target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV_LIBS} aos_warnings)
+target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+
 add_executable(cli_tests aos_iou_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main aos_warnings)
 target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>")

@@ -7,6 +7,7 @@ add_library(aos_simulator STATIC
   renderer.cpp
   scene.cpp
   shapes.cpp
+  target_view.cpp
 )
 target_include_directories(aos_simulator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_simulator PUBLIC aos_geometry PRIVATE aos_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

@@ -472,7 +472,8 @@ bool Generator::place_small(Category c, bool is_target) {
       floor_slot_.occupied.push_back(f);
       furniture_.push_back(f);  // later furniture-free checks see it too
       const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
-      const std::uint16_t id = add_object(c, shape, V3(origin.x(), 0, origin.y()), yaw, 0, true);
+      // Rest the lowest point of the shape on the floor.
+      const std::uint16_t id = add_object(c, shape, V3(origin.x(), -b.min().y(), origin.y()), yaw, 0, true);
       if (is_target) scene_.target_instance = id;
       return true;
     }
@@ -499,7 +500,8 @@ bool Generator::place_small(Category c, bool is_target) {
     if (!clear) continue;
     slot.occupied.push_back(f);
     const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
-    const std::uint16_t id = add_object(c, shape, V3(origin.x(), slot.center.y(), origin.y()), yaw, slot.instance, false);
+    const std::uint16_t id =
+        add_object(c, shape, V3(origin.x(), slot.center.y() - b.min().y(), origin.y()), yaw, slot.instance, false);
     if (is_target) scene_.target_instance = id;
     return true;
   }

@@ -1,0 +1,57 @@
+#include "src/sim/target_view.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace aos::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+geometry::SceneMesh collision_mesh(const Scene& scene) {
+  geometry::SceneMesh mesh;
+  mesh.vertices.reserve(scene.mesh.positions.size());
+  for (const auto& p : scene.mesh.positions) mesh.vertices.push_back(p.cast<double>());
+  for (const RenderTriangle& t : scene.mesh.triangles) {
+    mesh.triangles.emplace_back(t.v[0], t.v[1], t.v[2]);
+    mesh.triangle_object.push_back(t.instance);
+  }
+  return mesh;
+}
+
+TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options,
+                         AgentOptions agent)
+    : scene_(scene), camera_(camera), options_(options), agent_(agent), caster_(collision_mesh(scene)),
+      samples_(geometry::sample_surface(collision_mesh(scene), scene.target_instance, options.samples,
+                                        scene.spec.seed + 1)) {}
+
+double TargetViews::visible_fraction(const AgentPose& pose) const {
+  return geometry::visible_fraction(caster_, samples_, scene_.target_instance, camera_pose_of(pose, agent_), camera_);
+}
+
+std::optional<TargetViews::Best> TargetViews::best_view(const geometry::FreeSpace& free_space) const {
+  const SceneObject& target = scene_.object(scene_.target_instance);
+  const Eigen::Vector3d c = target.box.center;
+  std::optional<Best> best;
+  for (double r = options_.min_distance_m; r <= options_.max_distance_m + 1e-9; r += options_.ring_step_m) {
+    for (int k = 0; k < options_.angles; ++k) {
+      const double a = 2 * kPi * k / options_.angles;
+      AgentPose pose;
+      pose.x = c.x() + r * std::sin(a);
+      pose.z = c.z() + r * std::cos(a);
+      if (!free_space.is_free({pose.x, pose.z})) continue;
+      // Face the target, snapped to the 45-degree yaws the agent can reach.
+      const double yaw = std::atan2(c.x() - pose.x, c.z() - pose.z) * 180.0 / kPi;
+      pose.yaw_deg = std::fmod(std::round(yaw / 45.0) * 45.0 + 360.0, 360.0);
+      // The horizon that best centres the target vertically.
+      const double pitch = std::atan2(agent_.camera_height_m - c.y(), r) * 180.0 / kPi;
+      pose.horizon_deg = static_cast<int>(std::clamp(std::round(pitch / 30.0) * 30.0, -30.0, 60.0));
+      const double f = visible_fraction(pose);
+      if (!best || f > best->fraction) best = Best{pose, f};
+    }
+  }
+  return best;
+}
+
+}  // namespace aos::sim

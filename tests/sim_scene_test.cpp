@@ -1,0 +1,171 @@
+// Scene generation: determinism, the target's uniqueness, validity of every room for many
+// seeds (no interpenetration, targets resting on supports, free start poses, targets
+// visible from some free pose) and bad input.
+#include <algorithm>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "geometry/box_iou.h"
+#include "src/common/error.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace aos::sim {
+namespace {
+
+bool is_structure(Category c) { return c <= Category::kWindow; }
+
+// Seeds per room for the validity sweep (issue 3 asks for 200).
+constexpr int kSeedsPerRoom = 200;
+
+struct Report {
+  int scenes = 0, pairs_checked = 0;
+  double min_best_fraction = 1.0;
+  std::string failure;
+};
+
+void check_scene(const Scene& scene, Report& report) {
+  auto fail = [&](const std::string& what) {
+    if (report.failure.empty()) {
+      report.failure = "room " + std::to_string(scene.spec.room) + " seed " + std::to_string(scene.spec.seed) +
+                       " target " + std::string(category_name(scene.spec.target)) + ": " + what;
+    }
+  };
+  // Exactly one object of the target category, and it is the target.
+  int count = 0;
+  for (const SceneObject& o : scene.objects) count += o.category == scene.spec.target;
+  if (count != 1) fail("has " + std::to_string(count) + " objects of the target category");
+  const SceneObject& target = scene.object(scene.target_instance);
+  if (target.category != scene.spec.target) fail("target instance has the wrong category");
+
+  // No two objects interpenetrate (rugs are decals under furniture; structure bounds the
+  // room). Parts of one object may overlap each other.
+  std::vector<std::pair<const SceneObject*, const geometry::OrientedBox*>> parts;
+  for (const SceneObject& o : scene.objects) {
+    if (is_structure(o.category) || o.category == Category::kRug) continue;
+    for (const auto& p : o.parts) parts.emplace_back(&o, &p);
+  }
+  for (size_t i = 0; i < parts.size(); ++i) {
+    for (size_t j = i + 1; j < parts.size(); ++j) {
+      if (parts[i].first == parts[j].first) continue;
+      const geometry::OrientedBox& a = *parts[i].second;
+      const geometry::OrientedBox& b = *parts[j].second;
+      const double reach = 0.5 * (a.size.norm() + b.size.norm());
+      if ((a.center - b.center).squaredNorm() > reach * reach) continue;
+      ++report.pairs_checked;
+      const double v = geometry::box_iou_fast(a, b).intersection_volume;
+      if (v > 1e-9) {
+        fail(std::string(category_name(parts[i].first->category)) + " " + std::to_string(parts[i].first->instance_id) +
+             " interpenetrates " + std::string(category_name(parts[j].first->category)) + " " +
+             std::to_string(parts[j].first->instance_id) + " (" + std::to_string(v) + " m3)");
+      }
+    }
+  }
+
+  // The target rests on its support: its lowest point at the top of a part of the support
+  // (the floor at y = 0) that lies under the target (a newspaper may bridge two cushions).
+  const double bottom = target.box.center.y() - target.box.size.y() / 2;
+  if (target.support == 0) {
+    if (std::abs(bottom) > 1e-6) fail("target on the floor floats at y = " + std::to_string(bottom));
+  } else {
+    bool rests = false;
+    for (const auto& part : scene.object(target.support).parts) {
+      const double top = part.center.y() + part.size.y() / 2;
+      const Eigen::Vector3d local = part.rotation.transpose() * (target.box.center - part.center);
+      const double reach = 0.5 * std::min(target.box.size.x(), target.box.size.z());
+      if (std::abs(top - bottom) < 1e-6 && std::abs(local.x()) <= part.size.x() / 2 + reach &&
+          std::abs(local.z()) <= part.size.z() / 2 + reach) {
+        rests = true;
+      }
+    }
+    if (!rests) fail("target does not rest on its support " + std::to_string(target.support));
+  }
+
+  // A free start pose and a free pose that sees the target.
+  const geometry::FreeSpace space(scene.room);
+  const AgentPose start = default_start_pose(scene, space, scene.spec.seed);
+  if (!space.is_free({start.x, start.z})) fail("start pose is not free");
+  TargetViewOptions options;
+  options.samples = 64;
+  const TargetViews views(scene, geometry::PinholeCamera{}, options);
+  const auto best = views.best_view(space);
+  if (!best || !(best->fraction > 0.0)) fail("target is not visible from any candidate free pose");
+  if (best) report.min_best_fraction = std::min(report.min_best_fraction, best->fraction);
+  ++report.scenes;
+}
+
+TEST(SceneValidity, EveryRoomManySeeds) {
+  // Two threads, each a half of the rooms.
+  Report reports[2];
+  auto work = [&](int half) {
+    for (int room = 1 + half; room <= kRoomCount; room += 2) {
+      for (int seed = 0; seed < kSeedsPerRoom; ++seed) {
+        const Category target = target_categories()[(room + seed) % 6];
+        check_scene(generate_scene(SceneSpec{room, static_cast<std::uint64_t>(seed), target}), reports[half]);
+        if (!reports[half].failure.empty()) return;
+      }
+    }
+  };
+  std::thread other(work, 1);
+  work(0);
+  other.join();
+  for (const Report& r : reports) EXPECT_EQ(r.failure, "");
+  EXPECT_EQ(reports[0].scenes + reports[1].scenes, kRoomCount * kSeedsPerRoom);
+  EXPECT_GT(reports[0].pairs_checked + reports[1].pairs_checked, 100000);
+  RecordProperty("min_best_visible_fraction",
+                 std::to_string(std::min(reports[0].min_best_fraction, reports[1].min_best_fraction)));
+}
+
+TEST(Scene, DeterministicInRoomSeedAndTarget) {
+  const Scene a = generate_scene(SceneSpec{5, 42, Category::kNewspaper});
+  const Scene b = generate_scene(SceneSpec{5, 42, Category::kNewspaper});
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  ASSERT_EQ(a.mesh.positions.size(), b.mesh.positions.size());
+  EXPECT_TRUE(std::equal(a.mesh.positions.begin(), a.mesh.positions.end(), b.mesh.positions.begin()));
+  const Scene c = generate_scene(SceneSpec{5, 43, Category::kNewspaper});
+  EXPECT_FALSE(a.mesh.positions.size() == c.mesh.positions.size() &&
+               std::equal(a.mesh.positions.begin(), a.mesh.positions.end(), c.mesh.positions.begin()));
+}
+
+TEST(Scene, RoomsHaveTheSpecifiedShapeAndContents) {
+  int l_shaped = 0;
+  for (int room = 1; room <= kRoomCount; ++room) {
+    const Scene s = generate_scene(SceneSpec{room, 0, Category::kBox});
+    double area = 0;
+    const auto& f = s.room.floor;
+    for (size_t i = 0, j = f.size() - 1; i < f.size(); j = i++) area += f[j].x() * f[i].y() - f[i].x() * f[j].y();
+    area /= 2;
+    EXPECT_GE(area, 20.0) << room;
+    EXPECT_LE(area, 70.0) << room;
+    EXPECT_GE(s.room.wall_height_m, 2.4);
+    EXPECT_LE(s.room.wall_height_m, 3.0);
+    l_shaped += f.size() == 6;
+    int sofas = 0, distractors = 0;
+    for (const SceneObject& o : s.objects) {
+      sofas += o.category == Category::kSofa;
+      distractors += o.category >= Category::kBook;
+    }
+    EXPECT_EQ(sofas, 1) << room;
+    EXPECT_GE(distractors, 5) << room;
+  }
+  EXPECT_EQ(l_shaped, 10);
+}
+
+TEST(Scene, BadInput) {
+  try {
+    generate_scene(SceneSpec{31, 0, Category::kBox});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "room must be in 1..30, got 31");
+  }
+  EXPECT_THROW(generate_scene(SceneSpec{1, 0, Category::kSofa}), InputError);
+  EXPECT_EQ(target_category("GarbageCan"), Category::kGarbageCan);
+  EXPECT_FALSE(target_category("garbagecan").has_value());
+  Env env;
+  EXPECT_THROW(env.reset(SceneSpec{1, 0, Category::kBox}, AgentPose{-5, -5, 0, 0}), InputError);
+  EXPECT_THROW(env.reset(SceneSpec{1, 0, Category::kBox}, AgentPose{1, 1, 0, 45}), InputError);
+}
+
+}  // namespace
+}  // namespace aos::sim
