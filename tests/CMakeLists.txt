@@ -20,10 +20,11 @@ target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV
 target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
-add_executable(cli_tests aos_iou_cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE GTest::gtest_main aos_warnings)
-target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>")
-add_dependencies(cli_tests aos_iou)
+add_executable(cli_tests aos_iou_cli_test.cpp aos_sim_cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} aos_warnings)
+target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>"
+                                             AOS_SIM_BINARY="$<TARGET_FILE:aos_sim>")
+add_dependencies(cli_tests aos_iou aos_sim)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).

@@ -16,6 +16,7 @@
 #include "src/common/random.h"
 #include "src/sim/env.h"
 #include "src/sim/image_io.h"
+#include "src/sim/target_view.h"
 
 namespace {
 
@@ -107,10 +108,20 @@ int run_walk(const Flags& flags) {
     throw InputError("--room: must be in 1..30, got " + std::to_string(flags.room));
   }
   const std::vector<Action> actions = parse_actions(flags.actions);
+  const EnvOptions options = env_options(flags);
+  auto built = std::make_shared<const Scene>(generate_scene(SceneSpec{flags.room, flags.seed, *target}));
   std::optional<AgentPose> start;
-  if (!flags.start.empty()) start = parse_start(flags.start);
-  Env env(env_options(flags));
-  Observation o = env.reset(SceneSpec{flags.room, flags.seed, *target}, start);
+  if (flags.start == "target") {
+    // Inspection aid (uses ground truth): start at the best free view of the target.
+    const aos::geometry::FreeSpace space(built->room, options.agent.body);
+    const auto best = TargetViews(*built, options.camera).best_view(space);
+    if (!best) throw InputError("--start target: no free pose sees the target");
+    start = best->pose;
+  } else if (!flags.start.empty()) {
+    start = parse_start(flags.start);
+  }
+  Env env(options);
+  Observation o = env.reset(built, start);
   const std::filesystem::path dir(flags.out);
   std::filesystem::create_directories(dir);
   const double camera_height = env.options().agent.camera_height_m;
@@ -174,7 +185,7 @@ int main(int argc, char** argv) {
   app.add_option("--room", flags.room, "Room number, 1..30");
   app.add_option("--seed", flags.seed, "Sample seed: appearance, layout, positions");
   app.add_option("--target", flags.target, "Box, Newspaper, GarbageCan, WateringCan, HousePlant or Statue");
-  app.add_option("--start", flags.start, "\"x,z,yaw_deg,horizon_deg\"; default: derived from the seed");
+  app.add_option("--start", flags.start, "\"x,z,yaw_deg,horizon_deg\", or \"target\" for the best view of the target; default: derived from the seed");
   app.add_option("--actions", flags.actions, "Comma-separated actions, e.g. MoveAhead,RotateLeft,LookDown");
   app.add_option("--width", flags.width, "Image width in pixels (default 300)");
   app.add_option("--height", flags.height, "Image height in pixels (default 300)");

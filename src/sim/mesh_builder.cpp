@@ -18,7 +18,9 @@ std::uint8_t to_byte(float x) {
 float shade(const Eigen::Vector3f& n) {
   static const Eigen::Vector3f kKey = Eigen::Vector3f(0.45f, 0.8f, 0.35f).normalized();
   static const Eigen::Vector3f kFill = Eigen::Vector3f(-0.5f, 0.25f, -0.6f).normalized();
-  return 0.38f + 0.52f * std::max(0.0f, n.dot(kKey)) + 0.2f * std::max(0.0f, n.dot(kFill));
+  // A sky term keeps down-facing surfaces (the ceiling) from going black.
+  return 0.42f + 0.48f * std::max(0.0f, n.dot(kKey)) + 0.2f * std::max(0.0f, n.dot(kFill)) +
+         0.12f * std::max(0.0f, -n.y());
 }
 
 MeshBuilder::MeshBuilder(RenderMesh& mesh, std::uint16_t instance,

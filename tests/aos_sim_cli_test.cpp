@@ -1,0 +1,117 @@
+// The aos_sim binary end to end: the files of a walk, their formats, and bad input.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class AosSimCli : public testing::Test {
+ protected:
+  fs::path dir = fs::temp_directory_path() / ("aos_sim_cli_" + std::to_string(::getpid()) + "_" +
+                                              testing::UnitTest::GetInstance()->current_test_info()->name());
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+  Outcome run(const std::string& args) {
+    const std::string cmd = std::string(AOS_SIM_BINARY) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                            (dir / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+  }
+};
+
+TEST_F(AosSimCli, WalkWritesImagesSceneAndPoses) {
+  const fs::path out = dir / "walk";
+  const Outcome r = run("--room 2 --seed 5 --target GarbageCan --actions MoveAhead,RotateLeft,LookDown "
+                        "--width 64 --height 48 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (int step = 0; step <= 3; ++step) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%03d.png", step);
+    const cv::Mat rgb = cv::imread((out / (std::string("rgb_") + name)).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth = cv::imread((out / (std::string("depth_") + name)).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat seg = cv::imread((out / (std::string("seg_") + name)).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(rgb.type(), CV_8UC3);
+    ASSERT_EQ(depth.type(), CV_16UC1);
+    ASSERT_EQ(seg.type(), CV_16UC1);
+    EXPECT_EQ(rgb.cols, 64);
+    EXPECT_EQ(rgb.rows, 48);
+    double min_depth, max_depth;
+    cv::minMaxLoc(depth, &min_depth, &max_depth);
+    EXPECT_GT(min_depth, 0);       // a closed room: every pixel sees something
+    EXPECT_LT(max_depth, 15000);   // millimetres
+  }
+  EXPECT_TRUE(fs::exists(out / "topdown.png"));
+  const auto scene = nlohmann::json::parse(slurp(out / "scene.json"));
+  EXPECT_EQ(scene["room"], 2);
+  EXPECT_EQ(scene["target"], "GarbageCan");
+  int targets = 0;
+  for (const auto& o : scene["objects"]) {
+    EXPECT_EQ(o["center"].size(), 3u);
+    EXPECT_EQ(o["size"].size(), 3u);
+    targets += o["category"] == "GarbageCan";
+  }
+  EXPECT_EQ(targets, 1);
+  std::istringstream poses(slurp(out / "poses.jsonl"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(poses, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["step"], lines);
+    EXPECT_DOUBLE_EQ(j["y"].get<double>(), 1.575);
+    ++lines;
+  }
+  EXPECT_EQ(lines, 4);
+}
+
+TEST_F(AosSimCli, BadInputIsOneLineAndExitTwo) {
+  const std::string out = " --out " + (dir / "x").string();
+  Outcome r = run("--room 31 --target Box" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "aos_sim: --room: must be in 1..30, got 31\n");
+  r = run("--room 1 --target Sofa" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err,
+            "aos_sim: --target: unknown category 'Sofa' (Box, Newspaper, GarbageCan, WateringCan, HousePlant, Statue)\n");
+  r = run("--room 1 --target Box --actions MoveAhead,Jump" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown action 'Jump'"), std::string::npos);
+  r = run("--room 1 --target Box --start -3,-3,0,0" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "aos_sim: start pose (-3, -3) is not free: the agent's disc overlaps an obstacle or leaves the floor\n");
+  r = run("--room 1 --target Box --start 1,1,0,45" + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "aos_sim: start horizon_deg must be -30, 0, 30 or 60, got 45\n");
+  EXPECT_FALSE(fs::exists(dir / "x" / "scene.json"));
+}
+
+TEST_F(AosSimCli, BenchPrintsStepsPerSecondLast) {
+  const Outcome r = run("--bench --steps 300 --width 32 --height 32");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string last = r.out.substr(r.out.rfind("steps_per_second: "));
+  EXPECT_GT(std::stod(last.substr(18)), 0.0);
+}
+
+}  // namespace
