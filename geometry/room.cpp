@@ -264,7 +264,8 @@ bool FreeSpace::is_move_free(const Eigen::Vector2d& from, const Eigen::Vector2d&
   if (!is_free(from) || !is_free(to)) return false;
   const Impl& m = *impl_;
   if (!m.segment_clear_of_edges(from, to, m.room.floor)) return false;
-  const Box2 swept = bounds({from, to}, 0.0);
+  const Box2 swept{std::min(from.x(), to.x()), std::min(from.y(), to.y()), std::max(from.x(), to.x()),
+                   std::max(from.y(), to.y())};  // no allocation: this runs every step
   for (const Impl::Blocker& blocker : m.blockers) {
     if (!blocker.box.overlaps(swept)) continue;
     if (!m.segment_clear_of_edges(from, to, blocker.obstacle->footprint)) return false;

@@ -20,6 +20,10 @@ target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV
 target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
+add_executable(sim_alloc_tests sim_alloc_test.cpp)
+target_link_libraries(sim_alloc_tests PRIVATE aos_simulator GTest::gtest_main aos_warnings)
+gtest_discover_tests(sim_alloc_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(cli_tests aos_iou_cli_test.cpp aos_sim_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} aos_warnings)
 target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>"
@@ -35,3 +39,6 @@ set_target_properties(iou_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 add_executable(geometry_bench bench/geometry_bench.cpp)
 target_link_libraries(geometry_bench PRIVATE aos_geometry benchmark::benchmark aos_warnings)
 set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(sim_bench bench/sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE aos_simulator benchmark::benchmark aos_warnings)
+set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
