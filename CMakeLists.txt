@@ -29,6 +29,7 @@ target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_subdirectory(src/common)
 add_subdirectory(geometry)
 add_subdirectory(src/sim)
+add_subdirectory(src/benchmark)
 add_subdirectory(src/cli)
 
 if(AOS_BUILD_TESTS)

@@ -1,0 +1,152 @@
+#include "src/benchmark/episode_log.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/box_iou.h"
+#include "src/common/error.h"
+
+namespace aos::benchmark {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json box_json(const geometry::OrientedBox& b) {
+  // Boxes in logs are yaw boxes: yaw recovered from the rotation's first column.
+  const double yaw = std::atan2(-b.rotation(2, 0), b.rotation(0, 0));
+  return Json{{"center", {b.center.x(), b.center.y(), b.center.z()}},
+              {"size", {b.size.x(), b.size.y(), b.size.z()}},
+              {"yaw", yaw}};
+}
+
+geometry::OrientedBox box_from_json(const Json& j, const std::string& where) {
+  try {
+    const auto& c = j.at("center");
+    const auto& s = j.at("size");
+    if (c.size() != 3 || s.size() != 3) throw InputError("center and size need 3 numbers");
+    return geometry::box_from_yaw({c[0].get<double>(), c[1].get<double>(), c[2].get<double>()},
+                                  {s[0].get<double>(), s[1].get<double>(), s[2].get<double>()},
+                                  j.at("yaw").get<double>());
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  } catch (const Json::exception& e) {
+    throw InputError(where + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string episode_json_line(const EpisodeRecord& r) {
+  Json j;
+  j["sample_id"] = r.sample_id;
+  j["difficulty"] = r.difficulty;
+  j["oracle_length"] = r.oracle_length;
+  j["target_box"] = box_json(r.target_box);
+  j["stop_step"] = r.stop_step ? Json(*r.stop_step) : Json(nullptr);
+  Json actions = Json::array();
+  Json steps = Json::array();
+  for (const StepRecord& s : r.steps) {
+    if (!s.action.empty()) actions.push_back(s.action);
+    Json step;
+    step["t"] = s.t;
+    step["box"] = s.prediction ? box_json(*s.prediction) : Json(nullptr);
+    step["iou"] = s.iou;
+    step["confidence"] = s.confidence;
+    steps.push_back(step);
+  }
+  j["actions"] = actions;
+  j["steps"] = steps;
+  return j.dump();
+}
+
+std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::string& source) {
+  std::vector<EpisodeRecord> records;
+  int line_number = 0;
+  while (!text.empty()) {
+    const size_t nl = text.find('\n');
+    const std::string line(text.substr(0, nl));
+    text = nl == std::string_view::npos ? std::string_view() : text.substr(nl + 1);
+    ++line_number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = source + ":" + std::to_string(line_number);
+    Json j;
+    try {
+      j = Json::parse(line);
+    } catch (const Json::exception&) {
+      throw InputError(where + ": not valid JSON");
+    }
+    EpisodeRecord r;
+    try {
+      r.sample_id = j.at("sample_id").get<std::string>();
+      r.difficulty = j.at("difficulty").get<std::string>();
+      r.oracle_length = j.at("oracle_length").get<int>();
+      r.target_box = box_from_json(j.at("target_box"), where + ": target_box");
+      if (!j.at("stop_step").is_null()) r.stop_step = j.at("stop_step").get<int>();
+      const auto& actions = j.at("actions");
+      int index = 0;
+      for (const auto& s : j.at("steps")) {
+        StepRecord step;
+        step.t = s.at("t").get<int>();
+        if (!s.at("box").is_null()) step.prediction = box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
+        step.iou = s.at("iou").get<double>();
+        step.confidence = s.at("confidence").get<double>();
+        // Action i was taken after step i + 1; the last step has none.
+        if (index < static_cast<int>(actions.size())) step.action = actions[index].get<std::string>();
+        ++index;
+        r.steps.push_back(step);
+      }
+    } catch (const Json::exception& e) {
+      throw InputError(where + ": " + e.what());
+    }
+    if (r.stop_step && (*r.stop_step < 1 || *r.stop_step > static_cast<int>(r.steps.size()))) {
+      throw InputError(where + ": stop_step " + std::to_string(*r.stop_step) + " is outside 1.." +
+                       std::to_string(r.steps.size()));
+    }
+    records.push_back(std::move(r));
+  }
+  return records;
+}
+
+std::vector<EpisodeRecord> read_episode_log(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_episode_log(s.str(), path.string());
+}
+
+int rescore_exact(std::vector<EpisodeRecord>& records) {
+  int changed = 0;
+  for (EpisodeRecord& r : records) {
+    for (StepRecord& s : r.steps) {
+      const double iou = s.prediction ? geometry::box_iou_exact(*s.prediction, r.target_box).iou : 0.0;
+      if (std::abs(iou - s.iou) > 1e-12) ++changed;
+      s.iou = iou;
+    }
+  }
+  return changed;
+}
+
+std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {
+  std::string out = "| T | subset | episodes | R (%) | 95% CI | MIoU (%) | MEL | SPL (%) |\n"
+                    "|---|---|---|---|---|---|---|---|\n";
+  char row[256];
+  for (const int T : budgets) {
+    for (const char* subset : {"all", "easy", "moderate", "hard"}) {
+      const Metrics m = compute_metrics(records, T, std::string(subset) == "all" ? "" : subset);
+      if (m.episodes == 0) continue;
+      std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f |\n", T, subset,
+                    m.episodes, m.recall.value, m.recall.ci_low, m.recall.ci_high, m.miou.value, m.mel.value,
+                    m.spl.value);
+      out += row;
+    }
+  }
+  return out;
+}
+
+}  // namespace aos::benchmark

@@ -1,0 +1,28 @@
+#pragma once
+// Episode logs: one JSON object a line (docs/formats.md, "Episode log").
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "src/benchmark/episode.h"
+
+namespace aos::benchmark {
+
+/// One line (no newline) for a record.
+std::string episode_json_line(const EpisodeRecord& record);
+
+/// Parses a log; `source` names the file in errors "SOURCE:LINE: problem".
+/// @throws InputError for malformed JSON, missing or mistyped fields, bad boxes.
+std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::string& source);
+std::vector<EpisodeRecord> read_episode_log(const std::filesystem::path& path);
+
+/// Recomputes every step's IoU with the exact method (returns how many changed by more
+/// than 1e-12).
+int rescore_exact(std::vector<EpisodeRecord>& records);
+
+/// A markdown table of R, MIoU, MEL, SPL at each budget, overall and per difficulty.
+std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
+
+}  // namespace aos::benchmark
