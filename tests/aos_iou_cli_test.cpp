@@ -83,6 +83,24 @@ TEST_F(AosIouCli, BadRowExitsTwoAndWritesNothing) {
   EXPECT_EQ(files, 0);  // neither out.csv nor a temporary
 }
 
+TEST_F(AosIouCli, EpisodesAreRescoredExactly) {
+  // One episode that stops at step 2 with the true box but a logged IoU of 0.1.
+  write("log.jsonl",
+        "{\"sample_id\":\"a\",\"difficulty\":\"easy\",\"oracle_length\":1,"
+        "\"target_box\":{\"center\":[1,0.5,2],\"size\":[0.4,0.4,0.4],\"yaw\":0.3},\"stop_step\":2,"
+        "\"actions\":[\"MoveAhead\"],\"steps\":[{\"t\":1,\"box\":null,\"iou\":0,\"confidence\":0},"
+        "{\"t\":2,\"box\":{\"center\":[1,0.5,2],\"size\":[0.4,0.4,0.4],\"yaw\":0.3},\"iou\":0.1,"
+        "\"confidence\":0.9}]}\n");
+  const Outcome r = run("--episodes " + (dir / "log.jsonl").string() + " --T 10");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("steps_rescored_differently: 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 10 | all | 1 | 100.00 |"), std::string::npos) << r.out;
+  write("bad.jsonl", "{oops\n");
+  const Outcome bad = run("--episodes " + (dir / "bad.jsonl").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.err, (dir / "bad.jsonl").string() + ":1: not valid JSON\n");
+}
+
 TEST_F(AosIouCli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("--a 0,0,0,1,1,1,0").code, 2);  // --a needs --b

@@ -1,6 +1,6 @@
 # One thin main per tool. CLI11 is slow to compile (~11 s a TU): only here.
 add_executable(aos_iou aos_iou.cpp)
-target_link_libraries(aos_iou PRIVATE aos_geometry CLI11::CLI11 aos_warnings)
+target_link_libraries(aos_iou PRIVATE aos_geometry aos_benchmark CLI11::CLI11 aos_warnings)
 set_target_properties(aos_iou PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(aos_sim aos_sim.cpp)

@@ -10,6 +10,7 @@
 
 #include "geometry/box_iou.h"
 #include "geometry/box_pair_csv.h"
+#include "src/benchmark/episode_log.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 
@@ -19,11 +20,42 @@ using aos::InputError;
 using namespace aos::geometry;
 
 struct Flags {
-  std::string a, b, pairs, out, method = "exact", format = "boxes";
+  std::string a, b, pairs, out, method = "exact", format = "boxes", episodes, budgets = "10,20,30";
   bool check = false;
 };
 
+std::vector<int> parse_budgets(const std::string& text) {
+  std::vector<int> budgets;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma - start);
+    try {
+      size_t used = 0;
+      const int t = std::stoi(item, &used);
+      if (used != item.size() || t < 1) throw std::invalid_argument(item);
+      budgets.push_back(t);
+    } catch (const std::exception&) {
+      throw InputError("--T: expected positive integers like 10,20,30, got '" + text + "'");
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return budgets;
+}
+
+// Re-scores an episode log with the exact IoU and prints the paper's metrics.
+int run_episodes(const Flags& flags) {
+  std::vector<aos::benchmark::EpisodeRecord> records = aos::benchmark::read_episode_log(flags.episodes);
+  const std::vector<int> budgets = parse_budgets(flags.budgets);
+  const int changed = aos::benchmark::rescore_exact(records);
+  std::printf("episodes: %zu\nsteps_rescored_differently: %d\n\n%s", records.size(), changed,
+              aos::benchmark::metrics_table(records, budgets).c_str());
+  return 0;
+}
+
 int run(const Flags& flags) {
+  if (!flags.episodes.empty()) return run_episodes(flags);
   const IouMethod method = flags.method == "fast" ? IouMethod::kFast : IouMethod::kExact;
   if (!flags.a.empty()) {
     if (flags.format != "boxes") throw InputError("--format corners applies to --pairs only");
@@ -87,14 +119,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"boxes", "corners"}));
   app.add_option("--out", flags.out, "Write iou,inter_volume,union_volume here (atomically)");
   app.add_flag("--check", flags.check, "Compute both methods and print the largest |exact - fast|");
+  auto* episodes = app.add_option("--episodes", flags.episodes,
+                                  "Re-score an episode log (JSONL, docs/formats.md) with the exact IoU");
+  app.add_option("--T", flags.budgets, "Budgets for --episodes (default 10,20,30)");
+  episodes->excludes(a)->excludes(b)->excludes(pairs);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  if (flags.a.empty() && flags.pairs.empty()) {
-    std::cerr << "aos_iou: give --a and --b, or --pairs FILE.csv (see --help)\n";
+  if (flags.a.empty() && flags.pairs.empty() && flags.episodes.empty()) {
+    std::cerr << "aos_iou: give --a and --b, --pairs FILE.csv or --episodes LOG.jsonl (see --help)\n";
     return 2;
   }
   try {
