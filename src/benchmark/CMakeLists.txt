@@ -2,6 +2,7 @@
 add_library(aos_benchmark STATIC
   episode_log.cpp
   metrics.cpp
+  oracle.cpp
   runner.cpp
 )
 target_include_directories(aos_benchmark PUBLIC ${PROJECT_SOURCE_DIR})
