@@ -21,6 +21,7 @@ find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 # Warnings for our own targets only (never global flags).
 add_library(aos_warnings INTERFACE)

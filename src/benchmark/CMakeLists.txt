@@ -1,9 +1,11 @@
 # aos_benchmark: samples, metrics, episode logs, the episode runner (Algorithm 1).
 add_library(aos_benchmark STATIC
+  benchmark_config.cpp
   episode_log.cpp
   metrics.cpp
   oracle.cpp
   runner.cpp
+  sample.cpp
 )
 target_include_directories(aos_benchmark PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_benchmark PUBLIC aos_simulator PRIVATE aos_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(aos_benchmark PUBLIC aos_simulator PRIVATE aos_warnings nlohmann_json::nlohmann_json yaml-cpp)

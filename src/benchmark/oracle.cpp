@@ -68,8 +68,13 @@ OracleResult find_shortest_view(const sim::AgentPose& start, const geometry::Fre
     return d <= 0.0 ? 0 : static_cast<int>(std::ceil(d / step - 1e-9));
   };
   // Cheap part of the goal test first; visibility (hundreds of rays) only when it passes.
+  const double tan_h = 2.0 * views.camera().tan_half_hfov(), tan_v = 2.0 * views.camera().tan_half_vfov();
   auto goal = [&](const sim::AgentPose& p, double& fraction) {
     if (!is_goal(p, 1.0, target_center, viewpoints, options)) return false;
+    // A target whose centre is far outside the image (beyond twice the half-angle
+    // tangents) cannot show the configured fraction: skip the rays.
+    const Eigen::Vector3d c = sim::camera_pose_of(p, views.agent()).inverse() * target_center;
+    if (!(c.z() > 0.0) || std::abs(c.x()) > tan_h * c.z() || std::abs(c.y()) > tan_v * c.z()) return false;
     ++result.visibility_queries;
     fraction = views.visible_fraction(p);
     return fraction >= options.min_visible_fraction;

@@ -31,9 +31,18 @@ double TargetViews::visible_fraction(const AgentPose& pose) const {
 }
 
 std::optional<TargetViews::Best> TargetViews::best_view(const geometry::FreeSpace& free_space) const {
+  std::optional<Best> best;
+  for (const Best& b : good_views(free_space, -1.0)) {
+    if (!best || b.fraction > best->fraction) best = b;
+  }
+  return best;
+}
+
+std::vector<TargetViews::Best> TargetViews::good_views(const geometry::FreeSpace& free_space,
+                                                       double min_fraction) const {
   const SceneObject& target = scene_.object(scene_.target_instance);
   const Eigen::Vector3d c = target.box.center;
-  std::optional<Best> best;
+  std::vector<Best> views;
   for (double r = options_.min_distance_m; r <= options_.max_distance_m + 1e-9; r += options_.ring_step_m) {
     for (int k = 0; k < options_.angles; ++k) {
       const double a = 2 * kPi * k / options_.angles;
@@ -48,10 +57,10 @@ std::optional<TargetViews::Best> TargetViews::best_view(const geometry::FreeSpac
       const double pitch = std::atan2(agent_.camera_height_m - c.y(), r) * 180.0 / kPi;
       pose.horizon_deg = static_cast<int>(std::clamp(std::round(pitch / 30.0) * 30.0, -30.0, 60.0));
       const double f = visible_fraction(pose);
-      if (!best || f > best->fraction) best = Best{pose, f};
+      if (f >= min_fraction) views.push_back(Best{pose, f});
     }
   }
-  return best;
+  return views;
 }
 
 }  // namespace aos::sim

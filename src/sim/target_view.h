@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "geometry/room.h"
 #include "geometry/visibility.h"
@@ -30,6 +31,9 @@ class TargetViews {
   TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options = {},
               AgentOptions agent = {});
 
+  const geometry::PinholeCamera& camera() const { return camera_; }
+  const AgentOptions& agent() const { return agent_; }
+
   /// Visible fraction of the target from an agent pose.
   double visible_fraction(const AgentPose& pose) const;
 
@@ -40,6 +44,10 @@ class TargetViews {
   /// The free pose (yaw a multiple of 45 deg facing the target, any horizon) with the
   /// largest visible fraction among the candidates; nullopt if no candidate is free.
   std::optional<Best> best_view(const geometry::FreeSpace& free_space) const;
+
+  /// Every free candidate seeing at least `min_fraction` of the target, in candidate order
+  /// (rings outwards, angles counter-clockwise).
+  std::vector<Best> good_views(const geometry::FreeSpace& free_space, double min_fraction) const;
 
  private:
   const Scene& scene_;

@@ -1,0 +1,274 @@
+#include "src/benchmark/sample.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "src/benchmark/oracle.h"
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace aos::benchmark {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+constexpr double kPi = 3.14159265358979323846;
+
+Json pose_json(const sim::AgentPose& p) {
+  return Json{{"x", p.x}, {"z", p.z}, {"yaw_deg", p.yaw_deg}, {"horizon_deg", p.horizon_deg}};
+}
+
+sim::AgentPose pose_from(const Json& j) {
+  sim::AgentPose p;
+  p.x = j.at("x").get<double>();
+  p.z = j.at("z").get<double>();
+  p.yaw_deg = j.at("yaw_deg").get<double>();
+  p.horizon_deg = j.at("horizon_deg").get<int>();
+  return p;
+}
+
+std::uint64_t split_salt(const std::string& name) {
+  std::uint64_t h = 0;
+  for (const char c : name) h = h * 131 + static_cast<unsigned char>(c);
+  return h;
+}
+
+std::string difficulty_of(const Sample& s, const BenchmarkConfig& config, const Eigen::Vector3d& target) {
+  const double yaw = s.start.yaw_deg * kPi / 180.0;
+  const Eigen::Vector2d forward(std::sin(yaw), std::cos(yaw));
+  const Eigen::Vector2d to_target = Eigen::Vector2d(target.x() - s.start.x, target.z() - s.start.z).normalized();
+  const double angle = std::acos(std::clamp(forward.dot(to_target), -1.0, 1.0)) * 180.0 / kPi;
+  const bool near_view = s.start_visible_fraction > 0.0 || angle <= config.difficulty.easy_near_view_deg;
+  if (near_view && s.oracle_length <= config.difficulty.easy_max_oracle_length) return "easy";
+  if (s.oracle_length <= config.difficulty.moderate_max_oracle_length) return "moderate";
+  return "hard";
+}
+
+}  // namespace
+
+std::string sample_json_line(const Sample& s) {
+  Json j;
+  j["id"] = s.id;
+  j["split"] = s.split;
+  j["room"] = s.room;
+  j["target"] = std::string(sim::category_name(s.target));
+  j["seed"] = s.seed;
+  j["start"] = pose_json(s.start);
+  j["difficulty"] = s.difficulty;
+  j["oracle_length"] = s.oracle_length;
+  Json actions = Json::array();
+  for (const sim::Action a : s.oracle_actions) actions.push_back(std::string(sim::action_name(a)));
+  j["oracle_actions"] = actions;
+  j["target_box"] = Json{{"center", {s.target_box.center.x(), s.target_box.center.y(), s.target_box.center.z()}},
+                         {"size", {s.target_box.size.x(), s.target_box.size.y(), s.target_box.size.z()}},
+                         {"yaw", s.target_yaw}};
+  Json vp = pose_json(s.viewpoint);
+  vp["visible_fraction"] = s.viewpoint_visible_fraction;
+  j["viewpoint"] = vp;
+  j["start_visible_fraction"] = s.start_visible_fraction;
+  return j.dump();
+}
+
+std::vector<Sample> parse_samples(const std::string& text, const std::string& source) {
+  std::vector<Sample> samples;
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = source + ":" + std::to_string(number);
+    Json j;
+    try {
+      j = Json::parse(line);
+    } catch (const Json::exception&) {
+      throw InputError(where + ": not valid JSON");
+    }
+    Sample s;
+    try {
+      s.id = j.at("id").get<std::string>();
+      s.split = j.at("split").get<std::string>();
+      s.room = j.at("room").get<int>();
+      const auto target = sim::target_category(j.at("target").get<std::string>());
+      if (!target) throw InputError(where + ": unknown target '" + j.at("target").get<std::string>() + "'");
+      s.target = *target;
+      s.seed = j.at("seed").get<std::uint64_t>();
+      s.start = pose_from(j.at("start"));
+      s.difficulty = j.at("difficulty").get<std::string>();
+      s.oracle_length = j.at("oracle_length").get<int>();
+      for (const auto& a : j.at("oracle_actions")) {
+        const auto action = sim::action_from_name(a.get<std::string>());
+        if (!action) throw InputError(where + ": unknown action '" + a.get<std::string>() + "'");
+        s.oracle_actions.push_back(*action);
+      }
+      const auto& box = j.at("target_box");
+      const auto& c = box.at("center");
+      const auto& z = box.at("size");
+      s.target_yaw = box.at("yaw").get<double>();
+      s.target_box = geometry::box_from_yaw({c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()},
+                                            {z.at(0).get<double>(), z.at(1).get<double>(), z.at(2).get<double>()},
+                                            s.target_yaw);
+      s.viewpoint = pose_from(j.at("viewpoint"));
+      s.viewpoint_visible_fraction = j.at("viewpoint").at("visible_fraction").get<double>();
+      s.start_visible_fraction = j.at("start_visible_fraction").get<double>();
+    } catch (const Json::exception& e) {
+      throw InputError(where + ": " + e.what());
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      throw InputError(message.rfind(source, 0) == 0 ? message : where + ": " + message);
+    }
+    if (static_cast<int>(s.oracle_actions.size()) != s.oracle_length) {
+      throw InputError(where + ": oracle_length " + std::to_string(s.oracle_length) + " but " +
+                       std::to_string(s.oracle_actions.size()) + " oracle_actions");
+    }
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+std::vector<Sample> read_samples(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_samples(s.str(), path.string());
+}
+
+Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int index) {
+  const int rooms = split.last_room - split.first_room + 1;
+  Sample s;
+  char id[32];
+  std::snprintf(id, sizeof id, "%s-%05d", split.name.c_str(), index);
+  s.id = id;
+  s.split = split.name;
+  s.room = split.first_room + index % rooms;
+  s.target = sim::target_categories()[(index / rooms) % 6];
+  OracleOptions oracle = config.oracle;
+  oracle.max_length = split.max_oracle_length;
+  sim::TargetViewOptions view_options;
+  view_options.samples = config.visibility_samples;
+  view_options.min_distance_m = std::max(0.5, oracle.min_range_m);
+  view_options.max_distance_m = oracle.max_range_m;
+  view_options.ring_step_m = 0.5;
+  view_options.angles = 16;
+  const std::uint64_t base = mix_seed(mix_seed(config.seed, split_salt(split.name)), static_cast<std::uint64_t>(index));
+  for (int scene_attempt = 0; scene_attempt < config.max_scene_attempts; ++scene_attempt) {
+    s.seed = mix_seed(base, static_cast<std::uint64_t>(scene_attempt)) >> 16;  // JSON-safe (< 2^48)
+    const sim::Scene scene = sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target});
+    const geometry::FreeSpace free_space(scene.room);
+    const sim::TargetViews views(scene, geometry::PinholeCamera{}, view_options);
+    const std::vector<sim::TargetViews::Best> good = views.good_views(free_space, oracle.min_visible_fraction);
+    if (good.empty()) continue;
+    std::vector<Eigen::Vector2d> viewpoints;
+    const sim::TargetViews::Best* best = &good.front();
+    for (const auto& g : good) {
+      viewpoints.emplace_back(g.pose.x, g.pose.z);
+      if (g.fraction > best->fraction) best = &g;
+    }
+    const sim::SceneObject& target = scene.object(scene.target_instance);
+    for (int start_attempt = 0; start_attempt < config.max_start_attempts; ++start_attempt) {
+      const sim::AgentPose start =
+          sim::default_start_pose(scene, free_space, mix_seed(s.seed, static_cast<std::uint64_t>(start_attempt)));
+      const OracleResult r = find_shortest_view(start, free_space, views, target.box.center, viewpoints, oracle);
+      if (r.status != OracleStatus::kFound) continue;
+      s.start = start;
+      s.oracle_actions = r.actions;
+      s.oracle_length = static_cast<int>(r.actions.size());
+      s.target_box = target.box;
+      s.target_yaw = target.yaw_rad;
+      s.viewpoint = best->pose;
+      s.viewpoint_visible_fraction = best->fraction;
+      s.start_visible_fraction = views.visible_fraction(start);
+      s.difficulty = difficulty_of(s, config, target.box.center);
+      return s;
+    }
+  }
+  throw std::runtime_error("sample " + s.id + ": no solvable start within the configured attempts");
+}
+
+std::vector<Sample> generate_samples(const BenchmarkConfig& config, const GenerationOptions& options) {
+  struct Job {
+    const SplitConfig* split;
+    int index;
+  };
+  std::vector<Job> jobs;
+  for (const SplitConfig& sp : config.splits) {
+    const int n = options.limit_per_split >= 0 ? std::min(options.limit_per_split, sp.samples) : sp.samples;
+    for (int i = 0; i < n; ++i) jobs.push_back({&sp, i});
+  }
+  std::vector<Sample> samples(jobs.size());
+  std::atomic<int> next{0}, done{0};
+  std::string error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    for (int j; (j = next++) < static_cast<int>(jobs.size());) {
+      try {
+        samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = e.what();
+      }
+      ++done;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker);
+  // The calling thread works too, reporting progress between samples.
+  auto last = std::chrono::steady_clock::now();
+  for (int j; (j = next++) < static_cast<int>(jobs.size());) {
+    try {
+      samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (error.empty()) error = e.what();
+    }
+    ++done;
+    if (options.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
+      options.progress(done.load(), static_cast<int>(jobs.size()));
+      last = std::chrono::steady_clock::now();
+    }
+  }
+  for (auto& t : threads) t.join();
+  if (options.progress) options.progress(done.load(), static_cast<int>(jobs.size()));
+  if (!error.empty()) throw std::runtime_error(error);
+  return samples;
+}
+
+std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sample>& samples) {
+  Json j;
+  j["format_version"] = config.format_version;
+  j["config_hash"] = hash_hex(config.canonical());
+  j["samples"] = samples.size();
+  Json splits = Json::object();
+  for (const SplitConfig& sp : config.splits) {
+    std::map<std::string, int> by_category, by_difficulty;
+    int count = 0;
+    for (const Sample& s : samples) {
+      if (s.split != sp.name) continue;
+      ++count;
+      ++by_category[std::string(sim::category_name(s.target))];
+      ++by_difficulty[s.difficulty];
+    }
+    Json e;
+    e["rooms"] = {sp.first_room, sp.last_room};
+    e["samples"] = count;
+    e["categories"] = by_category;
+    e["difficulty"] = by_difficulty;
+    splits[sp.name] = e;
+  }
+  j["splits"] = splits;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace aos::benchmark

@@ -1,0 +1,57 @@
+#pragma once
+// Benchmark samples and their generation (docs/benchmark.md; formats in docs/formats.md).
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "geometry/oriented_box.h"
+#include "src/benchmark/benchmark_config.h"
+#include "src/sim/agent.h"
+#include "src/sim/scene.h"
+
+namespace aos::benchmark {
+
+struct Sample {
+  std::string id;       ///< "<split>-<index, 5 digits>".
+  std::string split;    ///< train, val, test.
+  int room = 1;
+  sim::Category target = sim::Category::kBox;
+  std::uint64_t seed = 0;
+  sim::AgentPose start;
+  std::string difficulty;  ///< easy, moderate, hard.
+  int oracle_length = 0;
+  std::vector<sim::Action> oracle_actions;
+  geometry::OrientedBox target_box;
+  double target_yaw = 0.0;
+  sim::AgentPose viewpoint;             ///< The best view found of the target.
+  double viewpoint_visible_fraction = 0.0;
+  double start_visible_fraction = 0.0;
+};
+
+std::string sample_json_line(const Sample& s);
+/// @throws InputError "FILE:LINE: problem".
+std::vector<Sample> parse_samples(const std::string& text, const std::string& source);
+std::vector<Sample> read_samples(const std::filesystem::path& path);
+
+/// Builds one sample (index `index` of split `split`): deterministic in (config, split,
+/// index) alone, so the result does not depend on threads or order.
+/// @throws std::runtime_error if no solvable sample was found within the attempts.
+Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int index);
+
+struct GenerationOptions {
+  int limit_per_split = -1;  ///< < 0: the configured counts.
+  int threads = 2;
+  /// Called from the calling thread about twice a second: (done, total).
+  std::function<void(int, int)> progress;
+};
+
+/// All samples, split by split in index order.
+std::vector<Sample> generate_samples(const BenchmarkConfig& config, const GenerationOptions& options);
+
+/// manifest.json: counts per split, category and difficulty, config hash, format version.
+std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sample>& samples);
+
+}  // namespace aos::benchmark

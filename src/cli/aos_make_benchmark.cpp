@@ -1,0 +1,61 @@
+// aos_make_benchmark: builds the AOS benchmark's samples (docs/benchmark.md).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "src/benchmark/sample.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_make_benchmark: generate the AOS samples (splits, start poses, oracle, difficulty)."};
+  std::string config_path = "configs/benchmark.yaml", out;
+  int limit = -1;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--config", config_path, "Benchmark YAML (default configs/benchmark.yaml)");
+  app.add_option("--out", out, "Output folder for samples.jsonl and manifest.json")->required();
+  app.add_option("--limit", limit, "At most N samples per split (a quick subset)");
+  app.add_option("--threads", threads, "Worker threads (the output does not depend on it)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    const aos::benchmark::BenchmarkConfig config = aos::benchmark::read_benchmark_config(config_path);
+    aos::benchmark::GenerationOptions options;
+    options.limit_per_split = limit;
+    options.threads = threads;
+    const auto t0 = std::chrono::steady_clock::now();
+    options.progress = [&](int done, int total) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = done / std::max(s, 1e-9);
+      const int width = 30, filled = total ? width * done / total : width;
+      std::fprintf(stderr, "\r[%s%s] %d/%d samples  %.1f/s  ETA %.0f s   ", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done, total, rate,
+                   rate > 0 ? (total - done) / rate : 0.0);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+    const auto samples = aos::benchmark::generate_samples(config, options);
+    std::filesystem::create_directories(out);
+    std::string lines;
+    for (const auto& s : samples) lines += aos::benchmark::sample_json_line(s) + "\n";
+    aos::write_file_atomically(std::filesystem::path(out) / "samples.jsonl", lines);
+    const std::string manifest = aos::benchmark::manifest_json(config, samples);
+    aos::write_file_atomically(std::filesystem::path(out) / "manifest.json", manifest);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%zu samples in %.1f s (%d threads): %s/samples.jsonl, %s/manifest.json\n%s", samples.size(),
+                seconds, threads, out.c_str(), out.c_str(), manifest.c_str());
+    return 0;
+  } catch (const aos::InputError& e) {
+    std::cerr << "aos_make_benchmark: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "aos_make_benchmark: " << e.what() << "\n";
+    return 1;
+  }
+}
