@@ -2,6 +2,7 @@
 add_library(aos_benchmark STATIC
   benchmark_config.cpp
   episode_log.cpp
+  evaluation.cpp
   metrics.cpp
   oracle.cpp
   runner.cpp

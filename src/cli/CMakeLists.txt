@@ -10,3 +10,7 @@ set_target_properties(aos_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINA
 add_executable(aos_make_benchmark aos_make_benchmark.cpp)
 target_link_libraries(aos_make_benchmark PRIVATE aos_benchmark CLI11::CLI11 aos_warnings)
 set_target_properties(aos_make_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(aos_eval aos_eval.cpp)
+target_link_libraries(aos_eval PRIVATE aos_benchmark CLI11::CLI11 aos_warnings)
+set_target_properties(aos_eval PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,121 @@
+#include "src/benchmark/evaluation.h"
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "src/common/error.h"
+#include "src/common/random.h"
+
+namespace aos::benchmark {
+
+namespace {
+
+// Replays the sample's oracle actions, then turns on the spot.
+class OraclePolicy final : public Policy {
+ public:
+  explicit OraclePolicy(const std::vector<Sample>& samples) {
+    for (const Sample& s : samples) actions_[s.id] = s.oracle_actions;
+  }
+  std::string name() const override { return "oracle"; }
+  void begin_episode(const std::string& id, std::uint64_t) override {
+    current_ = &actions_.at(id);
+    next_ = 0;
+  }
+  sim::Action act(const sim::Observation&, sim::Category, int) override {
+    if (next_ < current_->size()) return (*current_)[next_++];
+    return sim::Action::kRotateLeft;
+  }
+
+ private:
+  std::map<std::string, std::vector<sim::Action>> actions_;
+  const std::vector<sim::Action>* current_ = nullptr;
+  size_t next_ = 0;
+};
+
+}  // namespace
+
+bool is_oracle_diagnostic(const std::string& component) { return component == "gt" || component == "oracle"; }
+
+EpisodeSpec episode_spec(const Sample& s) {
+  EpisodeSpec spec;
+  spec.id = s.id;
+  spec.scene = sim::SceneSpec{s.room, s.seed, s.target};
+  spec.start = s.start;
+  spec.difficulty = s.difficulty;
+  spec.oracle_length = s.oracle_length;
+  spec.policy_seed = mix_seed(s.seed, 0xE7A1);
+  return spec;
+}
+
+std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
+  if (options.policy != "random" && options.policy != "oracle") {
+    throw InputError("--policy: unknown policy '" + options.policy + "' (random, oracle)");
+  }
+  if (options.detector != "gt") throw InputError("--detector: unknown detector '" + options.detector + "' (gt)");
+  if (options.stop != "gt") throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt)");
+  std::vector<EpisodeRecord> records(samples.size());
+  std::atomic<size_t> next{0};
+  std::string error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    sim::Env env;
+    auto detector = make_gt_detector(env);
+    auto stop = make_gt_stop(env);
+    std::unique_ptr<Policy> policy =
+        options.policy == "oracle" ? std::unique_ptr<Policy>(new OraclePolicy(samples)) : make_random_policy();
+    for (size_t i; (i = next++) < samples.size();) {
+      try {
+        records[i] = run_episode(env, episode_spec(samples[i]), *detector, *stop, *policy, options.runner);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = samples[i].id + ": " + e.what();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  return records;
+}
+
+std::string report_json(const std::string& split, const EvaluationOptions& options,
+                        const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {
+  nlohmann::ordered_json j;
+  j["split"] = split;
+  j["policy"] = options.policy;
+  j["detector"] = options.detector;
+  j["stop"] = options.stop;
+  j["oracle_diagnostic"] = is_oracle_diagnostic(options.detector) || is_oracle_diagnostic(options.stop) ||
+                           is_oracle_diagnostic(options.policy);
+  j["episodes"] = records.size();
+  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
+  for (const int T : budgets) {
+    nlohmann::ordered_json at = nlohmann::ordered_json::object();
+    for (const char* subset : {"all", "easy", "moderate", "hard"}) {
+      const Metrics m = compute_metrics(records, T, std::string(subset) == "all" ? "" : subset);
+      nlohmann::ordered_json e;
+      e["R"] = m.recall.value;
+      e["MIoU"] = m.miou.value;
+      e["MEL"] = m.mel.value;
+      e["SPL"] = m.spl.value;
+      e["R_ci"] = {m.recall.ci_low, m.recall.ci_high};
+      e["MIoU_ci"] = {m.miou.ci_low, m.miou.ci_high};
+      e["MEL_ci"] = {m.mel.ci_low, m.mel.ci_high};
+      e["SPL_ci"] = {m.spl.ci_low, m.spl.ci_high};
+      e["episodes"] = m.episodes;
+      at[subset] = e;
+    }
+    metrics[std::to_string(T)] = at;
+  }
+  j["metrics"] = metrics;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace aos::benchmark

@@ -1,0 +1,88 @@
+// aos_eval: Algorithm 1 over a benchmark split; prints the paper's metrics as a markdown
+// table, writes the JSON report and the per-episode log.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "src/benchmark/episode_log.h"
+#include "src/benchmark/evaluation.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
+  std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
+  aos::benchmark::EvaluationOptions options;
+  options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
+  app.add_option("--split", split, "val or test (default val)")->check(CLI::IsMember({"train", "val", "test"}));
+  app.add_option("--policy", options.policy, "random or oracle");
+  app.add_option("--detector", options.detector, "gt (oracle diagnostic)");
+  app.add_option("--stop", options.stop, "gt (oracle diagnostic)");
+  app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
+  app.add_option("--out", report, "Write the JSON report here");
+  app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
+  app.add_option("--threads", options.threads, "Worker threads (results do not depend on it)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    std::vector<int> budgets;
+    for (size_t start = 0; start <= budgets_text.size();) {
+      const size_t comma = budgets_text.find(',', start);
+      const std::string item = budgets_text.substr(start, comma - start);
+      size_t used = 0;
+      int t = 0;
+      try {
+        t = std::stoi(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size() || t < 1) {
+        throw aos::InputError("--T: expected positive integers like 10,20,30, got '" + budgets_text + "'");
+      }
+      budgets.push_back(t);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
+    const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
+    std::vector<aos::benchmark::Sample> samples;
+    for (const auto& s : all) {
+      if (s.split == split) samples.push_back(s);
+    }
+    if (samples.empty()) throw aos::InputError(benchmark_dir + "/samples.jsonl: no samples in split '" + split + "'");
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto records = aos::benchmark::run_samples(samples, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool diagnostic = aos::benchmark::is_oracle_diagnostic(options.detector) ||
+                            aos::benchmark::is_oracle_diagnostic(options.stop) ||
+                            aos::benchmark::is_oracle_diagnostic(options.policy);
+    std::printf("split %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s\n\n%s", split.c_str(),
+                options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
+                diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : "", records.size(), seconds,
+                aos::benchmark::metrics_table(records, budgets).c_str());
+    if (!report.empty()) {
+      aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));
+    }
+    if (!episodes.empty()) {
+      std::string lines;
+      for (const auto& r : records) lines += aos::benchmark::episode_json_line(r) + "\n";
+      aos::write_file_atomically(episodes, lines);
+    }
+    return 0;
+  } catch (const aos::InputError& e) {
+    std::cerr << "aos_eval: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "aos_eval: " << e.what() << "\n";
+    return 1;
+  }
+}
