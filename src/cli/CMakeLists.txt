@@ -4,7 +4,7 @@ target_link_libraries(aos_iou PRIVATE aos_geometry aos_benchmark CLI11::CLI11 ao
 set_target_properties(aos_iou PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(aos_sim aos_sim.cpp)
-target_link_libraries(aos_sim PRIVATE aos_simulator CLI11::CLI11 aos_warnings)
+target_link_libraries(aos_sim PRIVATE aos_simulator aos_benchmark CLI11::CLI11 aos_warnings)
 set_target_properties(aos_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(aos_make_benchmark aos_make_benchmark.cpp)

@@ -17,6 +17,7 @@
 #include "src/sim/env.h"
 #include "src/sim/image_io.h"
 #include "src/sim/target_view.h"
+#include "src/benchmark/sample.h"
 
 namespace {
 
@@ -26,7 +27,7 @@ using namespace aos::sim;
 struct Flags {
   int room = 1;
   std::uint64_t seed = 0;
-  std::string target = "Box", start, actions, out;
+  std::string target = "Box", start, actions, out, benchmark, sample;
   int width = 300, height = 300;
   bool bench = false;
   int steps = 20000;
@@ -97,8 +98,34 @@ void write_step(const std::filesystem::path& dir, int step, const Observation& o
   aos::write_file_atomically(dir / (std::string("seg_") + name), as_view(seg));
 }
 
-int run_walk(const Flags& flags) {
+// --benchmark DIR --sample ID: the sample's room, seed, target and start pose; with
+// --actions oracle, its oracle actions.
+Flags from_sample(Flags flags) {
+  if (flags.sample.empty()) throw InputError("--benchmark needs --sample ID");
+  const auto samples = aos::benchmark::read_samples(std::filesystem::path(flags.benchmark) / "samples.jsonl");
+  for (const auto& s : samples) {
+    if (s.id != flags.sample) continue;
+    flags.room = s.room;
+    flags.seed = s.seed;
+    flags.target = std::string(category_name(s.target));
+    char start[128];
+    std::snprintf(start, sizeof start, "%.17g,%.17g,%.17g,%d", s.start.x, s.start.z, s.start.yaw_deg,
+                  s.start.horizon_deg);
+    flags.start = start;
+    if (flags.actions == "oracle") {
+      flags.actions.clear();
+      for (size_t i = 0; i < s.oracle_actions.size(); ++i) {
+        flags.actions += (i ? "," : "") + std::string(action_name(s.oracle_actions[i]));
+      }
+    }
+    return flags;
+  }
+  throw InputError("--sample: no sample '" + flags.sample + "' in " + flags.benchmark + "/samples.jsonl");
+}
+
+int run_walk(Flags flags) {
   if (flags.out.empty()) throw InputError("--out DIR is required (or use --bench)");
+  if (!flags.benchmark.empty()) flags = from_sample(flags);
   const auto target = target_category(flags.target);
   if (!target) {
     throw InputError("--target: unknown category '" + flags.target +
@@ -190,6 +217,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", flags.width, "Image width in pixels (default 300)");
   app.add_option("--height", flags.height, "Image height in pixels (default 300)");
   app.add_option("--out", flags.out, "Output folder");
+  app.add_option("--benchmark", flags.benchmark, "Benchmark folder: re-create --sample ID's scene and start pose");
+  app.add_option("--sample", flags.sample, "Sample id (with --benchmark); --actions oracle replays its oracle");
   app.add_flag("--bench", flags.bench, "Random actions across all 30 rooms; last line steps_per_second: X");
   app.add_option("--steps", flags.steps, "Steps for --bench (default 20000)");
   try {
