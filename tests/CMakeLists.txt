@@ -20,8 +20,9 @@ target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV
 target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
-add_executable(benchmark_tests benchmark_metrics_test.cpp benchmark_oracle_test.cpp)
+add_executable(benchmark_tests benchmark_metrics_test.cpp benchmark_oracle_test.cpp benchmark_samples_test.cpp)
 target_link_libraries(benchmark_tests PRIVATE aos_benchmark GTest::gtest_main aos_warnings)
+target_compile_definitions(benchmark_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(benchmark_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(sim_alloc_tests sim_alloc_test.cpp)

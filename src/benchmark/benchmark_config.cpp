@@ -58,7 +58,7 @@ std::string BenchmarkConfig::canonical() const {
 }
 
 std::string hash_hex(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = 14695981039346656037ULL;
   for (const unsigned char c : text) {
     h ^= c;
     h *= 1099511628211ULL;

@@ -23,7 +23,7 @@ std::uint64_t state_key(const sim::AgentPose& p, double merge_m) {
   const auto qz = static_cast<std::int64_t>(std::llround(p.z / merge_m));
   const auto yaw = static_cast<std::int64_t>(std::llround(p.yaw_deg * 8.0)) % (360 * 8);
   const auto horizon = static_cast<std::int64_t>(p.horizon_deg + 90);
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = 14695981039346656037ULL;
   for (const std::int64_t v : {qx, qz, yaw, horizon}) {
     h ^= static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
   }

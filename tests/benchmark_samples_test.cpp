@@ -1,0 +1,127 @@
+// Benchmark generation: config parsing and its errors, counts, disjoint rooms, determinism
+// whatever the thread count, and every sample re-creatable with a replayable oracle.
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "src/benchmark/sample.h"
+#include "src/common/error.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace aos::benchmark {
+namespace {
+
+std::string config_error(const std::string& yaml) {
+  try {
+    parse_benchmark_config(yaml, "bench.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(BenchmarkConfig, DefaultsArePaperSplitsAndTheShippedFileMatches) {
+  const BenchmarkConfig defaults;
+  int total = 0;
+  for (const auto& s : defaults.splits) total += s.samples;
+  EXPECT_EQ(total, 5845);
+  const BenchmarkConfig shipped = read_benchmark_config(std::string(AOS_SOURCE_DIR) + "/configs/benchmark.yaml");
+  EXPECT_EQ(shipped.canonical(), defaults.canonical());
+  EXPECT_EQ(hash_hex("abc"), "e71fa2190541574b");  // FNV-1a 64
+}
+
+TEST(BenchmarkConfig, ErrorsNameTheKey) {
+  EXPECT_EQ(config_error("sed: 3\n"), "bench.yaml: key 'sed': unknown key");
+  EXPECT_EQ(config_error("oracle: {min_range: 1}\n"), "bench.yaml: key 'oracle.min_range': unknown key");
+  EXPECT_EQ(config_error("splits: {train: {rooms: [1, 20], samples: x}}\n"),
+            "bench.yaml: key 'splits.train.samples': expected a integer");
+  EXPECT_EQ(config_error("splits: {train: {rooms: [1, 20]}, val: {rooms: [20, 25]}}\n"),
+            "bench.yaml: key 'splits.val': room 20 is in two splits");
+  EXPECT_EQ(config_error("splits: {test: {rooms: [26, 31]}}\n"),
+            "bench.yaml: key 'splits.test': rooms must satisfy 1 <= first <= last <= 30, got [26, 31]");
+  EXPECT_EQ(config_error("seed: [1\n").rfind("bench.yaml:", 0), 0u);
+}
+
+TEST(BenchmarkSamples, SubsetIsDeterministicWhateverTheThreadCount) {
+  const BenchmarkConfig config;
+  GenerationOptions one, two;
+  one.limit_per_split = two.limit_per_split = 8;
+  one.threads = 1;
+  two.threads = 2;
+  const auto a = generate_samples(config, one);
+  const auto b = generate_samples(config, two);
+  ASSERT_EQ(a.size(), 24u);
+  ASSERT_EQ(b.size(), 24u);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(sample_json_line(a[i]), sample_json_line(b[i]));
+  EXPECT_EQ(manifest_json(config, a), manifest_json(config, b));
+}
+
+TEST(BenchmarkSamples, CountsRoomsAndRecreatableSamples) {
+  const BenchmarkConfig config;
+  GenerationOptions options;
+  options.limit_per_split = 30;
+  const auto samples = generate_samples(config, options);
+  std::map<std::string, std::set<int>> rooms;
+  std::map<std::string, int> counts;
+  for (const Sample& s : samples) {
+    rooms[s.split].insert(s.room);
+    ++counts[s.split];
+  }
+  EXPECT_EQ(counts["train"], 30);
+  EXPECT_EQ(counts["val"], 30);
+  EXPECT_EQ(counts["test"], 30);
+  for (int r : rooms["train"]) EXPECT_TRUE(r >= 1 && r <= 20);
+  for (int r : rooms["val"]) EXPECT_TRUE(r >= 21 && r <= 25);
+  for (int r : rooms["test"]) EXPECT_TRUE(r >= 26 && r <= 30);
+  EXPECT_EQ(rooms["val"].size(), 5u);
+  for (const Sample& s : samples) {
+    // Re-create the scene and the start pose from the sample alone.
+    const sim::Scene scene = sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target});
+    const sim::SceneObject& target = scene.object(scene.target_instance);
+    EXPECT_TRUE(target.box.center.isApprox(s.target_box.center, 1e-12)) << s.id;
+    const geometry::FreeSpace space(scene.room);
+    ASSERT_TRUE(space.is_free({s.start.x, s.start.z})) << s.id;
+    if (s.split != "train") {
+      EXPECT_LE(s.oracle_length, 30) << s.id;
+    }
+    EXPECT_TRUE(s.difficulty == "easy" || s.difficulty == "moderate" || s.difficulty == "hard");
+    // Replaying the oracle's actions meets the oracle's criterion.
+    sim::AgentPose pose = s.start;
+    for (const sim::Action a : s.oracle_actions) {
+      const sim::ActionOutcome out = sim::apply_action(pose, a, space);
+      ASSERT_TRUE(out.success) << s.id;
+      pose = out.pose;
+    }
+    sim::TargetViewOptions view_options;
+    view_options.samples = config.visibility_samples;
+    const sim::TargetViews views(scene, geometry::PinholeCamera{}, view_options);
+    const double fraction = views.visible_fraction(pose);
+    EXPECT_GE(fraction, config.oracle.min_visible_fraction) << s.id;
+  }
+}
+
+TEST(BenchmarkSamples, RoundTripAndErrors) {
+  const BenchmarkConfig config;
+  const Sample s = make_sample(config, config.splits[1], 3);
+  const std::string line = sample_json_line(s);
+  const auto back = parse_samples(line + "\n", "samples.jsonl");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(sample_json_line(back[0]), line);
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_samples(text, "samples.jsonl");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_EQ(error_of("\n[1, 2\n"), "samples.jsonl:2: not valid JSON");
+  std::string bad = line;
+  bad.replace(bad.find("\"target\":\""), 10, "\"target\":\"Sofa");
+  EXPECT_EQ(error_of(bad).rfind("samples.jsonl:1: unknown target 'Sofa", 0), 0u);
+}
+
+}  // namespace
+}  // namespace aos::benchmark
