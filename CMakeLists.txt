@@ -30,6 +30,7 @@ target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_subdirectory(src/common)
 add_subdirectory(geometry)
 add_subdirectory(src/sim)
+add_subdirectory(solvers)
 add_subdirectory(src/benchmark)
 add_subdirectory(src/cli)
 

@@ -17,6 +17,13 @@ oracle:
   viewpoint_tolerance_m: 0.5   # distance to the nearest good viewpoint
   max_expansions: 400000
 
+# The Ipopt viewpoint optimiser (solvers/viewpoint_optimizer.h), started from the best
+# candidates of a ring search around the target.
+optimizer:
+  starts: 2
+  max_iterations: 30
+  tolerance: 1.0e-5
+
 # Difficulty from the start view and the oracle length.
 difficulty:
   easy_max_oracle_length: 4    # easy: target within or near the view, few actions

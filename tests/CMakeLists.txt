@@ -25,6 +25,10 @@ target_link_libraries(benchmark_tests PRIVATE aos_benchmark GTest::gtest_main ao
 target_compile_definitions(benchmark_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(benchmark_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(solver_tests solvers_viewpoint_test.cpp)
+target_link_libraries(solver_tests PRIVATE aos_benchmark GTest::gtest_main aos_warnings)
+gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(sim_alloc_tests sim_alloc_test.cpp)
 target_link_libraries(sim_alloc_tests PRIVATE aos_simulator GTest::gtest_main aos_warnings)
 gtest_discover_tests(sim_alloc_tests DISCOVERY_TIMEOUT 60)

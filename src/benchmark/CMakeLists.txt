@@ -7,6 +7,7 @@ add_library(aos_benchmark STATIC
   oracle.cpp
   runner.cpp
   sample.cpp
+  viewpoints.cpp
 )
 target_include_directories(aos_benchmark PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_benchmark PUBLIC aos_simulator PRIVATE aos_warnings nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(aos_benchmark PUBLIC aos_simulator aos_solvers PRIVATE aos_warnings nlohmann_json::nlohmann_json yaml-cpp)

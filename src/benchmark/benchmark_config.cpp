@@ -49,6 +49,8 @@ std::string BenchmarkConfig::canonical() const {
   s << "oracle min_visible_fraction=" << oracle.min_visible_fraction << " min_range_m=" << oracle.min_range_m
     << " max_range_m=" << oracle.max_range_m << " viewpoint_tolerance_m=" << oracle.viewpoint_tolerance_m
     << " max_expansions=" << oracle.max_expansions << " merge_m=" << oracle.merge_m << "\n";
+  s << "optimizer starts=" << optimizer.starts << " max_iterations=" << optimizer.max_iterations
+    << " tolerance=" << optimizer.tolerance << "\n";
   s << "difficulty easy_max_oracle_length=" << difficulty.easy_max_oracle_length
     << " easy_near_view_deg=" << difficulty.easy_near_view_deg
     << " moderate_max_oracle_length=" << difficulty.moderate_max_oracle_length << "\n";
@@ -78,7 +80,7 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
   BenchmarkConfig c;
   if (root.IsNull()) return c;
   for_each_key(root, "", source,
-               {"format_version", "seed", "splits", "oracle", "difficulty", "visibility_samples",
+               {"format_version", "seed", "splits", "oracle", "optimizer", "difficulty", "visibility_samples",
                 "max_start_attempts", "max_scene_attempts"},
                [&](const std::string& key, const YAML::Node& v, const std::string& full) {
                  if (key == "format_version") c.format_version = scalar<int>(v, full, source);
@@ -124,6 +126,14 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
                                   if (k == "max_range_m") c.oracle.max_range_m = scalar<double>(x, f, source);
                                   if (k == "viewpoint_tolerance_m") c.oracle.viewpoint_tolerance_m = scalar<double>(x, f, source);
                                   if (k == "max_expansions") c.oracle.max_expansions = scalar<int>(x, f, source);
+                                });
+                 }
+                 if (key == "optimizer") {
+                   for_each_key(v, full, source, {"starts", "max_iterations", "tolerance"},
+                                [&](const std::string& k, const YAML::Node& x, const std::string& f) {
+                                  if (k == "starts") c.optimizer.starts = scalar<int>(x, f, source);
+                                  if (k == "max_iterations") c.optimizer.max_iterations = scalar<int>(x, f, source);
+                                  if (k == "tolerance") c.optimizer.tolerance = scalar<double>(x, f, source);
                                 });
                  }
                  if (key == "difficulty") {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "solvers/viewpoint_optimizer.h"
 #include "src/benchmark/oracle.h"
 
 namespace aos::benchmark {
@@ -34,6 +35,7 @@ struct BenchmarkConfig {
       {"test", 26, 30, 888, true, 30},
   };
   OracleOptions oracle;
+  solvers::ViewpointOptions optimizer = {2, 30, 1e-5};  ///< starts, max_iterations, tolerance
   DifficultyConfig difficulty;
   int visibility_samples = 128;    ///< Surface samples for exact visibility.
   int max_start_attempts = 12;     ///< Start poses tried per scene before a new scene seed.

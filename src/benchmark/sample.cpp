@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "src/benchmark/oracle.h"
+#include "src/benchmark/viewpoints.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/sim/env.h"
@@ -73,9 +74,12 @@ std::string sample_json_line(const Sample& s) {
   j["target_box"] = Json{{"center", {s.target_box.center.x(), s.target_box.center.y(), s.target_box.center.z()}},
                          {"size", {s.target_box.size.x(), s.target_box.size.y(), s.target_box.size.z()}},
                          {"yaw", s.target_yaw}};
-  Json vp = pose_json(s.viewpoint);
-  vp["visible_fraction"] = s.viewpoint_visible_fraction;
-  j["viewpoint"] = vp;
+  j["viewpoint"] = Json{{"x", s.viewpoint.x},
+                        {"z", s.viewpoint.z},
+                        {"yaw_deg", s.viewpoint.yaw_deg},
+                        {"pitch_deg", s.viewpoint.pitch_deg},
+                        {"visible_fraction", s.viewpoint.visible_fraction},
+                        {"source", s.viewpoint.source}};
   j["start_visible_fraction"] = s.start_visible_fraction;
   return j.dump();
 }
@@ -119,8 +123,13 @@ std::vector<Sample> parse_samples(const std::string& text, const std::string& so
       s.target_box = geometry::box_from_yaw({c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()},
                                             {z.at(0).get<double>(), z.at(1).get<double>(), z.at(2).get<double>()},
                                             s.target_yaw);
-      s.viewpoint = pose_from(j.at("viewpoint"));
-      s.viewpoint_visible_fraction = j.at("viewpoint").at("visible_fraction").get<double>();
+      const auto& vp = j.at("viewpoint");
+      s.viewpoint.x = vp.at("x").get<double>();
+      s.viewpoint.z = vp.at("z").get<double>();
+      s.viewpoint.yaw_deg = vp.at("yaw_deg").get<double>();
+      s.viewpoint.pitch_deg = vp.at("pitch_deg").get<double>();
+      s.viewpoint.visible_fraction = vp.at("visible_fraction").get<double>();
+      s.viewpoint.source = vp.at("source").get<std::string>();
       s.start_visible_fraction = j.at("start_visible_fraction").get<double>();
     } catch (const Json::exception& e) {
       throw InputError(where + ": " + e.what());
@@ -168,14 +177,32 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
     const sim::Scene scene = sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target});
     const geometry::FreeSpace free_space(scene.room);
     const sim::TargetViews views(scene, geometry::PinholeCamera{}, view_options);
-    const std::vector<sim::TargetViews::Best> good = views.good_views(free_space, oracle.min_visible_fraction);
-    if (good.empty()) continue;
+    // Viewpoints: the optimiser's, started from the best candidates of the ring search and
+    // checked with exact geometry; the ring candidates themselves only if none passes.
     std::vector<Eigen::Vector2d> viewpoints;
-    const sim::TargetViews::Best* best = &good.front();
-    for (const auto& g : good) {
-      viewpoints.emplace_back(g.pose.x, g.pose.z);
-      if (g.fraction > best->fraction) best = &g;
+    Sample::Viewpoint best;
+    best.visible_fraction = -1.0;
+    const std::vector<sim::TargetViews::Best> ring = views.good_views(free_space, oracle.min_visible_fraction);
+    if (ring.empty()) continue;
+    const ViewpointSearch search = search_viewpoints(scene, free_space, views, oracle.min_visible_fraction,
+                                                     oracle.min_range_m, oracle.max_range_m, config.optimizer, ring);
+    for (const CheckedViewpoint& c : search.accepted) {
+      viewpoints.emplace_back(c.solution.x, c.solution.z);
+      if (c.visible_fraction > best.visible_fraction) {
+        best = {c.solution.x, c.solution.z, c.solution.yaw_rad * 180.0 / kPi, c.solution.pitch_rad * 180.0 / kPi,
+                c.visible_fraction, "ipopt"};
+      }
     }
+    // The ring candidates join the goal set: with the optimiser's few viewpoints alone the
+    // A* goal region is so small that the search costs ~0.5 s a sample.
+    const bool have_optimum = !viewpoints.empty();
+    for (const auto& g : ring) {
+      viewpoints.emplace_back(g.pose.x, g.pose.z);
+      if (!have_optimum && g.fraction > best.visible_fraction) {
+        best = {g.pose.x, g.pose.z, g.pose.yaw_deg, static_cast<double>(g.pose.horizon_deg), g.fraction, "ring"};
+      }
+    }
+
     const sim::SceneObject& target = scene.object(scene.target_instance);
     for (int start_attempt = 0; start_attempt < config.max_start_attempts; ++start_attempt) {
       const sim::AgentPose start =
@@ -187,8 +214,8 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
       s.oracle_length = static_cast<int>(r.actions.size());
       s.target_box = target.box;
       s.target_yaw = target.yaw_rad;
-      s.viewpoint = best->pose;
-      s.viewpoint_visible_fraction = best->fraction;
+      best.yaw_deg = std::fmod(std::fmod(best.yaw_deg, 360.0) + 360.0, 360.0);
+      s.viewpoint = best;
       s.start_visible_fraction = views.visible_fraction(start);
       s.difficulty = difficulty_of(s, config, target.box.center);
       return s;
@@ -252,19 +279,21 @@ std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sampl
   j["samples"] = samples.size();
   Json splits = Json::object();
   for (const SplitConfig& sp : config.splits) {
-    std::map<std::string, int> by_category, by_difficulty;
+    std::map<std::string, int> by_category, by_difficulty, by_source;
     int count = 0;
     for (const Sample& s : samples) {
       if (s.split != sp.name) continue;
       ++count;
       ++by_category[std::string(sim::category_name(s.target))];
       ++by_difficulty[s.difficulty];
+      ++by_source[s.viewpoint.source];
     }
     Json e;
     e["rooms"] = {sp.first_room, sp.last_room};
     e["samples"] = count;
     e["categories"] = by_category;
     e["difficulty"] = by_difficulty;
+    e["viewpoint_source"] = by_source;
     splits[sp.name] = e;
   }
   j["splits"] = splits;

@@ -26,8 +26,14 @@ struct Sample {
   std::vector<sim::Action> oracle_actions;
   geometry::OrientedBox target_box;
   double target_yaw = 0.0;
-  sim::AgentPose viewpoint;             ///< The best view found of the target.
-  double viewpoint_visible_fraction = 0.0;
+  /// The best viewpoint found of the target (continuous yaw and pitch), its exact visible
+  /// fraction, and where it came from: "ipopt" (the optimiser, checked exactly) or
+  /// "ring" (the fallback candidate search when no optimiser solution passed the checks).
+  struct Viewpoint {
+    double x = 0, z = 0, yaw_deg = 0, pitch_deg = 0;
+    double visible_fraction = 0.0;
+    std::string source = "ipopt";
+  } viewpoint;
   double start_visible_fraction = 0.0;
 };
 

@@ -275,6 +275,7 @@ void Generator::build_structure() {
   }
   scene_.room.floor = base_.floor;
   scene_.room.wall_height_m = h;
+  scene_.floor_rects = base_.floor_rects;
 }
 
 bool Generator::place_furniture(Category c, const Shape& shape, const Footprint& f, std::uint16_t* id) {

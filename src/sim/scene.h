@@ -5,6 +5,7 @@
 // furniture inventory. A sample seed then varies appearance, layout and object positions.
 // The target category decides which single object of that category the scene holds.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -61,6 +62,7 @@ struct Scene {
   SceneSpec spec;
   std::uint16_t target_instance = 0;
   geometry::RoomGeometry room;       ///< Floor polygon, wall height, blocking obstacles.
+  std::vector<std::array<double, 4>> floor_rects;  ///< Convex floor pieces: x0, z0, x1, z1.
   std::vector<SceneObject> objects;  ///< Everything, structure included.
   RenderMesh mesh;
 

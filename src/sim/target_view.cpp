@@ -27,7 +27,11 @@ TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& came
                                         scene.spec.seed + 1)) {}
 
 double TargetViews::visible_fraction(const AgentPose& pose) const {
-  return geometry::visible_fraction(caster_, samples_, scene_.target_instance, camera_pose_of(pose, agent_), camera_);
+  return visible_fraction_from(camera_pose_of(pose, agent_));
+}
+
+double TargetViews::visible_fraction_from(const Eigen::Isometry3d& X_WC) const {
+  return geometry::visible_fraction(caster_, samples_, scene_.target_instance, X_WC, camera_);
 }
 
 std::optional<TargetViews::Best> TargetViews::best_view(const geometry::FreeSpace& free_space) const {

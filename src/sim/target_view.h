@@ -36,6 +36,8 @@ class TargetViews {
 
   /// Visible fraction of the target from an agent pose.
   double visible_fraction(const AgentPose& pose) const;
+  /// ... and from any camera pose (continuous pitch, e.g. an optimiser's viewpoint).
+  double visible_fraction_from(const Eigen::Isometry3d& X_WC) const;
 
   struct Best {
     AgentPose pose;
