@@ -18,9 +18,9 @@ oracle:
   max_expansions: 400000
 
 # The Ipopt viewpoint optimiser (solvers/viewpoint_optimizer.h), started from the best
-# candidates of a ring search around the target.
+# candidate of a ring search around the target (one start: Ipopt solves are serialised).
 optimizer:
-  starts: 2
+  starts: 1
   max_iterations: 30
   tolerance: 1.0e-5
 
