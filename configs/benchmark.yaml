@@ -21,7 +21,7 @@ oracle:
 # candidate of a ring search around the target (one start: Ipopt solves are serialised).
 optimizer:
   starts: 1
-  max_iterations: 30
+  max_iterations: 15
   tolerance: 1.0e-5
 
 # Difficulty from the start view and the oracle length.

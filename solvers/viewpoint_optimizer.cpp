@@ -73,8 +73,12 @@ T objective(const ViewpointProblem& p, const ViewpointOptions& o, const T* v) {
   T c[3];
   camera_coordinates(p, v, c);
   const T u = c[0] / c[2], w = c[1] / c[2];
-  const T r = (horizontal_range(p, v) - p.preferred_range_m) / p.preferred_range_m;
-  return u * u + w * w + o.range_weight * r * r;
+  const T rho = horizontal_range(p, v);
+  const T r = (rho - p.preferred_range_m) / p.preferred_range_m;
+  // Facing: cosine between the target's front and the direction to the camera.
+  const T facing = (std::sin(p.target_yaw_rad) * (v[0] - p.target_center.x()) +
+                    std::cos(p.target_yaw_rad) * (v[1] - p.target_center.z())) / rho;
+  return u * u + w * w + o.range_weight * r * r + o.facing_weight * (1.0 - facing) / 2.0;
 }
 
 // Range (2), frustum (5), and one aggregated constraint each for obstacles and occluders:
@@ -279,21 +283,27 @@ ViewpointSummary optimize_viewpoints_from(const ViewpointProblem& p, const Viewp
   static std::mutex ipopt_mutex;
   const std::lock_guard<std::mutex> lock(ipopt_mutex);
   ViewpointSummary summary;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");  // no banner
-  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+  // One application, made once: creating and initialising one costs more than a solve.
+  static Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  static bool initialised = false;
+  if (!initialised) {
+    app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");  // no banner
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetNumericValue("bound_relax_factor", 0.0);  // bounds hold exactly
+    // A tiny problem: MUMPS' scaling and permutation passes cost more than they save.
+    app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
+    app->Options()->SetIntegerValue("mumps_scaling", 0);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    if (app->Initialize() != Ipopt::Solve_Succeeded) {
+      summary.message = "Ipopt failed to initialise";
+      return summary;
+    }
+    initialised = true;
+  }
   app->Options()->SetNumericValue("tol", o.tolerance);
   app->Options()->SetIntegerValue("max_iter", o.max_iterations);
-  app->Options()->SetNumericValue("bound_relax_factor", 0.0);  // bounds hold exactly
-  // A tiny problem: MUMPS' scaling and permutation passes cost more than they save.
-  app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
-  app->Options()->SetIntegerValue("mumps_scaling", 0);
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
-    summary.message = "Ipopt failed to initialise";
-    return summary;
-  }
   for (const auto& start : starts) {
     const double sx = start[0], sz = start[1];
     // The floor piece holding the start (skip starts off the floor).

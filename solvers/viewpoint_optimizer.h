@@ -6,6 +6,7 @@
 //
 //   minimise   (x_c / z_c)^2 + (y_c / z_c)^2                    target centred in the image
 //              + w_range ((rho - rho*) / rho*)^2                  at a good range
+//              + w_facing (1 - cos(front, camera - target)) / 2   its front facing the camera
 //   subject to x, z inside a floor rectangle shrunk by the agent radius (bounds)
 //              pitch in [-30, 60] deg (bounds; positive looks down)
 //              min_range <= rho <= max_range
@@ -43,6 +44,7 @@ struct ViewpointProblem {
   double tan_half_hfov = 1.0;  ///< tan(45 deg) for the 90 deg camera.
   double tan_half_vfov = 1.0;
   double min_range_m = 0.5, max_range_m = 2.5, preferred_range_m = 1.4;
+  double target_yaw_rad = 0.0;  ///< The target's front is R_y(yaw) * (0, 0, 1).
 };
 
 struct ViewpointOptions {
@@ -50,6 +52,7 @@ struct ViewpointOptions {
   int max_iterations = 200;
   double tolerance = 1e-6;
   double range_weight = 0.3;
+  double facing_weight = 0.1;
   double frustum_margin = 0.8;  ///< Target centre within this fraction of the half-angles.
   double occlusion_margin_m = 0.02;
   double softmax_sharpness = 30.0;  ///< k of log-sum-exp, 1/m.

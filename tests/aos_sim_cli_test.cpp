@@ -115,3 +115,43 @@ TEST_F(AosSimCli, BenchPrintsStepsPerSecondLast) {
 }
 
 }  // namespace
+
+namespace {
+
+// aos_make_benchmark and aos_eval: bad input is one line and exit code 2.
+TEST(BenchmarkTools, BadInputExitsTwo) {
+  const fs::path dir = fs::temp_directory_path() / ("aos_bench_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto run = [&](const std::string& cmd) {
+    const int status = std::system((cmd + " >" + (dir / "out").string() + " 2>" + (dir / "err").string()).c_str());
+    return std::pair<int, std::string>{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "err")};
+  };
+  std::ofstream(dir / "bad.yaml") << "splits: {val: {rooms: [21, 25], samples: 3}}\noracel: {}\n";
+  auto [code, err] = run(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " + (dir / "bad.yaml").string() +
+                         " --out " + (dir / "b").string());
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(err, "aos_make_benchmark: " + (dir / "bad.yaml").string() + ": key 'oracel': unknown key\n");
+  std::tie(code, err) = run(std::string(AOS_EVAL_BINARY) + " --benchmark " + (dir / "none").string());
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(err, "aos_eval: " + (dir / "none" / "samples.jsonl").string() + ": cannot open for reading\n");
+  fs::create_directories(dir / "broken");
+  std::ofstream(dir / "broken" / "samples.jsonl") << "{\"id\": 1}\n";
+  std::tie(code, err) = run(std::string(AOS_EVAL_BINARY) + " --benchmark " + (dir / "broken").string());
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(err.rfind("aos_eval: " + (dir / "broken" / "samples.jsonl").string() + ":1: ", 0), 0u) << err;
+  // A tiny benchmark end to end: make it, evaluate the oracle policy.
+  std::ofstream(dir / "tiny.yaml") << "splits: {test: {rooms: [26, 30], samples: 4}}\n";
+  std::tie(code, err) = run(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " + (dir / "tiny.yaml").string() +
+                            " --out " + (dir / "tiny").string());
+  ASSERT_EQ(code, 0) << err;
+  std::tie(code, err) = run(std::string(AOS_EVAL_BINARY) + " --benchmark " + (dir / "tiny").string() +
+                            " --split test --policy oracle --out " + (dir / "report.json").string());
+  ASSERT_EQ(code, 0) << err;
+  const auto report = nlohmann::json::parse(slurp(dir / "report.json"));
+  EXPECT_EQ(report["episodes"], 4);
+  EXPECT_EQ(report["oracle_diagnostic"], true);
+  EXPECT_DOUBLE_EQ(report["metrics"]["30"]["all"]["R"].get<double>(), 100.0);
+  fs::remove_all(dir);
+}
+
+}  // namespace

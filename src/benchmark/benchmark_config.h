@@ -35,7 +35,7 @@ struct BenchmarkConfig {
       {"test", 26, 30, 888, true, 30},
   };
   OracleOptions oracle;
-  solvers::ViewpointOptions optimizer = {1, 30, 1e-5};  ///< starts, max_iterations, tolerance
+  solvers::ViewpointOptions optimizer = {1, 15, 1e-5};  ///< starts, max_iterations, tolerance
   DifficultyConfig difficulty;
   int visibility_samples = 128;    ///< Surface samples for exact visibility.
   int max_start_attempts = 12;     ///< Start poses tried per scene before a new scene seed.

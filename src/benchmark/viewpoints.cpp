@@ -14,6 +14,7 @@ solvers::ViewpointProblem viewpoint_problem(const sim::Scene& scene, const sim::
   solvers::ViewpointProblem p;
   p.target_center = target.box.center;
   p.target_radius_m = 0.5 * target.box.size.norm();
+  p.target_yaw_rad = target.yaw_rad;
   p.floor_rects = scene.floor_rects;
   p.camera_height_m = agent.camera_height_m;
   p.agent_radius_m = agent.body.radius_m;
