@@ -24,6 +24,11 @@ struct SceneMesh {
   double area(int t) const;
 };
 
+/// The six faces of a box as corner indices of OrientedBox::corners(), each counter-
+/// clockwise seen from outside: -z, +z, -y, +y, -x, +x.
+inline constexpr int kBoxFaceQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                            {3, 7, 6, 2}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+
 /// Appends the 12 outward-wound triangles of a box, tagged `object_id`.
 void append_box(SceneMesh& mesh, const OrientedBox& box, int object_id);
 

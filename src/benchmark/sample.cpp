@@ -238,7 +238,9 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
   std::atomic<int> next{0}, done{0};
   std::string error;
   std::mutex error_mutex;
-  auto worker = [&] {
+  // Workers take the next job; the calling thread works too and reports progress.
+  auto worker = [&](bool report) {
+    auto last = std::chrono::steady_clock::now();
     for (int j; (j = next++) < static_cast<int>(jobs.size());) {
       try {
         samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
@@ -247,25 +249,15 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
         if (error.empty()) error = e.what();
       }
       ++done;
+      if (report && options.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
+        options.progress(done.load(), static_cast<int>(jobs.size()));
+        last = std::chrono::steady_clock::now();
+      }
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker);
-  // The calling thread works too, reporting progress between samples.
-  auto last = std::chrono::steady_clock::now();
-  for (int j; (j = next++) < static_cast<int>(jobs.size());) {
-    try {
-      samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (error.empty()) error = e.what();
-    }
-    ++done;
-    if (options.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
-      options.progress(done.load(), static_cast<int>(jobs.size()));
-      last = std::chrono::steady_clock::now();
-    }
-  }
+  for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker, false);
+  worker(true);
   for (auto& t : threads) t.join();
   if (options.progress) options.progress(done.load(), static_cast<int>(jobs.size()));
   if (!error.empty()) throw std::runtime_error(error);

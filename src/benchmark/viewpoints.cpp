@@ -86,7 +86,11 @@ ViewpointSearch search_viewpoints(const sim::Scene& scene, const geometry::FreeS
     c.visible_fraction = views.visible_fraction_from(
         geometry::camera_pose({v.x, problem.camera_height_m, v.z}, v.yaw_rad, v.pitch_rad));
     search.checked.push_back(c);
-    if (v.status == solvers::ViewpointStatus::kOptimal && c.free && c.visible_fraction >= min_visible_fraction) {
+    // Converged, or stopped at the iteration limit at a feasible point: either way the
+    // exact checks decide.
+    const bool usable = v.status == solvers::ViewpointStatus::kOptimal ||
+                        (v.status == solvers::ViewpointStatus::kIterationLimit && v.max_violation <= 1e-6);
+    if (usable && c.free && c.visible_fraction >= min_visible_fraction) {
       search.accepted.push_back(c);
     }
   }

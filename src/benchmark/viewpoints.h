@@ -21,8 +21,10 @@ struct CheckedViewpoint {
   double visible_fraction = 0.0;  ///< Exact visibility from the continuous pose.
 };
 
-/// Solves, then checks every solution exactly; `accepted` holds the optimal, free ones
-/// seeing at least `min_visible_fraction` of the target.
+/// Solves, then checks every solution exactly; `accepted` holds those that converged
+/// (optimal) or stopped at the iteration limit at a feasible point (largest violation
+/// <= 1e-6), whose disc is free and that see at least `min_visible_fraction` of the
+/// target.
 struct ViewpointSearch {
   solvers::ViewpointSummary summary;
   std::vector<CheckedViewpoint> checked;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/scene_mesh.h"
 #include "src/common/error.h"
 
 namespace aos::sim {
@@ -75,27 +76,21 @@ void MeshBuilder::add_quad(const std::array<Eigen::Vector3d, 4>& p, const Surfac
   add_triangle(idx[0], idx[2], idx[3], s);
 }
 
+void MeshBuilder::rotated_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size,
+                              const Eigen::Matrix3d& R_OB, const Surface& s) {
+  const auto c = geometry::OrientedBox{center_O, size, R_OB}.corners();
+  for (const auto& q : geometry::kBoxFaceQuads) add_quad({c[q[0]], c[q[1]], c[q[2]], c[q[3]]}, s);
+  parts_.push_back(geometry::OrientedBox{R_WO_ * center_O + position_W_, size, R_WO_ * R_OB});
+}
+
 void MeshBuilder::box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size,
                       const Surface& s, double yaw_rad) {
-  const Eigen::Matrix3d R = geometry::yaw_rotation(yaw_rad);
-  const geometry::OrientedBox local{center_O, size, R};
-  const auto c = local.corners();
-  // Same faces as geometry::append_box, as quads (counter-clockwise from outside).
-  static constexpr int kQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                       {3, 7, 6, 2}, {0, 4, 7, 3}, {1, 2, 6, 5}};
-  for (const auto& q : kQuads) add_quad({c[q[0]], c[q[1]], c[q[2]], c[q[3]]}, s);
-  parts_.push_back(geometry::OrientedBox{R_WO_ * center_O + position_W_, size, R_WO_ * R});
+  rotated_box(center_O, size, geometry::yaw_rotation(yaw_rad), s);
 }
 
 void MeshBuilder::tilted_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size,
                              double pitch_rad, const Surface& s) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const geometry::OrientedBox local{center_O, size, R};
-  const auto c = local.corners();
-  static constexpr int kQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                       {3, 7, 6, 2}, {0, 4, 7, 3}, {1, 2, 6, 5}};
-  for (const auto& q : kQuads) add_quad({c[q[0]], c[q[1]], c[q[2]], c[q[3]]}, s);
-  parts_.push_back(geometry::OrientedBox{R_WO_ * center_O + position_W_, size, R_WO_ * R});
+  rotated_box(center_O, size, Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitX()).toRotationMatrix(), s);
 }
 
 void MeshBuilder::frustum(const Eigen::Vector3d& bottom, double r0, double r1, double height,

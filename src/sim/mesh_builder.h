@@ -40,6 +40,8 @@ class MeshBuilder {
   int add_vertex(const Eigen::Vector3d& p_O, const Eigen::Vector2f& uv);
   void add_triangle(int a, int b, int c, const Surface& s);
   void add_quad(const std::array<Eigen::Vector3d, 4>& p_O, const Surface& s);  // CCW outside
+  void rotated_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size, const Eigen::Matrix3d& R_OB,
+                   const Surface& s);
 
   RenderMesh& mesh_;
   std::uint16_t instance_;
