@@ -3,10 +3,9 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "src/common/error.h"
+#include "src/common/text_file.h"
 
 namespace aos::geometry {
 
@@ -172,11 +171,7 @@ BoxPairTable parse_box_pairs_csv(std::string_view text, const std::string& sourc
 }
 
 BoxPairTable read_box_pairs_csv(const std::filesystem::path& path, BoxCsvFormat format) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return parse_box_pairs_csv(contents.str(), path.string(), format);
+  return parse_box_pairs_csv(read_text_file(path), path.string(), format);
 }
 
 OrientedBox parse_box_spec(std::string_view spec, const std::string& flag) {

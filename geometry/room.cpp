@@ -92,6 +92,12 @@ std::vector<Eigen::Vector2d> convex_hull(const std::vector<Eigen::Vector2d>& poi
 
 }  // namespace
 
+Eigen::AlignedBox2d polygon_bounds(const std::vector<Eigen::Vector2d>& polygon) {
+  Eigen::AlignedBox2d box;  // empty
+  for (const auto& p : polygon) box.extend(p);
+  return box;
+}
+
 Obstacle obstacle_from_box(const OrientedBox& box, int object_id) {
   std::vector<Eigen::Vector3d> corners;
   for (const auto& c : box.corners()) corners.push_back(c);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "geometry/oriented_box.h"
 
@@ -28,6 +29,9 @@ struct Obstacle {
   double max_y = 0.0;                      ///< Top, metres.
   int object_id = -1;                      ///< Caller's id (e.g. instance id), not used here.
 };
+
+/// The axis-aligned bounds (min, max) of a polygon's vertices.
+Eigen::AlignedBox2d polygon_bounds(const std::vector<Eigen::Vector2d>& polygon);
 
 /// The convex hull of a box's corners projected on (x, z), with its vertical extent.
 Obstacle obstacle_from_box(const OrientedBox& box, int object_id = -1);

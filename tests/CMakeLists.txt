@@ -35,6 +35,7 @@ gtest_discover_tests(sim_alloc_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_tests aos_iou_cli_test.cpp aos_sim_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} aos_warnings)
+target_include_directories(cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>"
                                              AOS_SIM_BINARY="$<TARGET_FILE:aos_sim>"
                                              AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"

@@ -1,47 +1,13 @@
 // The aos_iou binary end to end: outputs, exit codes, atomic output files.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <string>
-
-#include <gtest/gtest.h>
+#include "tests/cli_test_support.h"
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace aos::testing_support;
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class AosIouCli : public testing::Test {
+class AosIouCli : public CliTest {
  protected:
-  fs::path dir = fs::temp_directory_path() /
-                 ("aos_iou_cli_" + std::to_string(::getpid()) + "_" +
-                  testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
-
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }
-
-  Outcome run(const std::string& args) {
-    const std::string cmd = std::string(AOS_IOU_BINARY) + " " + args + " >" + (dir / "stdout").string() +
-                            " 2>" + (dir / "stderr").string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
-  }
+  AosIouCli() : CliTest(AOS_IOU_BINARY) {}
 };
 
 TEST_F(AosIouCli, OnePairPrints17SignificantDigits) {

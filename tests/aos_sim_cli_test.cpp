@@ -1,45 +1,17 @@
 // The aos_sim binary end to end: the files of a walk, their formats, and bad input.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "tests/cli_test_support.h"
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace aos::testing_support;
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class AosSimCli : public testing::Test {
+class AosSimCli : public CliTest {
  protected:
-  fs::path dir = fs::temp_directory_path() / ("aos_sim_cli_" + std::to_string(::getpid()) + "_" +
-                                              testing::UnitTest::GetInstance()->current_test_info()->name());
-  void SetUp() override { fs::create_directories(dir); }
-  void TearDown() override { fs::remove_all(dir); }
-  Outcome run(const std::string& args) {
-    const std::string cmd = std::string(AOS_SIM_BINARY) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
-                            (dir / "stderr").string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
-  }
+  AosSimCli() : CliTest(AOS_SIM_BINARY) {}
 };
 
 TEST_F(AosSimCli, WalkWritesImagesSceneAndPoses) {
@@ -123,8 +95,8 @@ TEST(BenchmarkTools, BadInputExitsTwo) {
   const fs::path dir = fs::temp_directory_path() / ("aos_bench_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto run = [&](const std::string& cmd) {
-    const int status = std::system((cmd + " >" + (dir / "out").string() + " 2>" + (dir / "err").string()).c_str());
-    return std::pair<int, std::string>{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "err")};
+    const Outcome o = run_captured(cmd, dir);
+    return std::pair<int, std::string>{o.code, o.err};
   };
   std::ofstream(dir / "bad.yaml") << "splits: {val: {rooms: [21, 25], samples: 3}}\noracel: {}\n";
   auto [code, err] = run(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " + (dir / "bad.yaml").string() +

@@ -1,13 +1,13 @@
 #include "src/benchmark/benchmark_config.h"
 
 #include <cstdio>
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
 #include "src/common/error.h"
+#include "src/common/text_file.h"
 
 namespace aos::benchmark {
 
@@ -168,11 +168,7 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
 }
 
 BenchmarkConfig read_benchmark_config(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_benchmark_config(s.str(), path.string());
+  return parse_benchmark_config(read_text_file(path), path.string());
 }
 
 }  // namespace aos::benchmark

@@ -2,13 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "geometry/box_iou.h"
+#include "src/benchmark/jsonl.h"
 #include "src/common/error.h"
+#include "src/common/text_file.h"
 
 namespace aos::benchmark {
 
@@ -66,58 +66,39 @@ std::string episode_json_line(const EpisodeRecord& r) {
 
 std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::string& source) {
   std::vector<EpisodeRecord> records;
-  int line_number = 0;
-  while (!text.empty()) {
-    const size_t nl = text.find('\n');
-    const std::string line(text.substr(0, nl));
-    text = nl == std::string_view::npos ? std::string_view() : text.substr(nl + 1);
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = source + ":" + std::to_string(line_number);
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const Json::exception&) {
-      throw InputError(where + ": not valid JSON");
-    }
+  internal::for_each_json_line(text, source, [&](const Json& j, const std::string& where) {
     EpisodeRecord r;
-    try {
-      r.sample_id = j.at("sample_id").get<std::string>();
-      r.difficulty = j.at("difficulty").get<std::string>();
-      r.oracle_length = j.at("oracle_length").get<int>();
-      r.target_box = box_from_json(j.at("target_box"), where + ": target_box");
-      if (!j.at("stop_step").is_null()) r.stop_step = j.at("stop_step").get<int>();
-      const auto& actions = j.at("actions");
-      int index = 0;
-      for (const auto& s : j.at("steps")) {
-        StepRecord step;
-        step.t = s.at("t").get<int>();
-        if (!s.at("box").is_null()) step.prediction = box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
-        step.iou = s.at("iou").get<double>();
-        step.confidence = s.at("confidence").get<double>();
-        // Action i was taken after step i + 1; the last step has none.
-        if (index < static_cast<int>(actions.size())) step.action = actions[index].get<std::string>();
-        ++index;
-        r.steps.push_back(step);
+    r.sample_id = j.at("sample_id").get<std::string>();
+    r.difficulty = j.at("difficulty").get<std::string>();
+    r.oracle_length = j.at("oracle_length").get<int>();
+    r.target_box = box_from_json(j.at("target_box"), where + ": target_box");
+    if (!j.at("stop_step").is_null()) r.stop_step = j.at("stop_step").get<int>();
+    const auto& actions = j.at("actions");
+    int index = 0;
+    for (const auto& s : j.at("steps")) {
+      StepRecord step;
+      step.t = s.at("t").get<int>();
+      if (!s.at("box").is_null()) {
+        step.prediction = box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
       }
-    } catch (const Json::exception& e) {
-      throw InputError(where + ": " + e.what());
+      step.iou = s.at("iou").get<double>();
+      step.confidence = s.at("confidence").get<double>();
+      // Action i was taken after step i + 1; the last step has none.
+      if (index < static_cast<int>(actions.size())) step.action = actions[index].get<std::string>();
+      ++index;
+      r.steps.push_back(step);
     }
     if (r.stop_step && (*r.stop_step < 1 || *r.stop_step > static_cast<int>(r.steps.size()))) {
       throw InputError(where + ": stop_step " + std::to_string(*r.stop_step) + " is outside 1.." +
                        std::to_string(r.steps.size()));
     }
     records.push_back(std::move(r));
-  }
+  });
   return records;
 }
 
 std::vector<EpisodeRecord> read_episode_log(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_episode_log(s.str(), path.string());
+  return parse_episode_log(read_text_file(path), path.string());
 }
 
 int rescore_exact(std::vector<EpisodeRecord>& records) {
@@ -130,6 +111,27 @@ int rescore_exact(std::vector<EpisodeRecord>& records) {
     }
   }
   return changed;
+}
+
+std::vector<int> parse_budgets(const std::string& text) {
+  std::vector<int> budgets;
+  for (size_t start = 0;;) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    size_t used = 0;
+    int t = 0;
+    try {
+      t = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || t < 1) {
+      throw InputError("--T: expected positive integers like 10,20,30, got '" + text + "'");
+    }
+    budgets.push_back(t);
+    if (comma == std::string::npos) return budgets;
+    start = comma + 1;
+  }
 }
 
 std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {

@@ -22,6 +22,10 @@ std::vector<EpisodeRecord> read_episode_log(const std::filesystem::path& path);
 /// than 1e-12).
 int rescore_exact(std::vector<EpisodeRecord>& records);
 
+/// Budgets "10,20,30" as integers >= 1.
+/// @throws InputError "--T: expected positive integers like 10,20,30, got '...'".
+std::vector<int> parse_budgets(const std::string& text);
+
 /// A markdown table of R, MIoU, MEL, SPL at each budget, overall and per difficulty.
 std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
 

@@ -3,18 +3,18 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "src/benchmark/jsonl.h"
 #include "src/benchmark/oracle.h"
 #include "src/benchmark/viewpoints.h"
 #include "src/common/error.h"
+#include "src/common/text_file.h"
 #include "src/common/random.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
@@ -86,72 +86,53 @@ std::string sample_json_line(const Sample& s) {
 
 std::vector<Sample> parse_samples(const std::string& text, const std::string& source) {
   std::vector<Sample> samples;
-  std::istringstream in(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = source + ":" + std::to_string(number);
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const Json::exception&) {
-      throw InputError(where + ": not valid JSON");
-    }
+  internal::for_each_json_line(text, source, [&](const Json& j, const std::string& where) {
     Sample s;
+    s.id = j.at("id").get<std::string>();
+    s.split = j.at("split").get<std::string>();
+    s.room = j.at("room").get<int>();
+    const auto target = sim::target_category(j.at("target").get<std::string>());
+    if (!target) throw InputError(where + ": unknown target '" + j.at("target").get<std::string>() + "'");
+    s.target = *target;
+    s.seed = j.at("seed").get<std::uint64_t>();
+    s.start = pose_from(j.at("start"));
+    s.difficulty = j.at("difficulty").get<std::string>();
+    s.oracle_length = j.at("oracle_length").get<int>();
+    for (const auto& a : j.at("oracle_actions")) {
+      const auto action = sim::action_from_name(a.get<std::string>());
+      if (!action) throw InputError(where + ": unknown action '" + a.get<std::string>() + "'");
+      s.oracle_actions.push_back(*action);
+    }
+    const auto& box = j.at("target_box");
+    const auto& c = box.at("center");
+    const auto& z = box.at("size");
+    s.target_yaw = box.at("yaw").get<double>();
     try {
-      s.id = j.at("id").get<std::string>();
-      s.split = j.at("split").get<std::string>();
-      s.room = j.at("room").get<int>();
-      const auto target = sim::target_category(j.at("target").get<std::string>());
-      if (!target) throw InputError(where + ": unknown target '" + j.at("target").get<std::string>() + "'");
-      s.target = *target;
-      s.seed = j.at("seed").get<std::uint64_t>();
-      s.start = pose_from(j.at("start"));
-      s.difficulty = j.at("difficulty").get<std::string>();
-      s.oracle_length = j.at("oracle_length").get<int>();
-      for (const auto& a : j.at("oracle_actions")) {
-        const auto action = sim::action_from_name(a.get<std::string>());
-        if (!action) throw InputError(where + ": unknown action '" + a.get<std::string>() + "'");
-        s.oracle_actions.push_back(*action);
-      }
-      const auto& box = j.at("target_box");
-      const auto& c = box.at("center");
-      const auto& z = box.at("size");
-      s.target_yaw = box.at("yaw").get<double>();
       s.target_box = geometry::box_from_yaw({c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()},
                                             {z.at(0).get<double>(), z.at(1).get<double>(), z.at(2).get<double>()},
                                             s.target_yaw);
-      const auto& vp = j.at("viewpoint");
-      s.viewpoint.x = vp.at("x").get<double>();
-      s.viewpoint.z = vp.at("z").get<double>();
-      s.viewpoint.yaw_deg = vp.at("yaw_deg").get<double>();
-      s.viewpoint.pitch_deg = vp.at("pitch_deg").get<double>();
-      s.viewpoint.visible_fraction = vp.at("visible_fraction").get<double>();
-      s.viewpoint.source = vp.at("source").get<std::string>();
-      s.start_visible_fraction = j.at("start_visible_fraction").get<double>();
-    } catch (const Json::exception& e) {
-      throw InputError(where + ": " + e.what());
     } catch (const InputError& e) {
-      const std::string message = e.what();
-      throw InputError(message.rfind(source, 0) == 0 ? message : where + ": " + message);
+      throw InputError(where + ": target_box: " + e.what());
     }
+    const auto& vp = j.at("viewpoint");
+    s.viewpoint.x = vp.at("x").get<double>();
+    s.viewpoint.z = vp.at("z").get<double>();
+    s.viewpoint.yaw_deg = vp.at("yaw_deg").get<double>();
+    s.viewpoint.pitch_deg = vp.at("pitch_deg").get<double>();
+    s.viewpoint.visible_fraction = vp.at("visible_fraction").get<double>();
+    s.viewpoint.source = vp.at("source").get<std::string>();
+    s.start_visible_fraction = j.at("start_visible_fraction").get<double>();
     if (static_cast<int>(s.oracle_actions.size()) != s.oracle_length) {
       throw InputError(where + ": oracle_length " + std::to_string(s.oracle_length) + " but " +
                        std::to_string(s.oracle_actions.size()) + " oracle_actions");
     }
     samples.push_back(std::move(s));
-  }
+  });
   return samples;
 }
 
 std::vector<Sample> read_samples(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_samples(s.str(), path.string());
+  return parse_samples(read_text_file(path), path.string());
 }
 
 Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int index) {

@@ -34,24 +34,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    std::vector<int> budgets;
-    for (size_t start = 0; start <= budgets_text.size();) {
-      const size_t comma = budgets_text.find(',', start);
-      const std::string item = budgets_text.substr(start, comma - start);
-      size_t used = 0;
-      int t = 0;
-      try {
-        t = std::stoi(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != item.size() || t < 1) {
-        throw aos::InputError("--T: expected positive integers like 10,20,30, got '" + budgets_text + "'");
-      }
-      budgets.push_back(t);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
     const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
     std::vector<aos::benchmark::Sample> samples;

@@ -24,30 +24,10 @@ struct Flags {
   bool check = false;
 };
 
-std::vector<int> parse_budgets(const std::string& text) {
-  std::vector<int> budgets;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma - start);
-    try {
-      size_t used = 0;
-      const int t = std::stoi(item, &used);
-      if (used != item.size() || t < 1) throw std::invalid_argument(item);
-      budgets.push_back(t);
-    } catch (const std::exception&) {
-      throw InputError("--T: expected positive integers like 10,20,30, got '" + text + "'");
-    }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return budgets;
-}
-
 // Re-scores an episode log with the exact IoU and prints the paper's metrics.
 int run_episodes(const Flags& flags) {
   std::vector<aos::benchmark::EpisodeRecord> records = aos::benchmark::read_episode_log(flags.episodes);
-  const std::vector<int> budgets = parse_budgets(flags.budgets);
+  const std::vector<int> budgets = aos::benchmark::parse_budgets(flags.budgets);
   const int changed = aos::benchmark::rescore_exact(records);
   std::printf("episodes: %zu\nsteps_rescored_differently: %d\n\n%s", records.size(), changed,
               aos::benchmark::metrics_table(records, budgets).c_str());

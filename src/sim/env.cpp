@@ -10,10 +10,8 @@ namespace aos::sim {
 AgentPose default_start_pose(const Scene& scene, const geometry::FreeSpace& free_space, std::uint64_t seed,
                              const AgentOptions&) {
   Random rng(mix_seed(seed, 0x57A27));
-  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
-  for (const auto& p : scene.room.floor) {
-    x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
-  }
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
+  const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   for (int attempt = 0; attempt < 100000; ++attempt) {
     AgentPose pose;
     pose.x = rng.uniform(x0, x1);

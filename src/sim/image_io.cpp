@@ -53,10 +53,8 @@ std::vector<std::uint8_t> encode_instance_png(std::span<const std::uint16_t> ids
 
 std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vector<AgentPose>& path,
                                              double hfov_deg, int ppm) {
-  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
-  for (const auto& p : scene.room.floor) {
-    x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
-  }
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
+  const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   const double margin = 0.3;
   const int w = static_cast<int>((x1 - x0 + 2 * margin) * ppm), h = static_cast<int>((z1 - z0 + 2 * margin) * ppm);
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(60, 60, 60));

@@ -337,8 +337,8 @@ bool Generator::place_against_wall(Category c, std::uint16_t* id, Footprint* whe
 }
 
 bool Generator::place_free(Category c, int attempts) {
-  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
-  for (const V2& p : base_.floor) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(base_.floor);
+  const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   for (int i = 0; i < attempts; ++i) {
     const Shape shape = make_shape(c, rng_, base_.furniture_scale);
     const Footprint f = footprint_of(shape, V2(rng_.uniform(x0, x1), rng_.uniform(z0, z1)), rng_.index(8) * kPi / 4);
@@ -412,8 +412,8 @@ void Generator::place_living_group() {
 }
 
 void Generator::place_dining_group() {
-  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
-  for (const V2& p : base_.floor) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(base_.floor);
+  const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   for (int attempt = 0; attempt < 40; ++attempt) {
     const Shape table = make_shape(Category::kDiningTable, rng_, base_.furniture_scale);
     const double yaw = rng_.index(2) * kPi / 2;
@@ -451,8 +451,8 @@ bool Generator::place_small(Category c, bool is_target) {
     default: break;
   }
   const double total = w[0] + w[1] + w[2] + w[3] + w[4];
-  double x0 = 1e9, z0 = 1e9, x1 = -1e9, z1 = -1e9;
-  for (const V2& p : base_.floor) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(base_.floor);
+  const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   for (int attempt = 0; attempt < (is_target ? 400 : 40); ++attempt) {
     double pick = rng_.uniform(0, total);
     int kind = 0;

@@ -22,9 +22,13 @@ geometry::SceneMesh collision_mesh(const Scene& scene) {
 
 TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options,
                          AgentOptions agent)
-    : scene_(scene), camera_(camera), options_(options), agent_(agent), caster_(collision_mesh(scene)),
-      samples_(geometry::sample_surface(collision_mesh(scene), scene.target_instance, options.samples,
-                                        scene.spec.seed + 1)) {}
+    : TargetViews(scene, camera, options, agent, collision_mesh(scene)) {}
+
+// The collision mesh is built once and serves both the ray caster and the samples.
+TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options,
+                         AgentOptions agent, const geometry::SceneMesh& mesh)
+    : scene_(scene), camera_(camera), options_(options), agent_(agent), caster_(mesh),
+      samples_(geometry::sample_surface(mesh, scene.target_instance, options.samples, scene.spec.seed + 1)) {}
 
 double TargetViews::visible_fraction(const AgentPose& pose) const {
   return visible_fraction_from(camera_pose_of(pose, agent_));

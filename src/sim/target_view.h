@@ -52,6 +52,9 @@ class TargetViews {
   std::vector<Best> good_views(const geometry::FreeSpace& free_space, double min_fraction) const;
 
  private:
+  TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options,
+              AgentOptions agent, const geometry::SceneMesh& mesh);
+
   const Scene& scene_;
   geometry::PinholeCamera camera_;
   TargetViewOptions options_;
