@@ -3,6 +3,7 @@
 add_library(aos_geometry STATIC
   oriented_box.cpp
   box_iou_fast.cpp
+  internal/box_section_volume.cpp
   box_iou_exact.cpp
   box_iou_exact_reference.cpp
   internal/exact_rounding.cpp

@@ -5,27 +5,12 @@
 
 #include "geometry/box_iou.h"
 #include "geometry/internal/box_iou_core.h"
+#include "geometry/internal/box_section_volume.h"
+#include "geometry/internal/double_tolerance.h"
 
 namespace aos::geometry {
 
 namespace {
-
-// Relative tolerance under which a B face counts as lying in an A face's plane. Without
-// one, identical rotated boxes lose faces to rounding (IoU 0.5 instead of 1).
-constexpr double kCoplanarTolerance = 1e-12;
-
-struct DoubleTolerance {
-  static bool negligible_against(double x, double y, double reference) {
-    const double scale = std::max({std::abs(x), std::abs(y), std::abs(reference)});
-    return std::abs(x) + std::abs(y) <= kCoplanarTolerance * scale;
-  }
-  static bool equal(double x, double y) {
-    return std::abs(x - y) <= kCoplanarTolerance * (std::abs(x) + std::abs(y));
-  }
-  static bool beyond(double x, double y) {
-    return x - y > kCoplanarTolerance * (std::abs(x) + std::abs(y));
-  }
-};
 
 bool is_yaw_only(const Eigen::Matrix3d& r) {
   return r(1, 1) == 1.0 && r(0, 1) == 0.0 && r(2, 1) == 0.0 && r(1, 0) == 0.0 && r(1, 2) == 0.0;
@@ -99,11 +84,17 @@ double general_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
     c[r] = c_eigen[r];
     for (int k = 0; k < 3; ++k) m[r][k] = m_eigen(r, k);
   }
-  internal::IouScratch<double> scratch;
-  double det_abs = 0.0;
-  internal::intersection_volume3<double, DoubleTolerance>(m, c, scratch, det_abs);
+  double volume3 = 0.0;
+  if (!internal::section_volume3(m, c, volume3)) {
+    // Rounding on a near-coplanar face gave a vertex split no plane makes: clip the
+    // face squares by slabs instead, which needs no table.
+    internal::IouScratch<double> scratch;
+    double det_abs = 0.0;
+    internal::intersection_volume3<double, internal::DoubleTolerance>(m, c, scratch, det_abs);
+    volume3 = scratch.volume3;
+  }
   // Normalised volumes: A is 8, the intersection volume3 / 3.
-  return std::clamp(scratch.volume3 / 24.0, 0.0, 1.0) * a.volume();
+  return std::clamp(volume3 / 24.0, 0.0, 1.0) * a.volume();
 }
 
 }  // namespace

@@ -156,55 +156,81 @@ void clipped_square_area(IouScratch<S>& w) {
   if (w.area < 0) w.area = 0;  // only reachable through rounding in the fast method
 }
 
+// B's face planes in A's normalised frame: B = {x : |N_g . (x - c)| <= det},
+// N_g = sign(det M) * (m_{g+1} x m_{g+2}) (the rows of det * M^{-1}), det = |det M|.
+template <typename S>
+struct FacePlanes {
+  S normal[3][3];  // normal[g][axis]
+  S det;
+  S n_dot_c[3];
+};
+
+template <typename S>
+void face_planes(const S (&m)[3][3], const S (&c)[3], FacePlanes<S>& f) {
+  for (int g = 0; g < 3; ++g) {
+    const int p = (g + 1) % 3, r = (g + 2) % 3;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      f.normal[g][axis] = m[a1][p] * m[a2][r] - m[a2][p] * m[a1][r];
+    }
+  }
+  f.det = m[0][0] * f.normal[0][0] + m[1][0] * f.normal[0][1] + m[2][0] * f.normal[0][2];
+  if (f.det < 0) {
+    for (auto& row : f.normal)
+      for (auto& x : row) x = -x;
+    f.det = -f.det;
+  }
+  for (int g = 0; g < 3; ++g) {
+    f.n_dot_c[g] = f.normal[g][0] * c[0] + f.normal[g][1] * c[1] + f.normal[g][2] * c[2];
+  }
+}
+
+// Faces of B lying in a plane of A, decided once for every face loop.
+// plane_side[g][ti][k] = s if B's face (g, t = 2 ti - 1) lies in A's plane x_k = s, else 0;
+// same_normal[g][ti]: that shared face also has A's outward normal.
+struct SharedPlanes {
+  int plane_side[3][2][3] = {};
+  bool same_normal[3][2] = {};
+};
+
+template <typename S, typename Tol>
+void find_shared_planes(const FacePlanes<S>& f, SharedPlanes& shared, S& tmp) {
+  for (int g = 0; g < 3; ++g) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      if (!Tol::negligible_against(f.normal[g][i], f.normal[g][j], f.normal[g][k])) continue;
+      for (int ti = 0; ti < 2; ++ti) {
+        const int t = ti == 0 ? -1 : 1;
+        // Face (g, t) is the plane N_g . x = N_g . c + t det, i.e. x_k N_gk = that.
+        if (t == 1) tmp = f.n_dot_c[g] + f.det;
+        else tmp = f.n_dot_c[g] - f.det;
+        for (const int s : {-1, 1}) {
+          const bool on_plane = s == 1 ? Tol::equal(tmp, f.normal[g][k])
+                                       : Tol::equal(tmp, -f.normal[g][k]);
+          if (!on_plane) continue;
+          shared.plane_side[g][ti][k] = s;
+          shared.same_normal[g][ti] = ((t > 0) == (f.normal[g][k] > 0)) == (s > 0);
+        }
+      }
+    }
+  }
+}
+
 // Returns 3 * vol(A ∩ B) in A's normalised frame in w.volume3; det_abs = |det M|.
 // m[row][col], c[row].
 template <typename S, typename Tol>
 void intersection_volume3(const S (&m)[3][3], const S (&c)[3], IouScratch<S>& w,
                           S& det_abs) {
-  // B = {x : |N_g . (x - c)| <= |det M|}, N_g = sign(det) * (m_{g+1} x m_{g+2}).
-  S normal[3][3];  // normal[g][axis]
-  for (int g = 0; g < 3; ++g) {
-    const int p = (g + 1) % 3, r = (g + 2) % 3;
-    for (int axis = 0; axis < 3; ++axis) {
-      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-      normal[g][axis] = m[a1][p] * m[a2][r] - m[a2][p] * m[a1][r];
-    }
-  }
-  S det = m[0][0] * normal[0][0] + m[1][0] * normal[0][1] + m[2][0] * normal[0][2];
-  if (det < 0) {
-    for (auto& row : normal)
-      for (auto& x : row) x = -x;
-    det = -det;
-  }
+  FacePlanes<S> planes;
+  face_planes(m, c, planes);
+  const auto& normal = planes.normal;
+  const auto& n_dot_c = planes.n_dot_c;
+  const S& det = planes.det;
   det_abs = det;
-  S n_dot_c[3];
-  for (int g = 0; g < 3; ++g) {
-    n_dot_c[g] = normal[g][0] * c[0] + normal[g][1] * c[1] + normal[g][2] * c[2];
-  }
-
-  // plane_side[g][ti][k] = s if B's face (g, t) lies in A's plane x_k = s, else 0;
-  // same_normal[g][ti]: that shared face also has A's outward normal.
-  int plane_side[3][2][3] = {};
-  bool same_normal[3][2] = {};
-  for (int g = 0; g < 3; ++g) {
-    for (int k = 0; k < 3; ++k) {
-      const int i = (k + 1) % 3, j = (k + 2) % 3;
-      if (!Tol::negligible_against(normal[g][i], normal[g][j], normal[g][k])) continue;
-      for (int ti = 0; ti < 2; ++ti) {
-        const int t = ti == 0 ? -1 : 1;
-        // Face (g, t) is the plane N_g . x = N_g . c + t det, i.e. x_k N_gk = that.
-        if (t == 1) w.tmp = n_dot_c[g] + det;
-        else w.tmp = n_dot_c[g] - det;
-        for (const int s : {-1, 1}) {
-          const bool on_plane = s == 1 ? Tol::equal(w.tmp, normal[g][k])
-                                       : Tol::equal(w.tmp, -normal[g][k]);
-          if (!on_plane) continue;
-          plane_side[g][ti][k] = s;
-          same_normal[g][ti] = ((t > 0) == (normal[g][k] > 0)) == (s > 0);
-        }
-      }
-    }
-  }
+  SharedPlanes shared;
+  find_shared_planes<S, Tol>(planes, shared, w.tmp);
+  const auto& plane_side = shared.plane_side;
+  const auto& same_normal = shared.same_normal;
 
   w.volume3 = 0;
   // Faces of A: x_k = s, coordinates (x_i, x_j); height 1, area factor 1.

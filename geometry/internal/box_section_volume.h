@@ -1,0 +1,21 @@
+#pragma once
+// The double-precision general-rotation IoU kernel of box_iou_fast. Private to geometry/.
+//
+// Same divergence-theorem sum as box_iou_core.h (3 vol(A ∩ B) = sum of height * area over
+// the intersection's boundary faces), but each face polygon is built the other way round:
+// instead of clipping a face square by the other box's three slabs (six dot-product
+// half-planes), the other box is cut by the face's plane (its 8 vertices in this frame are
+// compared with the plane coordinate; kSectionTable gives the crossed edges in order) and
+// the cross-section, at most a hexagon, is clipped to the face square by axis-aligned
+// compares. Both boxes' vertices are computed once, each in the other's normalised frame.
+// Shared faces are decided once with DoubleTolerance, as in the slab kernel.
+
+namespace aos::geometry::internal {
+
+/// Input: B = {c + M u : u in [-1,1]^3} in the normalised frame of A = [-1,1]^3, M
+/// invertible (m[row][col]). Sets volume3 = 3 vol(A ∩ B) in that frame and returns true;
+/// returns false, leaving volume3 unset, when rounding on a near-coplanar face produced a
+/// vertex split no plane can make (the caller then uses the slab-clipping kernel).
+bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3);
+
+}  // namespace aos::geometry::internal
