@@ -73,17 +73,9 @@ double yaw_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
 }
 
 double general_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
-  // Normalised frame of A: x = M_A^{-1} (p_W - c_A) maps A onto [-1,1]^3.
-  const Eigen::Matrix3d ma_inv =
-      (0.5 * a.size).cwiseInverse().asDiagonal() * a.rotation.inverse();
-  const Eigen::Matrix3d m_eigen = ma_inv * b.rotation * (0.5 * b.size).asDiagonal();
-  const Eigen::Vector3d c_eigen = ma_inv * (b.center - a.center);
   double m[3][3];
   double c[3];
-  for (int r = 0; r < 3; ++r) {
-    c[r] = c_eigen[r];
-    for (int k = 0; k < 3; ++k) m[r][k] = m_eigen(r, k);
-  }
+  internal::normalised_frame(a, b, m, c);
   double volume3 = 0.0;
   if (!internal::section_volume3(m, c, volume3)) {
     // Rounding on a near-coplanar face gave a vertex split no plane makes: clip the

@@ -4,6 +4,8 @@
 #include <limits>
 #include <utility>
 
+#include <Eigen/Dense>
+
 #include "geometry/internal/box_iou_core.h"
 #include "geometry/internal/box_section_table.h"
 #include "geometry/internal/double_tolerance.h"
@@ -19,35 +21,53 @@ using Polygon = double[kPolygonCapacity][2];
 // Sign of u_g at vertex v (bit g set: +1).
 constexpr double vertex_sign(int v, int g) { return ((v >> g) & 1) != 0 ? 1.0 : -1.0; }
 
-// Keeps the part of polygon `in` where kSign * coordinate[kAxis] <= 1. Branch-free: the
-// crossing point and the vertex are always written and the output index advances only
-// when they belong to the result (inside/outside flips are unpredictable, and a
-// mispredicted branch costs more than the arithmetic). `out` holds n + 2 vertices.
-template <int kAxis, int kSign>
-int clip_to_bound(const double (*in)[2], int n, double (*out)[2]) {
+// Walks the boundary of polygon `in` clipped to the band -1 <= coordinate[kAxis] <= 1
+// and hands each vertex of the result, in order, to emit(u, v). An edge may cross both
+// sides of the band; its crossings are emitted in travel order.
+template <int kAxis, typename Emit>
+[[gnu::always_inline]] inline void walk_band(const double (*in)[2], int n, Emit&& emit) {
   constexpr int kOther = 1 - kAxis;
-  constexpr double kBound = kSign;
-  int m = 0;
   const double* prev = in[n - 1];
-  double prev_d = kBound * prev[kAxis] - 1.0;
   for (int i = 0; i < n; ++i) {
     const double* cur = in[i];
-    const double cur_d = kBound * cur[kAxis] - 1.0;
-    const bool prev_in = prev_d <= 0.0, cur_in = cur_d <= 0.0;
-    const double denominator = prev_d - cur_d;
-    // Only used when the signs differ, and then the denominator is nonzero.
-    const double t = prev_d / (denominator != 0.0 ? denominator : 1.0);
-    out[m][kAxis] = kBound;
-    out[m][kOther] = prev[kOther] + t * (cur[kOther] - prev[kOther]);
-    m += prev_in != cur_in;
-    out[m][0] = cur[0];
-    out[m][1] = cur[1];
-    m += cur_in;
+    const double pa = prev[kAxis], ca = cur[kAxis];
+    const bool p_below = pa < -1.0, c_below = ca < -1.0;
+    const bool p_above = pa > 1.0, c_above = ca > 1.0;
+    const bool cross_lo = p_below != c_below, cross_hi = p_above != c_above;
+    if (cross_lo | cross_hi) {
+      const double slope = (cur[kOther] - prev[kOther]) / (ca - pa);
+      auto crossing = [&](double bound) {
+        const double other = prev[kOther] + (bound - pa) * slope;
+        if constexpr (kAxis == 0) emit(bound, other);
+        else emit(other, bound);
+      };
+      if (cross_lo && cross_hi) {  // through the whole band
+        crossing(pa < ca ? -1.0 : 1.0);
+        crossing(pa < ca ? 1.0 : -1.0);
+      } else {
+        crossing(cross_lo ? -1.0 : 1.0);
+      }
+    }
+    if (!c_below && !c_above) emit(cur[0], cur[1]);
     prev = cur;
-    prev_d = cur_d;
   }
-  return m;
 }
+
+// Twice the signed area of a vertex sequence, accumulated as it is emitted.
+struct ShoelaceSum {
+  double sum = 0.0;
+  double first_u = 0.0, first_v = 0.0, last_u = 0.0, last_v = 0.0;
+  bool any = false;
+  void operator()(double u, double v) {
+    if (any) {
+      sum += last_u * v - u * last_v;
+    } else {
+      first_u = u, first_v = v, any = true;
+    }
+    last_u = u, last_v = v;
+  }
+  double twice_area() const { return any ? sum + last_u * first_v - first_u * last_v : 0.0; }
+};
 
 // A face polygon with its bounding box, filled as the vertices are made.
 struct FacePolygon {
@@ -67,24 +87,30 @@ struct FacePolygon {
   }
 };
 
-// Area of a convex polygon (either orientation) within the square [-1,1]^2. Only the
-// sides the polygon's bounding box crosses are clipped.
+// Area of a convex polygon (either orientation) within the square [-1,1]^2: clipped to
+// the u band and then the v band, only where the bounding box leaves the square, the
+// last walk summing the area without storing the polygon.
 [[gnu::always_inline]] inline double area_within_square(FacePolygon& polygon, Polygon& scratch) {
   const double* lo = polygon.lo;
   const double* hi = polygon.hi;
   if (lo[0] >= 1.0 || hi[0] <= -1.0 || lo[1] >= 1.0 || hi[1] <= -1.0) return 0.0;
-  int n = polygon.n;
-  double(*cur)[2] = polygon.vertex;
-  double(*other)[2] = scratch;
-  if (hi[0] > 1.0) n = clip_to_bound<0, 1>(cur, n, other), std::swap(cur, other);
-  if (lo[0] < -1.0 && n > 0) n = clip_to_bound<0, -1>(cur, n, other), std::swap(cur, other);
-  if (hi[1] > 1.0 && n > 0) n = clip_to_bound<1, 1>(cur, n, other), std::swap(cur, other);
-  if (lo[1] < -1.0 && n > 0) n = clip_to_bound<1, -1>(cur, n, other), std::swap(cur, other);
-  double twice_area = 0.0;
-  for (int i = 0, j = n - 1; i < n; j = i++) {
-    twice_area += cur[j][0] * cur[i][1] - cur[i][0] * cur[j][1];
+  const bool clip_u = hi[0] > 1.0 || lo[0] < -1.0;
+  const bool clip_v = hi[1] > 1.0 || lo[1] < -1.0;
+  ShoelaceSum shoelace;
+  if (clip_u && clip_v) {
+    int m = 0;
+    walk_band<0>(polygon.vertex, polygon.n, [&](double u, double v) {
+      scratch[m][0] = u, scratch[m][1] = v, ++m;
+    });
+    if (m > 0) walk_band<1>(scratch, m, shoelace);
+  } else if (clip_u) {
+    walk_band<0>(polygon.vertex, polygon.n, shoelace);
+  } else if (clip_v) {
+    walk_band<1>(polygon.vertex, polygon.n, shoelace);
+  } else {
+    for (int i = 0; i < polygon.n; ++i) shoelace(polygon.vertex[i][0], polygon.vertex[i][1]);
   }
-  return 0.5 * std::abs(twice_area);
+  return 0.5 * std::abs(shoelace.twice_area());
 }
 
 // Cross-section of the parallelepiped with vertices `p` by the plane coordinate[k] = s,
@@ -142,6 +168,18 @@ PlaneMasks plane_masks(const double (&p)[8][3]) {
 }
 
 }  // namespace
+
+void normalised_frame(const OrientedBox& a, const OrientedBox& b, double (&m)[3][3],
+                      double (&c)[3]) {
+  const Eigen::Matrix3d ma_inv =
+      (0.5 * a.size).cwiseInverse().asDiagonal() * a.rotation.inverse();
+  const Eigen::Matrix3d m_eigen = ma_inv * b.rotation * (0.5 * b.size).asDiagonal();
+  const Eigen::Vector3d c_eigen = ma_inv * (b.center - a.center);
+  for (int r = 0; r < 3; ++r) {
+    c[r] = c_eigen[r];
+    for (int k = 0; k < 3; ++k) m[r][k] = m_eigen(r, k);
+  }
+}
 
 bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3) {
   // B's vertices in A's frame; A = [-1,1]^3.
@@ -203,26 +241,34 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
     }
   }
 
+  // Divergence theorem about a corner r of A: 3 vol = sum over the boundary faces of
+  // ((x - r) . n) * area. A's three faces through r add nothing, so r is put on the side
+  // of each axis that B cuts (when B cuts only one), and at most three faces of A remain.
+  double r[3];
+  for (int k = 0; k < 3; ++k) {
+    r[k] = b_masks.above[k] != 0u || shared_face[k][1] >= 0 ? 1.0 : -1.0;
+  }
   FacePolygon polygon;
   Polygon scratch;
   double sum = 0.0;
-  // Faces of A (height 1): A's face square intersected with B's cross-section.
+  // Faces of A opposite r (height 2): A's face square intersected with B's cross-section.
   for (int k = 0; k < 3; ++k) {
-    for (int side = 0; side < 2; ++side) {
-      const double s = side == 1 ? 1.0 : -1.0;
-      if (const int face = shared_face[k][side]; face >= 0) {
-        face_polygon(b_in_a, face / 2, face % 2, k, polygon);
-      } else {
-        const unsigned outside = side == 1 ? b_masks.above[k] : b_masks.below[k];
-        if (outside == 0u) continue;  // B does not reach this plane
-        if (!cross_section(b_in_a, k, s, outside, polygon)) return false;
-      }
-      sum += area_within_square(polygon, scratch);
+    const int side = r[k] > 0.0 ? 0 : 1;
+    const double s = side == 1 ? 1.0 : -1.0;
+    if (const int face = shared_face[k][side]; face >= 0) {
+      face_polygon(b_in_a, face / 2, face % 2, k, polygon);
+    } else {
+      const unsigned outside = side == 1 ? b_masks.above[k] : b_masks.below[k];
+      if (outside == 0u) continue;  // B does not reach this plane
+      if (!cross_section(b_in_a, k, s, outside, polygon)) return false;
     }
+    sum += 2.0 * area_within_square(polygon, scratch);
   }
-  // Faces of B: in B's normalised coordinates, weighted by height * area factor
-  // det + t (N_g . c) (see box_iou_core.h).
+  // Faces of B, in B's normalised coordinates (u, v) of the face x = c + t m_g + u m_p +
+  // v m_r: the height times the area factor |m_p x m_r| is det + t N_g . (c - r).
   for (int g = 0; g < 3; ++g) {
+    const double* n = planes.normal[g];
+    const double n_dot_offset = planes.n_dot_c[g] - (n[0] * r[0] + n[1] * r[1] + n[2] * r[2]);
     for (int side = 0; side < 2; ++side) {
       const int* on_plane = shared.plane_side[g][side];
       if (on_plane[0] != 0 || on_plane[1] != 0 || on_plane[2] != 0) continue;  // A's face
@@ -230,8 +276,7 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
       if (outside == 0u) continue;  // A does not reach this plane
       const double t = side == 1 ? 1.0 : -1.0;
       if (!cross_section(a_in_b, g, t, outside, polygon)) return false;
-      const double area = area_within_square(polygon, scratch);
-      sum += area * (planes.det + t * planes.n_dot_c[g]);
+      sum += area_within_square(polygon, scratch) * (planes.det + t * n_dot_offset);
     }
   }
   volume3 = sum;

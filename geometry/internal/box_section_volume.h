@@ -10,7 +10,14 @@
 // compares. Both boxes' vertices are computed once, each in the other's normalised frame.
 // Shared faces are decided once with DoubleTolerance, as in the slab kernel.
 
+#include "geometry/oriented_box.h"
+
 namespace aos::geometry::internal {
+
+/// B in the normalised frame of A: x = M_A^{-1} (p_W - c_A) maps A onto [-1,1]^3 and B
+/// onto {c + M u : u in [-1,1]^3}, M = M_A^{-1} R_B diag(size_B / 2).
+void normalised_frame(const OrientedBox& a, const OrientedBox& b, double (&m)[3][3],
+                      double (&c)[3]);
 
 /// Input: B = {c + M u : u in [-1,1]^3} in the normalised frame of A = [-1,1]^3, M
 /// invertible (m[row][col]). Sets volume3 = 3 vol(A ∩ B) in that frame and returns true;
