@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(geometry_tests
   box_iou_test.cpp
+  box_section_test.cpp
   oriented_box_test.cpp
   room_test.cpp
   visibility_test.cpp

@@ -6,10 +6,10 @@
 // bit g of v is set. `outside` is the bit mask of the vertices strictly beyond the plane.
 // kSectionTable[outside] lists the crossed edges around the cross-section polygon, each
 // as (inside vertex, outside vertex). Every parallelepiped shares the cube's combinatorics,
-// so one table serves all. A mask no plane can produce (two diagonal corners of a face
-// beyond, the other two not: a linear function on a parallelogram has
-// d0 + d2 = d1 + d3) is marked invalid: it can only come from rounding on near-coplanar
-// faces, and the caller then uses a method that needs no table.
+// so one table serves all. A mask no plane can produce (152 of the 256, e.g. two diagonal
+// corners of a face beyond and the other two not, or a path of four vertices whose cut
+// would be a skew hexagon) is marked invalid: it can only come from rounding on
+// near-coplanar faces, and the caller then uses a method that needs no table.
 
 #include <array>
 #include <cstdint>
@@ -35,8 +35,31 @@ constexpr std::array<int, 4> cube_face_cycle(int face) {
   return cycle;
 }
 
-constexpr SectionEdges make_section_edges(unsigned outside) {
+// The splits a plane w . u > theta makes of the cube's vertices: the 104 threshold
+// functions of three variables, all realised by integer weights |w_g| <= 2 and
+// half-integer thresholds.
+constexpr std::array<bool, 256> plane_splits() {
+  std::array<bool, 256> realised{};
+  for (int w0 = -2; w0 <= 2; ++w0) {
+    for (int w1 = -2; w1 <= 2; ++w1) {
+      for (int w2 = -2; w2 <= 2; ++w2) {
+        for (int twice_theta = -13; twice_theta <= 13; twice_theta += 2) {
+          unsigned mask = 0;
+          for (int v = 0; v < 8; ++v) {
+            const int dot = ((v & 1) ? w0 : -w0) + ((v & 2) ? w1 : -w1) + ((v & 4) ? w2 : -w2);
+            if (2 * dot > twice_theta) mask |= 1u << v;
+          }
+          realised[mask] = true;
+        }
+      }
+    }
+  }
+  return realised;
+}
+
+constexpr SectionEdges make_section_edges(unsigned outside, bool plane_split) {
   SectionEdges result;
+  if (!plane_split) return result;
   if (outside == 0 || outside == 255) {
     result.valid = true;
     return result;
@@ -50,7 +73,7 @@ constexpr SectionEdges make_section_edges(unsigned outside) {
     for (int c = 0; c < 4; ++c) {
       const int v0 = cycle[c], v1 = cycle[(c + 1) % 4];
       if (beyond(v0) == beyond(v1)) continue;
-      if (face_crossings[f] == 2) return result;  // 4 crossings: not a plane's cut
+      if (face_crossings[f] == 2) return result;  // 4 crossings (unreachable for a plane)
       face_edges[f][face_crossings[f]][0] = v0;
       face_edges[f][face_crossings[f]][1] = v1;
       ++face_crossings[f];
@@ -103,8 +126,11 @@ constexpr SectionEdges make_section_edges(unsigned outside) {
 }
 
 constexpr std::array<SectionEdges, 256> make_section_table() {
+  const std::array<bool, 256> realised = plane_splits();
   std::array<SectionEdges, 256> table{};
-  for (unsigned mask = 0; mask < 256; ++mask) table[mask] = make_section_edges(mask);
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    table[mask] = make_section_edges(mask, realised[mask]);
+  }
   return table;
 }
 

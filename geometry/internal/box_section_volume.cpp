@@ -14,8 +14,11 @@ namespace aos::geometry::internal {
 
 namespace {
 
-// A hexagon clipped by four half-planes has at most 10 vertices.
+// A band walk emits at most two points per edge (two crossings, or a crossing and the
+// vertex), so a cross-section (at most a hexagon) clipped to one band has at most 12
+// vertices, even when rounding makes it slightly non-convex.
 constexpr int kPolygonCapacity = 12;
+static_assert(kPolygonCapacity >= 2 * 6);
 using Polygon = double[kPolygonCapacity][2];
 
 // Sign of u_g at vertex v (bit g set: +1).

@@ -8,6 +8,8 @@
 // compared with the plane coordinate; kSectionTable gives the crossed edges in order) and
 // the cross-section, at most a hexagon, is clipped to the face square by axis-aligned
 // compares. Both boxes' vertices are computed once, each in the other's normalised frame.
+// The heights are taken from a corner of A on the cut side of each axis, so A's three
+// faces through it drop out and at most three of A's faces and six of B's are clipped.
 // Shared faces are decided once with DoubleTolerance, as in the slab kernel.
 
 #include "geometry/oriented_box.h"
