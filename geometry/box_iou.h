@@ -1,17 +1,19 @@
 #pragma once
 // Intersection over union of two oriented boxes (docs/geometry.md, "3D IoU").
 //
-// Both methods use one algorithm: map box A affinely onto the cube [-1,1]^3 (IoU is
-// invariant under affine maps), then sum the divergence-theorem contributions of the 12
-// faces of the intersection's boundary: each face of A clipped by B's three slabs and each
-// face of B clipped by A's, a face shared by both boxes with the same outward normal
-// counted once. Each clip is a square clipped by six half-planes in the face's own 2D
-// coordinates.
-//  - box_iou_exact: GMP rationals on the double inputs; the box is the exact
-//    parallelepiped center + R * diag(size/2) * [-1,1]^3 of the stored doubles, and every
-//    returned value is the exact value rounded once to the nearest double.
-//  - box_iou_fast: the same algorithm in double with a 1e-12 coplanarity tolerance, for
-//    hot paths; agrees with exact to 1e-9 and always returns an IoU in [0, 1].
+// Both methods map box A affinely onto the cube [-1,1]^3 (IoU is invariant under affine
+// maps) and sum, by the divergence theorem, height * area over the faces of the
+// intersection's boundary: the parts of A's faces inside B and of B's faces inside A, a
+// face shared by both boxes with the same outward normal counted once.
+//  - box_iou_exact: each face square clipped by the other box's three slabs, on exact
+//    integers; the box is the exact parallelepiped center + R * diag(size/2) * [-1,1]^3
+//    of the stored doubles, and every returned value is the exact value rounded once to
+//    the nearest double.
+//  - box_iou_fast: double precision for hot paths. Yaw-only pairs: footprint clip times
+//    height overlap. Otherwise each face polygon is the other box's cross-section by the
+//    face plane clipped to the face square, heights taken from a corner of A (three faces
+//    drop out); a 1e-12 relative coplanarity tolerance. Agrees with exact to 1e-9 and
+//    always returns an IoU in [0, 1].
 
 #include "geometry/oriented_box.h"
 

@@ -39,6 +39,25 @@ TEST_P(AnalyticIou, ExactAndFastMatchTheClosedForm) {
               1e-12);
 }
 
+// The same pairs under a common general rotation and offset: no box is yaw-only any more,
+// so the fast method runs its general kernel, and shared faces match only up to rounding.
+TEST_P(AnalyticIou, FastMatchesTheClosedFormUnderACommonRotation) {
+  const AnalyticCase& c = GetParam();
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond(0.7, -0.2, 0.5, 0.3).normalized().toRotationMatrix();
+  const Eigen::Vector3d offset(3.0, -1.5, 0.25);
+  auto rotate = [&](const OrientedBox& box) {
+    return box_from_rotation(R * box.center + offset, box.size, R * box.rotation);
+  };
+  const OrientedBox a = rotate(c.a), b = rotate(c.b);
+  // Rotating rounds the inputs: 1e-13 m on a 1 km offset moves the 1 cm cubes' IoU by
+  // 8e-12, so the closed form holds to 1e-10 and fast is held to exact.
+  const double exact = box_iou_exact(a, b).iou;
+  EXPECT_NEAR(exact, c.iou, 1e-10) << c.name;
+  EXPECT_NEAR(box_iou_fast(a, b).iou, exact, 1e-12) << c.name;
+  EXPECT_NEAR(box_iou_fast(b, a).iou, exact, 1e-12) << c.name;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Table, AnalyticIou,
     testing::Values(
