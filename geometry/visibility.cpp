@@ -29,16 +29,23 @@ Kernel::Point_3 to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()
 struct RayCaster::Impl {
   Triangles triangles;
   std::vector<int> object_of;
+  std::vector<int> mesh_index;  // of each tree triangle in the mesh
   Tree tree;
+  int excluded_object = -1;
 };
 
-RayCaster::RayCaster(const SceneMesh& mesh) : impl_(std::make_unique<Impl>()) {
+RayCaster::RayCaster(const SceneMesh& mesh, RayCasterOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->excluded_object = options.exclude_object;
   impl_->triangles.reserve(mesh.triangles.size());
-  for (const Eigen::Vector3i& t : mesh.triangles) {
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    if (mesh.triangle_object[i] == options.exclude_object) continue;
+    const Eigen::Vector3i& t = mesh.triangles[i];
     impl_->triangles.emplace_back(to_point(mesh.vertices[t[0]]), to_point(mesh.vertices[t[1]]),
                                   to_point(mesh.vertices[t[2]]));
+    impl_->object_of.push_back(mesh.triangle_object[i]);
+    impl_->mesh_index.push_back(static_cast<int>(i));
   }
-  impl_->object_of = mesh.triangle_object;
   impl_->tree.insert(impl_->triangles.cbegin(), impl_->triangles.cend());
   impl_->tree.build();
 }
@@ -48,6 +55,12 @@ RayCaster::RayCaster(RayCaster&&) noexcept = default;
 RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
 
 int RayCaster::triangle_count() const { return static_cast<int>(impl_->triangles.size()); }
+int RayCaster::excluded_object() const { return impl_->excluded_object; }
+
+bool RayCaster::segment_blocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  if (impl_->triangles.empty()) return false;
+  return impl_->tree.do_intersect(Kernel::Segment_3(to_point(a), to_point(b)));
+}
 
 std::optional<RayHit> RayCaster::first_hit(const Eigen::Vector3d& origin,
                                            const Eigen::Vector3d& direction,
@@ -75,8 +88,9 @@ std::optional<RayHit> RayCaster::first_hit(const Eigen::Vector3d& origin,
     return std::nullopt;
   }
   RayHit result;
-  result.triangle = static_cast<int>(hit->second - begin);
-  result.object_id = m.object_of[result.triangle];
+  const auto index = hit->second - begin;
+  result.triangle = m.mesh_index[index];
+  result.object_id = m.object_of[index];
   result.distance = (p - origin).norm();
   return result;
 }
@@ -122,6 +136,7 @@ double visible_fraction(const RayCaster& caster, const SurfaceSamples& samples, 
                         const Eigen::Isometry3d& X_WC, const PinholeCamera& camera) {
   const Eigen::Isometry3d X_CW = X_WC.inverse();
   const Eigen::Vector3d eye = X_WC.translation();
+  const bool occluders_only = object_id >= 0 && caster.excluded_object() == object_id;
   int facing = 0, visible = 0;
   for (size_t i = 0; i < samples.points.size(); ++i) {
     const Eigen::Vector3d& p = samples.points[i];
@@ -130,9 +145,13 @@ double visible_fraction(const RayCaster& caster, const SurfaceSamples& samples, 
     ++facing;
     if (!camera.in_view(X_CW * p)) continue;
     const double distance = to_eye.norm();
-    const auto hit = caster.first_hit(eye, -to_eye / distance, object_id);
     // Occluded if another object is hit before the sample (1e-7 m slack for rounding).
-    if (hit && hit->distance < distance - 1e-7) continue;
+    if (occluders_only) {
+      if (caster.segment_blocked(eye, p + (1e-7 / distance) * to_eye)) continue;
+    } else {
+      const auto hit = caster.first_hit(eye, -to_eye / distance, object_id);
+      if (hit && hit->distance < distance - 1e-7) continue;
+    }
     ++visible;
   }
   return facing == 0 ? 0.0 : static_cast<double>(visible) / facing;

@@ -1,5 +1,6 @@
 // Ray casting, camera poses and ground-truth visibility on hand-built scenes.
 #include <cmath>
+#include <random>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -19,10 +20,14 @@ struct Scene {
   Eigen::Isometry3d X_WC = camera_pose({0, 1.5, 0}, 0.0, 0.0);
   PinholeCamera camera;
   Scene() { append_box(mesh, box_from_yaw({0, 1.5, 3}, {0.5, 0.5, 0.5}, 0.3), kTarget); }
+  // Both ways of answering (first hits skipping the target, segment queries on the
+  // target's occluders) must agree sample for sample.
   double fraction() const {
-    const RayCaster caster(mesh);
-    return visible_fraction(caster, sample_surface(mesh, kTarget, 2000, 5), kTarget, X_WC,
-                            camera);
+    const SurfaceSamples samples = sample_surface(mesh, kTarget, 2000, 5);
+    const double by_first_hit = visible_fraction(RayCaster(mesh), samples, kTarget, X_WC, camera);
+    const RayCaster occluders(mesh, RayCasterOptions{.exclude_object = kTarget});
+    EXPECT_EQ(visible_fraction(occluders, samples, kTarget, X_WC, camera), by_first_hit);
+    return by_first_hit;
   }
 };
 
@@ -64,6 +69,53 @@ TEST(RayCaster, FirstHitDistanceAndObject) {
   EXPECT_NEAR(skipped->distance, 9.0, 1e-12);
   EXPECT_EQ(skipped->object_id, 2);
   EXPECT_FALSE(caster.first_hit({0, 0, 0}, {0, 0, -1}).has_value());
+}
+
+TEST(RayCaster, ExcludedObjectAndSegmentQueries) {
+  SceneMesh mesh;
+  append_box(mesh, box_from_yaw({0, 0, 5}, {2, 2, 2}, 0.0), 1);   // faces at z = 4, 6
+  append_box(mesh, box_from_yaw({0, 0, 10}, {2, 2, 2}, 0.0), 2);  // faces at z = 9, 11
+  const RayCaster without_1(mesh, RayCasterOptions{.exclude_object = 1});
+  EXPECT_EQ(without_1.triangle_count(), 12);
+  EXPECT_EQ(without_1.excluded_object(), 1);
+  const auto hit = without_1.first_hit({0.1, 0.2, 0}, {0, 0, 1});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->distance, 9.0, 1e-12);
+  EXPECT_EQ(hit->object_id, 2);
+  EXPECT_GE(hit->triangle, 12);  // an index into the mesh, whose first 12 are object 1's
+  EXPECT_EQ(mesh.triangle_object[hit->triangle], 2);
+  EXPECT_TRUE(without_1.segment_blocked({0.1, 0.2, 0}, {0.1, 0.2, 9.5}));
+  EXPECT_FALSE(without_1.segment_blocked({0.1, 0.2, 0}, {0.1, 0.2, 8.9}));  // box 1 left out
+  EXPECT_FALSE(without_1.segment_blocked({3, 0, 0}, {3, 0, 20}));            // beside both
+  const RayCaster all(mesh);
+  EXPECT_EQ(all.excluded_object(), -1);
+  EXPECT_TRUE(all.segment_blocked({0.1, 0.2, 0}, {0.1, 0.2, 4.5}));
+}
+
+TEST(Visibility, OccluderTreeAgreesWithFirstHitsInAClutteredRoom) {
+  SceneMesh mesh;
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> x(0.5, 5.5), y(0.1, 2.0), size(0.1, 1.0), yaw(-3, 3);
+  for (int i = 0; i < 60; ++i) {
+    append_box(mesh, box_from_yaw({x(rng), y(rng), x(rng)}, {size(rng), size(rng), size(rng)},
+                                  yaw(rng)), i);
+  }
+  constexpr int kObject = 10;
+  const SurfaceSamples samples = sample_surface(mesh, kObject, 256, 3);
+  const RayCaster all(mesh);
+  const RayCaster occluders(mesh, RayCasterOptions{.exclude_object = kObject});
+  int partly_visible = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d eye(x(rng), 1.5, x(rng));
+    const Eigen::Vector3d to_target = samples.points[0] - eye;
+    const Eigen::Isometry3d X_WC =
+        camera_pose(eye, std::atan2(to_target.x(), to_target.z()), 0.3);
+    const double expected = visible_fraction(all, samples, kObject, X_WC, PinholeCamera{});
+    ASSERT_EQ(visible_fraction(occluders, samples, kObject, X_WC, PinholeCamera{}), expected)
+        << "pose " << i;
+    if (expected > 0.0 && expected < 1.0) ++partly_visible;
+  }
+  EXPECT_GT(partly_visible, 20);  // the poses really exercise occlusion
 }
 
 TEST(SceneMesh, BoxTrianglesAreWoundOutwards) {

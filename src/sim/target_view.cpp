@@ -24,10 +24,12 @@ TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& came
                          AgentOptions agent)
     : TargetViews(scene, camera, options, agent, collision_mesh(scene)) {}
 
-// The collision mesh is built once and serves both the ray caster and the samples.
+// The collision mesh is built once and serves both the ray caster (the target's
+// occluders: visibility by segment queries) and the samples.
 TargetViews::TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options,
                          AgentOptions agent, const geometry::SceneMesh& mesh)
-    : scene_(scene), camera_(camera), options_(options), agent_(agent), caster_(mesh),
+    : scene_(scene), camera_(camera), options_(options), agent_(agent),
+      caster_(mesh, geometry::RayCasterOptions{.exclude_object = scene.target_instance}),
       samples_(geometry::sample_surface(mesh, scene.target_instance, options.samples, scene.spec.seed + 1)) {}
 
 double TargetViews::visible_fraction(const AgentPose& pose) const {

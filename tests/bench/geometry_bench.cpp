@@ -51,6 +51,19 @@ void BM_VisibleFraction256Samples(benchmark::State& state) {
 }
 BENCHMARK(BM_VisibleFraction256Samples);
 
+// The same query on a caster of the target's occluders (segment queries).
+void BM_VisibleFraction256SamplesOccluderTree(benchmark::State& state) {
+  const SceneMesh mesh = furnished_scene();
+  const RayCaster caster(mesh, RayCasterOptions{.exclude_object = 10});
+  const SurfaceSamples samples = sample_surface(mesh, 10, 256);
+  const Eigen::Isometry3d X_WC = camera_pose({0.2, 1.5, 0.2}, 0.785, 0.2);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(visible_fraction(caster, samples, 10, X_WC, PinholeCamera{}));
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_VisibleFraction256SamplesOccluderTree);
+
 void BM_FreeSpaceMove(benchmark::State& state) {
   RoomGeometry room;
   room.floor = {{0, 0}, {8, 0}, {8, 4}, {4, 4}, {4, 8}, {0, 8}};
