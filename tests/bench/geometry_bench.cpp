@@ -39,29 +39,23 @@ void BM_RayFirstHit(benchmark::State& state) {
 }
 BENCHMARK(BM_RayFirstHit);
 
-void BM_VisibleFraction256Samples(benchmark::State& state) {
+// 256 target samples seen from a corner; `options` picks first hits skipping the target
+// (default) or segment queries on a tree of its occluders (exclude_object = 10).
+void run_visible_fraction(benchmark::State& state, RayCasterOptions options) {
   const SceneMesh mesh = furnished_scene();
-  const RayCaster caster(mesh);
+  const RayCaster caster(mesh, options);
   const SurfaceSamples samples = sample_surface(mesh, 10, 256);
   const Eigen::Isometry3d X_WC = camera_pose({0.2, 1.5, 0.2}, 0.785, 0.2);
   for (auto _ : state) {
     benchmark::DoNotOptimize(visible_fraction(caster, samples, 10, X_WC, PinholeCamera{}));
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+void BM_VisibleFraction256Samples(benchmark::State& state) { run_visible_fraction(state, {}); }
+void BM_VisibleFraction256SamplesOccluderTree(benchmark::State& state) {
+  run_visible_fraction(state, RayCasterOptions{.exclude_object = 10});
 }
 BENCHMARK(BM_VisibleFraction256Samples);
-
-// The same query on a caster of the target's occluders (segment queries).
-void BM_VisibleFraction256SamplesOccluderTree(benchmark::State& state) {
-  const SceneMesh mesh = furnished_scene();
-  const RayCaster caster(mesh, RayCasterOptions{.exclude_object = 10});
-  const SurfaceSamples samples = sample_surface(mesh, 10, 256);
-  const Eigen::Isometry3d X_WC = camera_pose({0.2, 1.5, 0.2}, 0.785, 0.2);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(visible_fraction(caster, samples, 10, X_WC, PinholeCamera{}));
-  }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
-}
 BENCHMARK(BM_VisibleFraction256SamplesOccluderTree);
 
 void BM_FreeSpaceMove(benchmark::State& state) {
