@@ -27,6 +27,10 @@ find_package(yaml-cpp REQUIRED)
 add_library(aos_warnings INTERFACE)
 target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# Where Debian's netlib reference BLAS and LAPACK live (solvers/CMakeLists.txt: why).
+set(AOS_REFERENCE_BLAS_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas)
+set(AOS_REFERENCE_LAPACK_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)
+
 add_subdirectory(src/common)
 add_subdirectory(geometry)
 add_subdirectory(src/sim)

@@ -23,7 +23,8 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
 add_executable(benchmark_tests benchmark_metrics_test.cpp benchmark_oracle_test.cpp benchmark_samples_test.cpp)
 target_link_libraries(benchmark_tests PRIVATE aos_benchmark GTest::gtest_main aos_warnings)
-target_compile_definitions(benchmark_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(benchmark_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AOS_REFERENCE_BLAS_DIR="${AOS_REFERENCE_BLAS_DIR}" AOS_REFERENCE_LAPACK_DIR="${AOS_REFERENCE_LAPACK_DIR}")
 gtest_discover_tests(benchmark_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(solver_tests solvers_viewpoint_test.cpp)

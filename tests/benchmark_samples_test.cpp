@@ -1,6 +1,10 @@
 // Benchmark generation: config parsing and its errors, counts, disjoint rooms, determinism
 // whatever the thread count, and every sample re-creatable with a replayable oracle.
+#include <dlfcn.h>
+
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -56,6 +60,43 @@ TEST(BenchmarkSamples, SubsetIsDeterministicWhateverTheThreadCount) {
   ASSERT_EQ(b.size(), 24u);
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(sample_json_line(a[i]), sample_json_line(b[i]));
   EXPECT_EQ(manifest_json(config, a), manifest_json(config, b));
+}
+
+// The library file that defines a BLAS/LAPACK symbol for this process.
+std::string defining_file(const char* symbol) {
+  void* address = dlsym(RTLD_DEFAULT, symbol);
+  Dl_info info{};
+  if (address == nullptr || dladdr(address, &info) == 0 || info.dli_fname == nullptr) return "";
+  return std::filesystem::weakly_canonical(info.dli_fname).string();
+}
+
+TEST(BenchmarkSamples, IpoptRunsOnTheReferenceBlasAndLapack) {
+  // ATLAS's dpotrf rounds differently with the heap layout (solvers/CMakeLists.txt).
+  for (const char* symbol : {"dpotrf_", "dpotrs_"}) {
+    EXPECT_EQ(defining_file(symbol).rfind(AOS_REFERENCE_LAPACK_DIR, 0), 0u) << symbol;
+  }
+  for (const char* symbol : {"dgemm_", "dtrsm_", "ddot_", "dnrm2_"}) {
+    EXPECT_EQ(defining_file(symbol).rfind(AOS_REFERENCE_BLAS_DIR, 0), 0u) << symbol;
+  }
+}
+
+TEST(BenchmarkSamples, SameSampleWhateverTheHeapLayout) {
+  // train-02001 came out with pitch_deg ...534 or ...52 from run to run with ATLAS:
+  // allocations between repetitions move Ipopt's arrays.
+  const BenchmarkConfig config;
+  const SplitConfig& train = config.splits[0];
+  ASSERT_EQ(train.name, "train");
+  const std::string first = sample_json_line(make_sample(config, train, 2001));
+  std::vector<std::unique_ptr<char[]>> ballast;
+  for (const int salt : {3, 11}) {
+    for (int rep = 1; rep < 5; ++rep) {
+      for (int k = 0; k < rep * salt + 1; ++k) {
+        ballast.push_back(std::make_unique<char[]>(8 * (k % 13 + 1) + rep));
+      }
+      ASSERT_EQ(sample_json_line(make_sample(config, train, 2001)), first)
+          << "salt " << salt << " repetition " << rep;
+    }
+  }
 }
 
 TEST(BenchmarkSamples, CountsRoomsAndRecreatableSamples) {
