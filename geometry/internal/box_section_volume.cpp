@@ -1,8 +1,9 @@
 #include "geometry/internal/box_section_volume.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
-#include <utility>
 
 #include <Eigen/Dense>
 

@@ -18,25 +18,7 @@ using Json = nlohmann::ordered_json;
 
 Json box_json(const geometry::OrientedBox& b) {
   // Boxes in logs are yaw boxes: yaw recovered from the rotation's first column.
-  const double yaw = std::atan2(-b.rotation(2, 0), b.rotation(0, 0));
-  return Json{{"center", {b.center.x(), b.center.y(), b.center.z()}},
-              {"size", {b.size.x(), b.size.y(), b.size.z()}},
-              {"yaw", yaw}};
-}
-
-geometry::OrientedBox box_from_json(const Json& j, const std::string& where) {
-  try {
-    const auto& c = j.at("center");
-    const auto& s = j.at("size");
-    if (c.size() != 3 || s.size() != 3) throw InputError("center and size need 3 numbers");
-    return geometry::box_from_yaw({c[0].get<double>(), c[1].get<double>(), c[2].get<double>()},
-                                  {s[0].get<double>(), s[1].get<double>(), s[2].get<double>()},
-                                  j.at("yaw").get<double>());
-  } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
-  } catch (const Json::exception& e) {
-    throw InputError(where + ": " + e.what());
-  }
+  return internal::yaw_box_json(b, std::atan2(-b.rotation(2, 0), b.rotation(0, 0)));
 }
 
 }  // namespace
@@ -71,7 +53,7 @@ std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::s
     r.sample_id = j.at("sample_id").get<std::string>();
     r.difficulty = j.at("difficulty").get<std::string>();
     r.oracle_length = j.at("oracle_length").get<int>();
-    r.target_box = box_from_json(j.at("target_box"), where + ": target_box");
+    r.target_box = internal::yaw_box_from_json(j.at("target_box"), where + ": target_box");
     if (!j.at("stop_step").is_null()) r.stop_step = j.at("stop_step").get<int>();
     const auto& actions = j.at("actions");
     int index = 0;
@@ -79,7 +61,7 @@ std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::s
       StepRecord step;
       step.t = s.at("t").get<int>();
       if (!s.at("box").is_null()) {
-        step.prediction = box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
+        step.prediction = internal::yaw_box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
       }
       step.iou = s.at("iou").get<double>();
       step.confidence = s.at("confidence").get<double>();

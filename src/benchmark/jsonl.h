@@ -1,13 +1,14 @@
 #pragma once
-// JSON Lines reading shared by the sample and episode-log parsers (private to
-// src/benchmark). Blank lines are skipped; a line that is not JSON, or a missing or
-// mistyped field, is an InputError "SOURCE:LINE: problem".
+// JSON Lines reading and the yaw-box record shared by the sample and episode-log parsers
+// (private to src/benchmark). Blank lines are skipped; a line that is not JSON, or a
+// missing or mistyped field, is an InputError "SOURCE:LINE: problem".
 
 #include <string>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
 
+#include "geometry/oriented_box.h"
 #include "src/common/error.h"
 
 namespace aos::benchmark::internal {
@@ -34,6 +35,30 @@ void for_each_json_line(std::string_view text, const std::string& source, Parse&
     } catch (const nlohmann::ordered_json::exception& e) {
       throw InputError(where + ": " + e.what());
     }
+  }
+}
+
+/// {"center": [x, y, z], "size": [sx, sy, sz], "yaw": radians} (docs/formats.md).
+inline nlohmann::ordered_json yaw_box_json(const geometry::OrientedBox& box, double yaw) {
+  return nlohmann::ordered_json{{"center", {box.center.x(), box.center.y(), box.center.z()}},
+                                {"size", {box.size.x(), box.size.y(), box.size.z()}},
+                                {"yaw", yaw}};
+}
+
+/// The box of a yaw_box_json record. @throws InputError "WHERE: problem".
+inline geometry::OrientedBox yaw_box_from_json(const nlohmann::ordered_json& j,
+                                               const std::string& where) {
+  try {
+    const auto& c = j.at("center");
+    const auto& s = j.at("size");
+    if (c.size() != 3 || s.size() != 3) throw InputError("center and size need 3 numbers");
+    return geometry::box_from_yaw({c[0].get<double>(), c[1].get<double>(), c[2].get<double>()},
+                                  {s[0].get<double>(), s[1].get<double>(), s[2].get<double>()},
+                                  j.at("yaw").get<double>());
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  } catch (const nlohmann::ordered_json::exception& e) {
+    throw InputError(where + ": " + e.what());
   }
 }
 

@@ -71,9 +71,7 @@ std::string sample_json_line(const Sample& s) {
   Json actions = Json::array();
   for (const sim::Action a : s.oracle_actions) actions.push_back(std::string(sim::action_name(a)));
   j["oracle_actions"] = actions;
-  j["target_box"] = Json{{"center", {s.target_box.center.x(), s.target_box.center.y(), s.target_box.center.z()}},
-                         {"size", {s.target_box.size.x(), s.target_box.size.y(), s.target_box.size.z()}},
-                         {"yaw", s.target_yaw}};
+  j["target_box"] = internal::yaw_box_json(s.target_box, s.target_yaw);
   j["viewpoint"] = Json{{"x", s.viewpoint.x},
                         {"z", s.viewpoint.z},
                         {"yaw_deg", s.viewpoint.yaw_deg},
@@ -103,17 +101,8 @@ std::vector<Sample> parse_samples(const std::string& text, const std::string& so
       if (!action) throw InputError(where + ": unknown action '" + a.get<std::string>() + "'");
       s.oracle_actions.push_back(*action);
     }
-    const auto& box = j.at("target_box");
-    const auto& c = box.at("center");
-    const auto& z = box.at("size");
-    s.target_yaw = box.at("yaw").get<double>();
-    try {
-      s.target_box = geometry::box_from_yaw({c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()},
-                                            {z.at(0).get<double>(), z.at(1).get<double>(), z.at(2).get<double>()},
-                                            s.target_yaw);
-    } catch (const InputError& e) {
-      throw InputError(where + ": target_box: " + e.what());
-    }
+    s.target_box = internal::yaw_box_from_json(j.at("target_box"), where + ": target_box");
+    s.target_yaw = j.at("target_box").at("yaw").get<double>();
     const auto& vp = j.at("viewpoint");
     s.viewpoint.x = vp.at("x").get<double>();
     s.viewpoint.z = vp.at("z").get<double>();
