@@ -195,12 +195,12 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
     }
   }
   const PlaneMasks b_masks = plane_masks(b_in_a);
-  FacePlanes<double> planes;
-  face_planes(m, c, planes);
   if (b_masks.separated()) {
     volume3 = 0.0;
     return true;
   }
+  FacePlanes<double> planes;
+  face_planes(m, c, planes);
   if (b_masks.none_beyond()) {  // B inside A: 3 * 8 det
     volume3 = 24.0 * planes.det;
     return true;
