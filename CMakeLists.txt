@@ -36,6 +36,8 @@ add_subdirectory(geometry)
 add_subdirectory(src/sim)
 add_subdirectory(solvers)
 add_subdirectory(src/benchmark)
+add_subdirectory(src/detect)
+add_subdirectory(train)
 add_subdirectory(src/cli)
 
 if(AOS_BUILD_TESTS)

@@ -3,6 +3,7 @@
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(Ceres REQUIRED)
 add_library(aos_solvers STATIC
+  detector_fits.cpp
   viewpoint_optimizer.cpp
 )
 target_include_directories(aos_solvers PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,117 @@
+// aos_fit_detector: fit the learned 3D detector and stop controller on the train split's
+// rooms (docs/detector.md), or evaluate a model on single views of a split (--evaluate).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "src/benchmark/sample.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "src/detect/detector_model.h"
+#include "train/detector_evaluation.h"
+#include "train/detector_training.h"
+
+namespace {
+
+// "\r[#####.....] 120/400 samples  3.1/s  ETA 90 s" on stderr.
+class ProgressBar {
+ public:
+  void operator()(const std::string& stage, int done, int total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (stage != stage_) stage_ = stage, start_ = now;
+    const double s = std::chrono::duration<double>(now - start_).count();
+    const double rate = s > 0 ? done / s : 0.0;
+    const int width = 30, filled = total > 0 ? width * done / total : width;
+    std::fprintf(stderr, "\r%s [%s%s] %d/%d samples  %.1f/s  ETA %.0f s   ", stage.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, total, rate, rate > 0 ? (total - done) / rate : 0.0);
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::string stage_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const std::string& split, int limit) {
+  const auto all = aos::benchmark::read_samples(std::filesystem::path(dir) / "samples.jsonl");
+  std::vector<aos::benchmark::Sample> out;
+  for (const auto& s : all) {
+    if (s.split == split) out.push_back(s);
+  }
+  if (out.empty()) throw aos::InputError(dir + "/samples.jsonl: no samples in split '" + split + "'");
+  if (limit > 0 && limit < static_cast<int>(out.size())) {
+    // Evenly spread over the split, so that a small limit still sees every room.
+    std::vector<aos::benchmark::Sample> some;
+    for (int k = 0; k < limit; ++k) some.push_back(out[static_cast<size_t>(k) * out.size() / limit]);
+    out = some;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_fit_detector: fit the learned detector and stop controller (Ceres), or evaluate one."};
+  std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
+  std::string model_path = "models/detector.json", split = "val", report, plot;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), limit = -1;
+  bool evaluate = false;
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
+  app.add_option("--config", config_path, "Fitting config (default configs/detector.yaml)");
+  app.add_option("--out", out, "Model file to write (default models/detector.json)");
+  app.add_option("--threads", threads, "Worker threads (the model does not depend on it)");
+  app.add_option("--limit", limit, "Use only this many samples, spread over the split");
+  app.add_flag("--evaluate", evaluate, "Evaluate --model on --split instead of fitting");
+  app.add_option("--model", model_path, "Model to evaluate (default models/detector.json)");
+  app.add_option("--split", split, "Split to evaluate: val (default) or test")->check(CLI::IsMember({"train", "val", "test"}));
+  app.add_option("--report", report, "With --evaluate: write the JSON report here");
+  app.add_option("--plot", plot, "With --evaluate: write the calibration plot (PNG) here");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    ProgressBar bar;
+    if (evaluate) {
+      const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);
+      const auto samples = split_samples(benchmark_dir, split, limit);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto evaluation = aos::train::evaluate_detector(model, samples, threads, [&](int d, int t) { bar("evaluate", d, t); });
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("model %s, split %s: %zu oracle final views in %.1f s\n\n%s", model_path.c_str(), split.c_str(),
+                  samples.size(), seconds, aos::train::evaluation_table(evaluation).c_str());
+      if (!report.empty()) aos::write_file_atomically(report, aos::train::evaluation_json(evaluation, split, model_path));
+      if (!plot.empty()) aos::train::write_calibration_plot(evaluation, plot);
+      return 0;
+    }
+    const aos::train::DetectorFitConfig config = aos::train::load_detector_fit_config(config_path);
+    const auto train = split_samples(benchmark_dir, "train", limit);
+    aos::train::DetectorFitOptions options;
+    options.threads = threads;
+    options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
+    options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+    const auto t0 = std::chrono::steady_clock::now();
+    aos::detect::DetectorModel model = aos::train::fit_detector(train, config, options);
+    const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("fitted on %zu train samples in %.1f s\n", train.size(), fit_seconds);
+    // Held-out numbers on the val split's rooms (never the test split).
+    const auto val = split_samples(benchmark_dir, "val", limit > 0 ? std::max(30, limit / 4) : -1);
+    const auto evaluation = aos::train::evaluate_detector(model, val, threads, [&](int d, int t) { bar("val", d, t); });
+    model.metadata_json = aos::train::with_val_metrics(model.metadata_json, evaluation, fit_seconds);
+    std::printf("\nval (%zu oracle final views):\n%s", val.size(), aos::train::evaluation_table(evaluation).c_str());
+    aos::write_file_atomically(out, aos::detect::detector_model_json(model));
+    std::printf("wrote %s\n", out.c_str());
+    return 0;
+  } catch (const aos::InputError& e) {
+    std::cerr << "aos_fit_detector: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "aos_fit_detector: " << e.what() << "\n";
+    return 1;
+  }
+}

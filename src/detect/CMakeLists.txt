@@ -1,0 +1,12 @@
+# aos_detect: proposals, region features, the detector and stop controller at inference.
+# No Ceres here: the heads are fitted in solvers/ and train/.
+add_library(aos_detect STATIC
+  box_head.cpp
+  detector.cpp
+  detector_model.cpp
+  frame_points.cpp
+  proposals.cpp
+  region_features.cpp
+)
+target_include_directories(aos_detect PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(aos_detect PUBLIC aos_benchmark PRIVATE aos_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

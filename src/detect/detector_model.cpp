@@ -1,0 +1,225 @@
+#include "src/detect/detector_model.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+
+namespace aos::detect {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Floats as numbers that parse back to the same float32 (9 significant digits).
+Json floats(const float* data, Eigen::Index n) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(data[i]));
+    a.push_back(Json::parse(buf));
+  }
+  return a;
+}
+
+template <typename M>
+Json matrix(const M& m) {  // row-major list of rows
+  Json rows = Json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    Eigen::VectorXf row = m.row(r).transpose();
+    rows.push_back(floats(row.data(), row.size()));
+  }
+  return rows;
+}
+
+Json vector(const Eigen::VectorXf& v) { return floats(v.data(), v.size()); }
+
+Json mlp(const Mlp& m) {
+  Json j;
+  j["inputs"] = m.inputs();
+  j["hidden"] = m.hidden();
+  j["outputs"] = m.outputs();
+  j["w1"] = matrix(m.w1);
+  j["b1"] = vector(m.b1);
+  j["w2"] = matrix(m.w2);
+  j["b2"] = vector(m.b2);
+  return j;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
+    throw InputError(source_ + ": field '" + field + "': " + problem);
+  }
+  const Json& at(const Json& j, const std::string& key, const std::string& path) const {
+    if (!j.is_object() || !j.contains(key)) fail(path + key, "missing");
+    return j.at(key);
+  }
+  int integer(const Json& j, const std::string& key, const std::string& path) const {
+    const Json& v = at(j, key, path);
+    if (!v.is_number_integer()) fail(path + key, "expected an integer");
+    return v.get<int>();
+  }
+  float number(const Json& v, const std::string& field) const {
+    if (!v.is_number()) fail(field, "expected a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(field, "not finite");
+    return static_cast<float>(d);
+  }
+  Eigen::VectorXf vector(const Json& v, const std::string& field, Eigen::Index size) const {
+    if (!v.is_array()) fail(field, "expected an array");
+    if (size >= 0 && static_cast<Eigen::Index>(v.size()) != size) {
+      fail(field, "expected " + std::to_string(size) + " values, got " + std::to_string(v.size()));
+    }
+    Eigen::VectorXf out(v.size());
+    for (size_t i = 0; i < v.size(); ++i) out(static_cast<Eigen::Index>(i)) = number(v[i], field + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  Eigen::MatrixXf matrix(const Json& v, const std::string& field, Eigen::Index rows, Eigen::Index cols) const {
+    if (!v.is_array()) fail(field, "expected an array of rows");
+    if (static_cast<Eigen::Index>(v.size()) != rows) {
+      fail(field, "expected " + std::to_string(rows) + " rows, got " + std::to_string(v.size()));
+    }
+    Eigen::MatrixXf m(rows, cols);
+    for (Eigen::Index r = 0; r < rows; ++r) m.row(r) = vector(v[r], field + "[" + std::to_string(r) + "]", cols).transpose();
+    return m;
+  }
+  Mlp mlp(const Json& j, const std::string& path, int inputs, int outputs) const {
+    const int in = integer(j, "inputs", path), hidden = integer(j, "hidden", path), out = integer(j, "outputs", path);
+    if (in != inputs) fail(path + "inputs", "expected " + std::to_string(inputs) + ", got " + std::to_string(in));
+    if (out != outputs) fail(path + "outputs", "expected " + std::to_string(outputs) + ", got " + std::to_string(out));
+    if (hidden < 0 || hidden > 4096) fail(path + "hidden", "must be in 0..4096, got " + std::to_string(hidden));
+    Mlp m = Mlp::zeros(inputs, hidden, outputs);
+    if (hidden > 0) {
+      m.w1 = matrix(at(j, "w1", path), path + "w1", hidden, inputs);
+      m.b1 = vector(at(j, "b1", path), path + "b1", hidden);
+    }
+    m.w2 = matrix(at(j, "w2", path), path + "w2", outputs, hidden > 0 ? hidden : inputs);
+    m.b2 = vector(at(j, "b2", path), path + "b2", outputs);
+    return m;
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+std::string detector_model_json(const DetectorModel& model) {
+  Json j;
+  j["format"] = "aos-detector";
+  j["format_version"] = model.format_version;
+  j["feature_version"] = model.feature_version;
+  j["config_hash"] = model.config_hash;
+  j["metadata"] = Json::parse(model.metadata_json);
+  const ProposalOptions& p = model.proposals;
+  Json props;
+  props["floor_height_m"] = floats(&p.floor_height_m, 1)[0];
+  props["ceiling_height_m"] = floats(&p.ceiling_height_m, 1)[0];
+  props["plane_tolerance_m"] = floats(&p.plane_tolerance_m, 1)[0];
+  props["plane_tolerance_per_m"] = floats(&p.plane_tolerance_per_m, 1)[0];
+  props["gap_m"] = floats(&p.gap_m, 1)[0];
+  props["gap_per_m"] = floats(&p.gap_per_m, 1)[0];
+  props["touch_m"] = floats(&p.touch_m, 1)[0];
+  props["touch_per_m"] = floats(&p.touch_per_m, 1)[0];
+  props["max_region_height_m"] = floats(&p.max_region_height_m, 1)[0];
+  props["max_region_extent_m"] = floats(&p.max_region_extent_m, 1)[0];
+  props["min_segment_pixels"] = p.min_segment_pixels;
+  props["min_proposal_pixels"] = p.min_proposal_pixels;
+  props["max_proposals"] = p.max_proposals;
+  j["proposals"] = props;
+  j["presence_threshold"] = floats(&model.presence_threshold, 1)[0];
+  j["feature_mean"] = vector(model.feature_mean);
+  j["feature_scale"] = vector(model.feature_scale);
+  j["classifier"] = mlp(model.classifier);
+  Json heads = Json::array();
+  for (const BoxHead& h : model.box_heads) {
+    Json jh;
+    jh["mean_log_size"] = floats(h.mean_log_size.data(), 3);
+    jh["weights"] = matrix(h.weights);
+    heads.push_back(jh);
+  }
+  j["box_heads"] = heads;
+  j["controller_mean"] = vector(model.controller_mean);
+  j["controller_scale"] = vector(model.controller_scale);
+  j["controller"] = mlp(model.controller);
+  return j.dump(1) + "\n";
+}
+
+DetectorModel parse_detector_model(const std::string& text, const std::string& source) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::exception& e) {
+    throw InputError(source + ": not valid JSON (truncated or corrupt model file?)");
+  }
+  const Reader r(source);
+  if (!j.is_object()) throw InputError(source + ": not a detector model (expected a JSON object)");
+  if (!j.contains("format") || j["format"] != "aos-detector") {
+    throw InputError(source + ": not a detector model (field 'format' is not \"aos-detector\")");
+  }
+  DetectorModel m;
+  m.format_version = r.integer(j, "format_version", "");
+  if (m.format_version != kModelFormatVersion) {
+    r.fail("format_version", "this build reads version " + std::to_string(kModelFormatVersion) + ", got " +
+                                 std::to_string(m.format_version));
+  }
+  m.feature_version = r.integer(j, "feature_version", "");
+  if (m.feature_version != kFeatureVersion) {
+    r.fail("feature_version", "this build computes features version " + std::to_string(kFeatureVersion) + ", got " +
+                                  std::to_string(m.feature_version) + " (refit the model)");
+  }
+  const Json& hash = r.at(j, "config_hash", "");
+  if (!hash.is_string()) r.fail("config_hash", "expected a string");
+  m.config_hash = hash.get<std::string>();
+  m.metadata_json = r.at(j, "metadata", "").dump();
+  const Json& props = r.at(j, "proposals", "");
+  ProposalOptions& p = m.proposals;
+  auto num = [&](const char* key, float& out) { out = r.number(r.at(props, key, "proposals."), std::string("proposals.") + key); };
+  num("floor_height_m", p.floor_height_m);
+  num("ceiling_height_m", p.ceiling_height_m);
+  num("plane_tolerance_m", p.plane_tolerance_m);
+  num("plane_tolerance_per_m", p.plane_tolerance_per_m);
+  num("gap_m", p.gap_m);
+  num("gap_per_m", p.gap_per_m);
+  num("touch_m", p.touch_m);
+  num("touch_per_m", p.touch_per_m);
+  num("max_region_height_m", p.max_region_height_m);
+  num("max_region_extent_m", p.max_region_extent_m);
+  p.min_segment_pixels = r.integer(props, "min_segment_pixels", "proposals.");
+  p.min_proposal_pixels = r.integer(props, "min_proposal_pixels", "proposals.");
+  p.max_proposals = r.integer(props, "max_proposals", "proposals.");
+  if (p.min_segment_pixels < 1) r.fail("proposals.min_segment_pixels", "must be >= 1");
+  if (p.max_proposals < 1) r.fail("proposals.max_proposals", "must be >= 1");
+  m.presence_threshold = r.number(r.at(j, "presence_threshold", ""), "presence_threshold");
+  m.feature_mean = r.vector(r.at(j, "feature_mean", ""), "feature_mean", kRegionFeatureCount);
+  m.feature_scale = r.vector(r.at(j, "feature_scale", ""), "feature_scale", kRegionFeatureCount);
+  m.classifier = r.mlp(r.at(j, "classifier", ""), "classifier.", kRegionFeatureCount, kClassCount);
+  const Json& heads = r.at(j, "box_heads", "");
+  if (!heads.is_array() || heads.size() != 6) r.fail("box_heads", "expected an array of 6 heads");
+  for (int c = 0; c < 6; ++c) {
+    const std::string path = "box_heads[" + std::to_string(c) + "].";
+    m.box_heads[c].mean_log_size = r.vector(r.at(heads[c], "mean_log_size", path), path + "mean_log_size", 3);
+    m.box_heads[c].weights = r.matrix(r.at(heads[c], "weights", path), path + "weights", kBoxOutputCount, kBoxInputCount);
+  }
+  m.controller_mean = r.vector(r.at(j, "controller_mean", ""), "controller_mean", kControllerInputCount);
+  m.controller_scale = r.vector(r.at(j, "controller_scale", ""), "controller_scale", kControllerInputCount);
+  m.controller = r.mlp(r.at(j, "controller", ""), "controller.", kControllerInputCount, 1);
+  for (Eigen::Index i = 0; i < m.feature_scale.size(); ++i) {
+    if (!(m.feature_scale(i) > 0)) r.fail("feature_scale[" + std::to_string(i) + "]", "must be > 0");
+  }
+  for (Eigen::Index i = 0; i < m.controller_scale.size(); ++i) {
+    if (!(m.controller_scale(i) > 0)) r.fail("controller_scale[" + std::to_string(i) + "]", "must be > 0");
+  }
+  return m;
+}
+
+DetectorModel read_detector_model(const std::filesystem::path& path) {
+  return parse_detector_model(read_text_file(path), path.string());
+}
+
+}  // namespace aos::detect

@@ -1,0 +1,31 @@
+#pragma once
+// Per-pixel 3D geometry of one RGB-D frame in the world frame (docs/detector.md,
+// "Proposals"): the back-projected point p_W of every pixel with depth, and a unit surface
+// normal from the neighbours on the flatter side. Agent-side only: built from the
+// observation's depth, intrinsics and the agent's own camera pose.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "src/sim/env.h"
+
+namespace aos::detect {
+
+struct FramePoints {
+  int width = 0, height = 0;
+  std::vector<Eigen::Vector3f> p_W;     ///< World point of each pixel (metres); 0 if no depth.
+  std::vector<Eigen::Vector3f> n_W;     ///< Unit normal facing the camera; 0 if unknown.
+  /// 0: no depth or no normal; 1: a normal, but the pixel lies on a face at most a pixel
+  /// or two wide (its neighbours turn by more than 5 deg on both sides); 2: reliable.
+  std::vector<std::uint8_t> valid;
+  Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();  ///< Camera centre, world frame.
+  float focal_px = 1.0f;
+};
+
+/// Fills `out` from the observation, resizing its buffers only when the image size
+/// changes (no allocation per frame otherwise).
+void compute_frame_points(const sim::Observation& o, FramePoints& out);
+
+}  // namespace aos::detect

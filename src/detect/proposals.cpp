@@ -1,0 +1,420 @@
+#include "src/detect/proposals.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "src/common/error.h"
+
+namespace aos::detect {
+
+void RegionStats::add(const RegionStats& o) {
+  pixels += o.pixels, depth_sum += o.depth_sum, area_m2 += o.area_m2;
+  p_sum += o.p_sum, pp_sum += o.pp_sum;
+  up += o.up, down += o.down, horizontal += o.horizontal, ny_sum += o.ny_sum;
+  nx_sum += o.nx_sum, nz_sum += o.nz_sum, nxx_sum += o.nxx_sum, nzz_sum += o.nzz_sum, nxz_sum += o.nxz_sum;
+  nh_len_sum += o.nh_len_sum;
+  rgb_sum += o.rgb_sum, rgb2_sum += o.rgb2_sum;
+  for (int k = 0; k < 8; ++k) hue[k] += o.hue[k];
+  low_saturation += o.low_saturation;
+  for (int k = 0; k < 3; ++k) value[k] += o.value[k];
+  gradient_sum += o.gradient_sum;
+  for (int k = 0; k < 4; ++k) gradient_orientation[k] += o.gradient_orientation[k];
+  y_min = std::min(y_min, o.y_min), y_max = std::max(y_max, o.y_max);
+  x_min = std::min(x_min, o.x_min), x_max = std::max(x_max, o.x_max);
+  z_min = std::min(z_min, o.z_min), z_max = std::max(z_max, o.z_max);
+  u_min = std::min(u_min, o.u_min), u_max = std::max(u_max, o.u_max);
+  v_min = std::min(v_min, o.v_min), v_max = std::max(v_max, o.v_max);
+  boundary += o.boundary, boundary_border += o.boundary_border, boundary_behind += o.boundary_behind;
+  boundary_rests += o.boundary_rests;
+  segments += o.segments;
+}
+
+float RegionStats::extent_m() const {
+  if (pixels <= 0) return 0.0f;
+  const float dx = x_max - x_min, dy = y_max - y_min, dz = z_max - z_min;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+void ProposalGenerator::PairStats::add(const PairStats& o) {
+  adjacent += o.adjacent, touch += o.touch, self_behind += o.self_behind, other_behind += o.other_behind;
+  self_rests += o.self_rests, other_rests += o.other_rests;
+}
+
+ProposalGenerator::PairStats ProposalGenerator::PairStats::flipped() const {
+  PairStats f = *this;
+  std::swap(f.self_behind, f.other_behind);
+  std::swap(f.self_rests, f.other_rests);
+  return f;
+}
+
+ProposalGenerator::ProposalGenerator(ProposalOptions options) : options_(options) {}
+
+int ProposalGenerator::find(int i) {
+  while (parent_[i] != i) {
+    parent_[i] = parent_[parent_[i]];
+    i = parent_[i];
+  }
+  return i;
+}
+
+void ProposalGenerator::run(const sim::Observation& o) {
+  compute_frame_points(o, points_);
+  const size_t n = points_.p_W.size();
+  structure_.resize(n);
+  const float floor_h = options_.floor_height_m, ceiling_h = options_.ceiling_height_m;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = points_.p_W[i];
+    const Eigen::Vector3f& nn = points_.n_W[i];
+    structure_[i] = !points_.valid[i] || (p.y() < floor_h && nn.y() > 0.9f) || (p.y() > ceiling_h && nn.y() < -0.9f);
+  }
+  label_segments();
+  accumulate_stats(o);
+  group();
+}
+
+void ProposalGenerator::label_segments() {
+  const int w = points_.width, h = points_.height;
+  const size_t n = points_.p_W.size();
+  parent_.resize(n);
+  for (size_t i = 0; i < n; ++i) parent_[i] = static_cast<int>(i);
+  const Eigen::Vector3f cam = points_.camera_W;
+  auto joins = [&](size_t i, size_t j) {
+    const Eigen::Vector3f& pi = points_.p_W[i];
+    const Eigen::Vector3f& pj = points_.p_W[j];
+    const float z = (pi - cam).norm();
+    const Eigen::Vector3f d = pj - pi;
+    if (d.norm() > options_.gap_m + options_.gap_per_m * z) return false;
+    // Local convexity: each point on or behind the other's tangent plane.
+    const float tol = options_.plane_tolerance_m + options_.plane_tolerance_per_m * z;
+    return points_.n_W[i].dot(d) < tol && -points_.n_W[j].dot(d) < tol;
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      if (points_.valid[i] != 2 || structure_[i]) continue;
+      if (u + 1 < w && points_.valid[i + 1] == 2 && !structure_[i + 1] && joins(i, i + 1)) {
+        const int a = find(static_cast<int>(i)), b = find(static_cast<int>(i + 1));
+        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+      }
+      if (v + 1 < h && points_.valid[i + w] == 2 && !structure_[i + w] && joins(i, i + w)) {
+        const int a = find(static_cast<int>(i)), b = find(static_cast<int>(i + w));
+        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+      }
+    }
+  }
+  // Component sizes, then ids for components of at least min_segment_pixels, in the order
+  // of their first pixel (deterministic).
+  segment_of_pixel_.assign(n, -1);
+  pixel_order_.assign(n, 0);  // reused as a size counter per root first
+  for (size_t i = 0; i < n; ++i) {
+    if (!structure_[i] && points_.valid[i] == 2) ++pixel_order_[find(static_cast<int>(i))];
+  }
+  int segments = 0;
+  segment_offset_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    if (structure_[i] || points_.valid[i] != 2) continue;
+    const int r = find(static_cast<int>(i));
+    if (static_cast<size_t>(r) == i && pixel_order_[r] >= options_.min_segment_pixels) {
+      segment_of_pixel_[i] = segments++;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!structure_[i] && points_.valid[i] == 2) segment_of_pixel_[i] = segment_of_pixel_[find(static_cast<int>(i))];
+  }
+  // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
+  // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
+  for (int pass = 0; pass < 4; ++pass) {
+    const bool forward = pass % 2 == 0;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = forward ? k : n - 1 - k;
+      if (structure_[i] || points_.valid[i] != 1 || segment_of_pixel_[i] >= 0) continue;
+      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+      const float z = (points_.p_W[i] - cam).norm();
+      float best = options_.gap_m + options_.gap_per_m * z;
+      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+      for (int q = 0; q < 4; ++q) {
+        const int uu = u + du[q], vv = v + dv[q];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const size_t j = static_cast<size_t>(vv) * w + uu;
+        if (segment_of_pixel_[j] < 0) continue;
+        const float d = (points_.p_W[j] - points_.p_W[i]).norm();
+        if (d < best) best = d, segment_of_pixel_[i] = segment_of_pixel_[j];
+      }
+    }
+  }
+  // Pixels of each segment, contiguous (counting sort).
+  segment_offset_.assign(segments + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (segment_of_pixel_[i] >= 0) ++segment_offset_[segment_of_pixel_[i] + 1];
+  }
+  for (int s = 0; s < segments; ++s) segment_offset_[s + 1] += segment_offset_[s];
+  pixel_order_.resize(static_cast<size_t>(segment_offset_[segments]));
+  std::vector<int>& cursor = parent_;  // parent_ is free now
+  for (int s = 0; s < segments; ++s) cursor[s] = segment_offset_[s];
+  for (size_t i = 0; i < n; ++i) {
+    const int s = segment_of_pixel_[i];
+    if (s >= 0) pixel_order_[cursor[s]++] = static_cast<int>(i);
+  }
+  segment_stats_.assign(segments, RegionStats{});
+}
+
+std::pair<const int*, const int*> ProposalGenerator::segment_pixels(int s) const {
+  return {pixel_order_.data() + segment_offset_[s], pixel_order_.data() + segment_offset_[s + 1]};
+}
+
+void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
+  const int w = points_.width, h = points_.height;
+  const int segments = segment_count();
+  if (static_cast<int>(links_.size()) < segments) links_.resize(segments);
+  for (int s = 0; s < segments; ++s) links_[s].clear();
+  const Eigen::Vector3f cam = points_.camera_W;
+  const float f2 = points_.focal_px * points_.focal_px;
+  auto grey = [&](size_t i) {
+    const std::uint8_t* c = &o.rgb[3 * i];
+    return (0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]) / 255.0f;
+  };
+  for (int s = 0; s < segments; ++s) {
+    RegionStats& st = segment_stats_[s];
+    st.segments = 1;
+    int last_link = -1;
+    const auto [begin, end] = segment_pixels(s);
+    for (const int* it = begin; it != end; ++it) {
+      const size_t i = static_cast<size_t>(*it);
+      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+      const Eigen::Vector3f& p = points_.p_W[i];
+      const Eigen::Vector3f& nn = points_.n_W[i];
+      const float z = o.depth[i];
+      const Eigen::Vector3f ray = (p - cam).normalized();
+      st.pixels += 1;
+      st.depth_sum += z;
+      st.area_m2 += z * z / f2 / std::max(std::abs(nn.dot(ray)), 0.2f);
+      const Eigen::Vector3d pd = p.cast<double>();
+      st.p_sum += pd;
+      st.pp_sum += pd * pd.transpose();
+      if (nn.y() > 0.9f) st.up += 1;
+      else if (nn.y() < -0.9f) st.down += 1;
+      else if (std::abs(nn.y()) < 0.2f) st.horizontal += 1;
+      st.ny_sum += nn.y();
+      const double hx = nn.x(), hz = nn.z(), hl = std::sqrt(hx * hx + hz * hz);
+      st.nx_sum += hx, st.nz_sum += hz, st.nxx_sum += hx * hx, st.nzz_sum += hz * hz, st.nxz_sum += hx * hz;
+      st.nh_len_sum += hl;
+      const std::uint8_t* c = &o.rgb[3 * i];
+      const Eigen::Vector3d rgb(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+      st.rgb_sum += rgb;
+      st.rgb2_sum += rgb.cwiseProduct(rgb);
+      const double mx = rgb.maxCoeff(), mn = rgb.minCoeff(), chroma = mx - mn;
+      const double sat = mx > 1e-6 ? chroma / mx : 0.0;
+      if (sat < 0.15 || chroma < 1e-6) {
+        st.low_saturation += 1;
+      } else {
+        double hue;
+        if (mx == rgb.x()) hue = std::fmod((rgb.y() - rgb.z()) / chroma + 6.0, 6.0);
+        else if (mx == rgb.y()) hue = (rgb.z() - rgb.x()) / chroma + 2.0;
+        else hue = (rgb.x() - rgb.y()) / chroma + 4.0;
+        st.hue[std::min(7, static_cast<int>(hue / 6.0 * 8.0))] += sat;
+      }
+      st.value[mx < 0.3 ? 0 : mx < 0.7 ? 1 : 2] += 1;
+      if (u > 0 && v > 0 && u + 1 < w && v + 1 < h) {
+        const float gx = grey(i + 1) - grey(i - 1), gy = grey(i + w) - grey(i - w);
+        const float ax = std::abs(gx), ay = std::abs(gy);
+        st.gradient_sum += ax + ay;
+        // Orientation bins: horizontal, vertical and the two diagonals.
+        const int bin = ax > 2.414f * ay ? 0 : ay > 2.414f * ax ? 1 : (gx * gy > 0 ? 2 : 3);
+        st.gradient_orientation[bin] += ax + ay;
+      }
+      st.y_min = std::min(st.y_min, p.y()), st.y_max = std::max(st.y_max, p.y());
+      st.x_min = std::min(st.x_min, p.x()), st.x_max = std::max(st.x_max, p.x());
+      st.z_min = std::min(st.z_min, p.z()), st.z_max = std::max(st.z_max, p.z());
+      st.u_min = std::min(st.u_min, u), st.u_max = std::max(st.u_max, u);
+      st.v_min = std::min(st.v_min, v), st.v_max = std::max(st.v_max, v);
+      // Boundary.
+      const float gap = options_.gap_m + options_.gap_per_m * z;
+      const float touch = options_.touch_m + options_.touch_per_m * z;
+      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const int uu = u + du[k], vv = v + dv[k];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) {
+          st.boundary += 1, st.boundary_border += 1;
+          continue;
+        }
+        const size_t j = static_cast<size_t>(vv) * w + uu;
+        const int t = segment_of_pixel_[j];
+        if (t == s) continue;
+        st.boundary += 1;
+        const float zj = o.depth[j];
+        const bool behind = zj > 0.0f && zj < z - gap;
+        if (behind) st.boundary_behind += 1;
+        const Eigen::Vector3f& pj = points_.p_W[j];
+        const bool touching = zj > 0.0f && (pj - p).norm() < touch;
+        const bool rests = touching && points_.n_W[j].y() > 0.9f && p.y() > pj.y() + 0.002f;
+        if (rests) st.boundary_rests += 1;
+        if (t < 0) continue;
+        if (last_link < 0 || links_[s][last_link].other != t) {
+          last_link = -1;
+          for (size_t q = 0; q < links_[s].size(); ++q) {
+            if (links_[s][q].other == t) last_link = static_cast<int>(q);
+          }
+          if (last_link < 0) {
+            links_[s].push_back(Link{t, PairStats{}});
+            last_link = static_cast<int>(links_[s].size()) - 1;
+          }
+        }
+        PairStats& ps = links_[s][last_link].stats;
+        ps.adjacent += 1;
+        ps.touch += touching;
+        ps.self_behind += behind;
+        ps.self_rests += rests;
+      }
+    }
+  }
+  // Fill each link's view of the other side.
+  for (int s = 0; s < segments; ++s) {
+    for (Link& l : links_[s]) {
+      if (l.other < s) continue;
+      for (Link& back : links_[l.other]) {
+        if (back.other != s) continue;
+        l.stats.other_behind = back.stats.self_behind;
+        l.stats.other_rests = back.stats.self_rests;
+        back.stats.other_behind = l.stats.self_behind;
+        back.stats.other_rests = l.stats.self_rests;
+        const double touch = std::max(l.stats.touch, back.stats.touch);
+        l.stats.touch = back.stats.touch = touch;
+      }
+    }
+  }
+}
+
+bool ProposalGenerator::eligible(const RegionStats& s) const {
+  return s.pixels > 0 && s.y_max - s.y_min <= options_.max_region_height_m && s.extent_m() <= options_.max_region_extent_m;
+}
+
+double ProposalGenerator::similarity(int a, int b, const PairStats& p) const {
+  const RegionStats& A = region_stats_[a];
+  const RegionStats& B = region_stats_[b];
+  const double contact = p.touch / std::max(1.0, std::min(A.boundary, B.boundary));
+  // Colour histogram intersection over hue (saturation weighted), grey and value bins.
+  double colour = 0.0;
+  for (int k = 0; k < 8; ++k) colour += std::min(A.hue[k] / A.pixels, B.hue[k] / B.pixels);
+  colour += std::min(A.low_saturation / A.pixels, B.low_saturation / B.pixels);
+  for (int k = 0; k < 3; ++k) colour += 0.5 * std::min(A.value[k] / A.pixels, B.value[k] / B.pixels);
+  colour /= 1.5;
+  const double size = 1.0 - (A.pixels + B.pixels) / std::max(1.0, total_pixels_);
+  // An object resting on a much larger surface (a table top, a shelf) merges last.
+  const double a_on_b = p.touch > 0 ? p.self_rests / p.touch : 0.0;
+  const double b_on_a = p.touch > 0 ? p.other_rests / p.touch : 0.0;
+  const double support = (a_on_b > 0.3 && B.pixels > 2.0 * A.pixels) || (b_on_a > 0.3 && A.pixels > 2.0 * B.pixels) ? 1.0 : 0.0;
+  return contact + 0.5 * colour + 0.5 * size - support;
+}
+
+void ProposalGenerator::add_proposal(const RegionStats& s, const int* seg_begin, const int* seg_end) {
+  if (static_cast<int>(proposals_.size()) >= options_.max_proposals) return;
+  if (s.pixels < options_.min_proposal_pixels || !eligible(s)) return;
+  Proposal p;
+  p.stats = s;
+  p.first = static_cast<int>(members_.size());
+  p.count = static_cast<int>(seg_end - seg_begin);
+  members_.insert(members_.end(), seg_begin, seg_end);
+  proposals_.push_back(p);
+}
+
+void ProposalGenerator::group() {
+  const int segments = segment_count();
+  proposals_.clear();
+  members_.clear();
+  region_stats_.assign(segment_stats_.begin(), segment_stats_.end());
+  if (static_cast<int>(region_members_.size()) < 2 * segments) region_members_.resize(2 * segments);
+  if (static_cast<int>(links_.size()) < 2 * segments) links_.resize(2 * segments);
+  active_.assign(segments, 0);
+  total_pixels_ = 0;
+  for (int s = 0; s < segments; ++s) {
+    region_members_[s].assign(1, s);
+    active_[s] = eligible(region_stats_[s]);
+    if (active_[s]) total_pixels_ += region_stats_[s].pixels;
+  }
+  // Single segments, then touching pairs.
+  for (int s = 0; s < segments; ++s) {
+    if (active_[s]) add_proposal(region_stats_[s], &s, &s + 1);
+  }
+  for (int s = 0; s < segments; ++s) {
+    if (!active_[s]) continue;
+    for (const Link& l : links_[s]) {
+      if (l.other <= s || !active_[l.other] || l.stats.touch < 2) continue;
+      RegionStats u = region_stats_[s];
+      u.add(region_stats_[l.other]);
+      u.boundary -= 2 * l.stats.adjacent;
+      u.boundary_behind -= l.stats.self_behind + l.stats.other_behind;
+      u.boundary_rests -= l.stats.self_rests + l.stats.other_rests;
+      const int pair[2] = {s, l.other};
+      add_proposal(u, pair, pair + 2);
+    }
+  }
+  // Greedy agglomeration.
+  int regions = segments;
+  while (static_cast<int>(proposals_.size()) < options_.max_proposals) {
+    int best_a = -1, best_link = -1;
+    double best = -1e300;
+    for (int a = 0; a < regions; ++a) {
+      if (!active_[a]) continue;
+      for (size_t q = 0; q < links_[a].size(); ++q) {
+        const Link& l = links_[a][q];
+        if (l.other <= a || !active_[l.other] || l.stats.touch < 2) continue;
+        const double sim = similarity(a, l.other, l.stats);
+        if (sim > best) best = sim, best_a = a, best_link = static_cast<int>(q);
+      }
+    }
+    if (best_a < 0) break;
+    const int a = best_a, b = links_[a][best_link].other;
+    const PairStats ab = links_[a][best_link].stats;
+    RegionStats merged = region_stats_[a];
+    merged.add(region_stats_[b]);
+    merged.boundary -= 2 * ab.adjacent;
+    merged.boundary_behind -= ab.self_behind + ab.other_behind;
+    merged.boundary_rests -= ab.self_rests + ab.other_rests;
+    if (!eligible(merged)) {  // this pair can never merge: drop the link both ways
+      links_[a].erase(links_[a].begin() + best_link);
+      auto& back = links_[b];
+      back.erase(std::remove_if(back.begin(), back.end(), [&](const Link& l) { return l.other == a; }), back.end());
+      continue;
+    }
+    const int m = regions++;
+    if (static_cast<int>(region_stats_.size()) <= m) region_stats_.resize(m + 1);
+    if (static_cast<int>(links_.size()) <= m) links_.resize(m + 1);
+    if (static_cast<int>(region_members_.size()) <= m) region_members_.resize(m + 1);
+    active_.push_back(1);
+    region_stats_[m] = merged;
+    region_members_[m] = region_members_[a];
+    region_members_[m].insert(region_members_[m].end(), region_members_[b].begin(), region_members_[b].end());
+    links_[m].clear();
+    for (const int src : {a, b}) {
+      for (const Link& l : links_[src]) {
+        if (l.other == a || l.other == b) continue;
+        auto it = std::find_if(links_[m].begin(), links_[m].end(), [&](const Link& x) { return x.other == l.other; });
+        if (it == links_[m].end()) links_[m].push_back(l);
+        else it->stats.add(l.stats);
+        // The neighbour now links to m instead of src.
+        auto& nb = links_[l.other];
+        auto back = std::find_if(nb.begin(), nb.end(), [&](const Link& x) { return x.other == src; });
+        if (back == nb.end()) continue;
+        const PairStats moved = back->stats;
+        nb.erase(back);
+        auto to_m = std::find_if(nb.begin(), nb.end(), [&](const Link& x) { return x.other == m; });
+        if (to_m == nb.end()) nb.push_back(Link{m, moved});
+        else to_m->stats.add(moved);
+      }
+    }
+    active_[a] = active_[b] = 0;
+    const std::vector<int>& mem = region_members_[m];
+    add_proposal(merged, mem.data(), mem.data() + mem.size());
+  }
+}
+
+void ProposalGenerator::proposal_pixels(int k, std::vector<int>& out) const {
+  out.clear();
+  const Proposal& p = proposals_[k];
+  for (int q = 0; q < p.count; ++q) {
+    const auto [begin, end] = segment_pixels(members_[p.first + q]);
+    out.insert(out.end(), begin, end);
+  }
+}
+
+}  // namespace aos::detect

@@ -1,0 +1,163 @@
+#include "train/detector_config.h"
+
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+
+namespace aos::train {
+
+namespace {
+
+class ConfigReader {
+ public:
+  explicit ConfigReader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw InputError(source_ + ": key '" + key + "': " + problem);
+  }
+  template <typename T>
+  T get(const YAML::Node& n, const std::string& key) const {
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, std::string("expected a ") +
+                    (std::is_same_v<T, bool> ? "boolean" : std::is_integral_v<T> ? "integer" : "number"));
+    }
+  }
+  int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
+    const long long v = get<long long>(n, key);
+    if (v < lo || v > hi) fail(key, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+    return static_cast<int>(v);
+  }
+  double number(const YAML::Node& n, const std::string& key, double lo, double hi) const {
+    const double v = get<double>(n, key);
+    if (!(v >= lo && v <= hi)) fail(key, "must be in [" + format_short(lo) + ", " + format_short(hi) + "], got " + format_short(v));
+    return v;
+  }
+  // Calls on[key] for every key of the mapping; unknown keys fail.
+  void map(const YAML::Node& node, const std::string& path,
+           const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& on) const {
+    if (!node.IsMap()) fail(path.empty() ? "(top level)" : path, "expected a mapping");
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string full = path.empty() ? key : path + "." + key;
+      const auto it = on.find(key);
+      if (it == on.end()) fail(full, "unknown key");
+      it->second(kv.second, full);
+    }
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+std::string DetectorFitConfig::canonical() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "format_version=" << format_version << "\nseed=" << seed << "\n";
+  s << "views start=" << views.start << " oracle_path=" << views.oracle_path << " viewpoint=" << views.viewpoint
+    << " random_walk=" << views.random_walk << " random_walk_steps=" << views.random_walk_steps
+    << " random_free=" << views.random_free << "\n";
+  s << "labels min_purity=" << labels.min_purity << " min_coverage=" << labels.min_coverage
+    << " ignore_coverage=" << labels.ignore_coverage << " negatives_per_view=" << labels.negatives_per_view << "\n";
+  const detect::ProposalOptions& p = proposals;
+  s << "proposals " << p.floor_height_m << " " << p.ceiling_height_m << " " << p.plane_tolerance_m << " "
+    << p.plane_tolerance_per_m << " " << p.gap_m << " " << p.gap_per_m << " " << p.touch_m << " " << p.touch_per_m << " "
+    << p.max_region_height_m << " " << p.max_region_extent_m << " " << p.min_segment_pixels << " "
+    << p.min_proposal_pixels << " " << p.max_proposals << "\n";
+  s << "classifier hidden=" << classifier.hidden << " l2=" << classifier.l2 << " max_iterations=" << classifier.max_iterations
+    << " seed=" << classifier.seed << "\n";
+  s << "box_head delta=" << box_head.delta << " l2=" << box_head.l2 << " max_iterations=" << box_head.max_iterations << "\n";
+  s << "controller hidden=" << controller.hidden << " l2=" << controller.l2 << " delta=" << controller.delta
+    << " max_iterations=" << controller.max_iterations << " seed=" << controller.seed << "\n";
+  s << "presence_threshold=" << presence_threshold << "\n";
+  return s.str();
+}
+
+DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  DetectorFitConfig c;
+  const ConfigReader r(source);
+  if (root.IsNull()) return c;
+  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
+  auto positive_int = [&](int& out, int lo, int hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); }); };
+  auto real = [&](double& out, double lo, double hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); }); };
+  auto realf = [&](float& out, double lo, double hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = static_cast<float>(r.number(n, k, lo, hi)); }); };
+  r.map(root, "", {
+      {"format_version", [&](const YAML::Node& n, const std::string& k) {
+         c.format_version = r.integer(n, k, 1, 1000);
+         if (c.format_version != 1) r.fail(k, "this build reads version 1, got " + std::to_string(c.format_version));
+       }},
+      {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
+      {"presence_threshold", realf(c.presence_threshold, 0.0, 1.0)},
+      {"views", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"start", [&](const YAML::Node& v, const std::string& kk) { c.views.start = r.get<bool>(v, kk); }},
+                      {"oracle_path", positive_int(c.views.oracle_path, 0, 100)},
+                      {"viewpoint", positive_int(c.views.viewpoint, 0, 100)},
+                      {"random_walk", positive_int(c.views.random_walk, 0, 100)},
+                      {"random_walk_steps", positive_int(c.views.random_walk_steps, 1, 1000)},
+                      {"random_free", positive_int(c.views.random_free, 0, 100)}});
+       }},
+      {"labels", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"min_purity", real(c.labels.min_purity, 0.0, 1.0)},
+                      {"min_coverage", real(c.labels.min_coverage, 0.0, 1.0)},
+                      {"ignore_coverage", real(c.labels.ignore_coverage, 0.0, 1.0)},
+                      {"negatives_per_view", positive_int(c.labels.negatives_per_view, 0, 10000)}});
+       }},
+      {"proposals", [&](const YAML::Node& n, const std::string& k) {
+         detect::ProposalOptions& p = c.proposals;
+         r.map(n, k, {{"floor_height_m", realf(p.floor_height_m, 0.0, 0.5)},
+                      {"ceiling_height_m", realf(p.ceiling_height_m, 0.5, 10.0)},
+                      {"plane_tolerance_m", realf(p.plane_tolerance_m, 0.0, 0.1)},
+                      {"plane_tolerance_per_m", realf(p.plane_tolerance_per_m, 0.0, 0.1)},
+                      {"gap_m", realf(p.gap_m, 0.0, 1.0)},
+                      {"gap_per_m", realf(p.gap_per_m, 0.0, 1.0)},
+                      {"touch_m", realf(p.touch_m, 0.0, 1.0)},
+                      {"touch_per_m", realf(p.touch_per_m, 0.0, 1.0)},
+                      {"max_region_height_m", realf(p.max_region_height_m, 0.01, 10.0)},
+                      {"max_region_extent_m", realf(p.max_region_extent_m, 0.01, 20.0)},
+                      {"min_segment_pixels", positive_int(p.min_segment_pixels, 1, 100000)},
+                      {"min_proposal_pixels", positive_int(p.min_proposal_pixels, 1, 100000)},
+                      {"max_proposals", positive_int(p.max_proposals, 1, 100000)}});
+       }},
+      {"classifier", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"hidden", positive_int(c.classifier.hidden, 0, 4096)},
+                      {"l2", real(c.classifier.l2, 0.0, 1e3)},
+                      {"max_iterations", positive_int(c.classifier.max_iterations, 1, 1000000)},
+                      {"seed", [&](const YAML::Node& v, const std::string& kk) { c.classifier.seed = r.get<std::uint64_t>(v, kk); }}});
+       }},
+      {"box_head", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"delta", real(c.box_head.delta, 1e-6, 1e6)},
+                      {"l2", real(c.box_head.l2, 0.0, 1e6)},
+                      {"max_iterations", positive_int(c.box_head.max_iterations, 1, 100000)}});
+       }},
+      {"controller", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"hidden", positive_int(c.controller.hidden, 1, 4096)},
+                      {"l2", real(c.controller.l2, 0.0, 1e3)},
+                      {"delta", real(c.controller.delta, 1e-6, 1e6)},
+                      {"max_iterations", positive_int(c.controller.max_iterations, 1, 1000000)},
+                      {"seed", [&](const YAML::Node& v, const std::string& kk) { c.controller.seed = r.get<std::uint64_t>(v, kk); }}});
+       }},
+  });
+  if (c.labels.ignore_coverage > c.labels.min_coverage) {
+    r.fail("labels.ignore_coverage", "must be <= labels.min_coverage");
+  }
+  return c;
+}
+
+DetectorFitConfig load_detector_fit_config(const std::filesystem::path& path) {
+  return parse_detector_fit_config(read_text_file(path), path.string());
+}
+
+}  // namespace aos::train

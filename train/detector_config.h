@@ -1,0 +1,52 @@
+#pragma once
+// What aos_fit_detector fits and how (configs/detector.yaml; docs/detector.md). Every field
+// maps onto one YAML key; unknown keys and bad values are an InputError naming the file
+// and the key.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "solvers/detector_fits.h"
+#include "src/detect/proposals.h"
+
+namespace aos::train {
+
+/// Views rendered per train sample (the runner shows the detector all of these kinds).
+struct ViewConfig {
+  bool start = true;          ///< The sample's start pose.
+  int oracle_path = 4;        ///< Poses spread along the oracle's path (the last included).
+  int viewpoint = 3;          ///< The oracle's final pose after 1-2 random actions.
+  int random_walk = 2;        ///< After random_walk_steps random actions from the start.
+  int random_walk_steps = 8;
+  int random_free = 2;        ///< Uniform free poses, any yaw, horizon 0/30/60.
+};
+
+struct LabelConfig {
+  double min_purity = 0.7;    ///< Share of a proposal's pixels on its dominant instance...
+  double min_coverage = 0.6;  ///< ...and share of that instance's visible pixels it holds:
+                              ///< both met -> the instance's class; purity met but coverage
+  double ignore_coverage = 0.3;  ///< in [ignore_coverage, min_coverage) -> left out.
+  int negatives_per_view = 12;   ///< "other" proposals kept per view (seeded choice).
+};
+
+struct DetectorFitConfig {
+  int format_version = 1;
+  std::uint64_t seed = 20211020;
+  ViewConfig views;
+  LabelConfig labels;
+  detect::ProposalOptions proposals;
+  solvers::SoftmaxFitOptions classifier = {64, 1e-4, 300, 1};
+  solvers::HuberLinearFitOptions box_head = {1.0, 1e-3, 50};
+  solvers::HuberMlpFitOptions controller = {32, 1e-4, 1.0, 300, 2};
+  float presence_threshold = 0.05f;
+
+  /// One line per field, for the config hash.
+  std::string canonical() const;
+};
+
+/// @throws InputError "PATH: key 'a.b': problem".
+DetectorFitConfig load_detector_fit_config(const std::filesystem::path& path);
+DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source);
+
+}  // namespace aos::train

@@ -1,0 +1,469 @@
+#include "train/detector_training.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/box_iou.h"
+#include "src/benchmark/benchmark_config.h"
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/detect/detector.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+#include "train/parallel.h"
+
+namespace aos::train {
+
+namespace {
+
+using detect::kClassCount;
+using detect::kOtherClass;
+using detect::kRegionFeatureCount;
+
+// --- Views ---------------------------------------------------------------------------
+
+std::vector<sim::AgentPose> oracle_path(const benchmark::Sample& s, const geometry::FreeSpace& free_space) {
+  std::vector<sim::AgentPose> path = {s.start};
+  for (const sim::Action a : s.oracle_actions) path.push_back(sim::apply_action(path.back(), a, free_space).pose);
+  return path;
+}
+
+sim::AgentPose random_walk(sim::AgentPose pose, int steps, const geometry::FreeSpace& free_space, Random& rng) {
+  for (int k = 0; k < steps; ++k) {
+    pose = sim::apply_action(pose, static_cast<sim::Action>(rng.index(sim::kActionCount)), free_space).pose;
+  }
+  return pose;
+}
+
+std::vector<sim::AgentPose> training_views(const benchmark::Sample& s, const sim::Scene& scene,
+                                           const geometry::FreeSpace& free_space, const ViewConfig& v, Random& rng) {
+  std::vector<sim::AgentPose> poses;
+  if (v.start) poses.push_back(s.start);
+  const std::vector<sim::AgentPose> path = oracle_path(s, free_space);
+  for (int k = 0; k < v.oracle_path; ++k) {
+    // Evenly spread, the last one the final pose.
+    const size_t i = static_cast<size_t>(std::llround((k + 1.0) / v.oracle_path * (path.size() - 1)));
+    poses.push_back(path[std::min(i, path.size() - 1)]);
+  }
+  for (int k = 0; k < v.viewpoint; ++k) poses.push_back(random_walk(path.back(), 1 + rng.index(2), free_space, rng));
+  for (int k = 0; k < v.random_walk; ++k) poses.push_back(random_walk(s.start, v.random_walk_steps, free_space, rng));
+  const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
+  for (int k = 0; k < v.random_free; ++k) {
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      sim::AgentPose p;
+      p.x = rng.uniform(plan.min().x(), plan.max().x());
+      p.z = rng.uniform(plan.min().y(), plan.max().y());
+      p.yaw_deg = rng.uniform(0.0, 360.0);
+      const double h = rng.uniform();
+      p.horizon_deg = h < 0.4 ? 0 : h < 0.8 ? 30 : 60;
+      if (free_space.is_free({p.x, p.z})) {
+        poses.push_back(p);
+        break;
+      }
+    }
+  }
+  return poses;
+}
+
+// --- Labels --------------------------------------------------------------------------
+
+struct ProposalLabel {
+  int label = kOtherClass;  ///< -1: left out (ambiguous).
+  std::uint16_t instance = 0;
+};
+
+// Dominant instance, purity and coverage of every proposal.
+std::vector<ProposalLabel> proposal_labels(const detect::ProposalGenerator& gen, std::span<const std::uint16_t> instance,
+                                           const sim::Scene& scene, const LabelConfig& config,
+                                           std::vector<int>& pixels) {
+  std::vector<int> visible;
+  for (const std::uint16_t id : instance) {
+    if (id >= visible.size()) visible.resize(id + 1, 0);
+    ++visible[id];
+  }
+  std::vector<ProposalLabel> labels(gen.proposals().size());
+  std::vector<int> counts(visible.size(), 0);
+  for (size_t k = 0; k < labels.size(); ++k) {
+    gen.proposal_pixels(static_cast<int>(k), pixels);
+    std::uint16_t best = 0;
+    for (const int i : pixels) {
+      const std::uint16_t id = instance[i];
+      if (++counts[id] > counts[best] || best == 0) best = id;
+    }
+    const double purity = static_cast<double>(counts[best]) / std::max<size_t>(1, pixels.size());
+    const double coverage = best > 0 ? static_cast<double>(counts[best]) / visible[best] : 0.0;
+    for (const int i : pixels) counts[instance[i]] = 0;
+    ProposalLabel& l = labels[k];
+    l.instance = best;
+    if (best == 0 || purity < config.min_purity) continue;  // other
+    const int cls = detect::class_index(scene.object(best).category);
+    if (cls == kOtherClass) continue;
+    if (coverage >= config.min_coverage) l.label = cls;
+    else if (coverage >= config.ignore_coverage) l.label = -1;
+  }
+  return labels;
+}
+
+// --- Stage 1 data ----------------------------------------------------------------------
+
+struct BoxSample {
+  int cls = 0;
+  detect::RegionFrame frame;
+  detect::BoxInputs inputs;
+  geometry::OrientedBox truth;
+};
+
+struct SampleData {
+  std::vector<detect::RegionFeatures> features;
+  std::vector<int> labels;
+  std::vector<BoxSample> boxes;
+  int views = 0;
+};
+
+SampleData collect_proposals(const benchmark::Sample& s, int index, const DetectorFitConfig& config, sim::Env& env,
+                             detect::ProposalGenerator& gen) {
+  SampleData out;
+  auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
+  env.reset(scene, s.start);
+  Random rng(mix_seed(config.seed, static_cast<std::uint64_t>(index)));
+  const auto poses = training_views(s, *scene, sim::EnvGroundTruth::free_space(env), config.views, rng);
+  std::vector<int> pixels;
+  std::vector<Eigen::Vector3f> points;
+  for (const sim::AgentPose& pose : poses) {
+    const sim::Observation o = env.reset(scene, pose);
+    ++out.views;
+    gen.run(o);
+    const auto labels = proposal_labels(gen, sim::EnvGroundTruth::instance_image(env), *scene, config.labels, pixels);
+    std::vector<int> negatives;
+    for (size_t k = 0; k < labels.size(); ++k) {
+      if (labels[k].label < 0) continue;
+      if (labels[k].label == kOtherClass) {
+        negatives.push_back(static_cast<int>(k));
+        continue;
+      }
+      const auto f = detect::region_features(gen.proposals()[k].stats, gen.points().camera_W, o.width, o.height);
+      out.features.push_back(f);
+      out.labels.push_back(labels[k].label);
+      gen.proposal_pixels(static_cast<int>(k), pixels);
+      points.clear();
+      const size_t stride = std::max<size_t>(1, pixels.size() / 2000);
+      for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W[pixels[i]]);
+      BoxSample b;
+      b.cls = labels[k].label;
+      b.frame = detect::region_frame(points, gen.points().camera_W);
+      b.inputs = detect::box_inputs(b.frame, f);
+      b.truth = scene->object(labels[k].instance).box;
+      out.boxes.push_back(b);
+    }
+    // A seeded choice of negatives (partial Fisher-Yates).
+    const int keep = std::min<int>(config.labels.negatives_per_view, static_cast<int>(negatives.size()));
+    for (int q = 0; q < keep; ++q) {
+      const int j = q + rng.index(static_cast<int>(negatives.size()) - q);
+      std::swap(negatives[q], negatives[j]);
+      const int k = negatives[q];
+      out.features.push_back(detect::region_features(gen.proposals()[k].stats, gen.points().camera_W, o.width, o.height));
+      out.labels.push_back(kOtherClass);
+    }
+  }
+  return out;
+}
+
+// --- Stage 4 data ----------------------------------------------------------------------
+
+struct ControllerSample {
+  Eigen::Matrix<float, detect::kControllerInputCount, 1> inputs;
+  double iou = 0.0;
+};
+
+std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int index, const DetectorFitConfig& config,
+                                                 sim::Env& env, detect::ObjectDetector& detector) {
+  std::vector<ControllerSample> out;
+  auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
+  env.reset(scene, s.start);
+  Random rng(mix_seed(config.seed, static_cast<std::uint64_t>(index)));  // the same views as stage 1
+  const auto poses = training_views(s, *scene, sim::EnvGroundTruth::free_space(env), config.views, rng);
+  const geometry::OrientedBox truth = scene->object(scene->target_instance).box;
+  for (const sim::AgentPose& pose : poses) {
+    const sim::Observation o = env.reset(scene, pose);
+    const auto d = detector.detect(o, s.target);
+    if (!d) continue;
+    out.push_back({d->controller_inputs, geometry::box_iou_exact(d->box, truth).iou});
+  }
+  return out;
+}
+
+std::string summary_line(const std::string& what, const solvers::FitSummary& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %d iterations, cost %.6g -> %.6g, %s", what.c_str(), s.iterations, s.initial_cost,
+                s.final_cost, s.termination.c_str());
+  return buf;
+}
+
+nlohmann::ordered_json summary_json(const solvers::FitSummary& s) {
+  nlohmann::ordered_json j;
+  j["iterations"] = s.iterations;
+  j["initial_cost"] = s.initial_cost;
+  j["final_cost"] = s.final_cost;
+  j["termination"] = s.termination;
+  return j;
+}
+
+// Mean and standard deviation of each column (scale 1 for constant columns).
+void standardisation(const Eigen::MatrixXd& X, Eigen::VectorXf& mean, Eigen::VectorXf& scale) {
+  const Eigen::VectorXd m = X.colwise().mean().transpose();
+  Eigen::VectorXd sd = ((X.rowwise() - m.transpose()).array().square().colwise().mean()).sqrt().transpose();
+  for (Eigen::Index i = 0; i < sd.size(); ++i) sd(i) = sd(i) > 1e-6 ? sd(i) : 1.0;
+  mean = m.cast<float>();
+  scale = sd.cast<float>();
+}
+
+}  // namespace
+
+std::vector<int> label_proposals(const detect::ProposalGenerator& gen, std::span<const std::uint16_t> instance,
+                                 const sim::Scene& scene, const LabelConfig& config, std::vector<std::uint16_t>* instances) {
+  std::vector<int> pixels;
+  const auto labels = proposal_labels(gen, instance, scene, config, pixels);
+  std::vector<int> out(labels.size());
+  if (instances) instances->resize(labels.size());
+  for (size_t k = 0; k < labels.size(); ++k) {
+    out[k] = labels[k].label;
+    if (instances) (*instances)[k] = labels[k].instance;
+  }
+  return out;
+}
+
+detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, const DetectorFitConfig& config,
+                                   const DetectorFitOptions& options) {
+  for (const auto& s : train) {
+    if (s.split != "train") throw InputError("fit_detector: sample " + s.id + " is not from the train split");
+  }
+  if (train.empty()) throw InputError("fit_detector: no train samples");
+  auto log = [&](const std::string& line) {
+    if (options.log) options.log(line);
+  };
+  const int n = static_cast<int>(train.size());
+  const int threads = std::max(1, options.threads);
+
+  // Stage 1: proposals and labels.
+  std::vector<SampleData> data(n);
+  {
+    std::vector<sim::Env> envs(threads);
+    std::vector<detect::ProposalGenerator> gens(threads, detect::ProposalGenerator(config.proposals));
+    parallel_for(
+        n, threads, [&](int i, int w) { data[i] = collect_proposals(train[i], i, config, envs[w], gens[w]); },
+        [&](int done, int total) {
+          if (options.progress) options.progress("render + label views", done, total);
+        });
+  }
+  size_t rows = 0, boxes = 0;
+  int views = 0;
+  for (const auto& d : data) rows += d.labels.size(), boxes += d.boxes.size(), views += d.views;
+  Eigen::MatrixXd X(rows, kRegionFeatureCount);
+  std::vector<int> labels;
+  labels.reserve(rows);
+  std::array<int, kClassCount> class_counts{};
+  for (const auto& d : data) {
+    for (size_t k = 0; k < d.labels.size(); ++k) {
+      for (int f = 0; f < kRegionFeatureCount; ++f) X(static_cast<Eigen::Index>(labels.size()), f) = d.features[k][f];
+      labels.push_back(d.labels[k]);
+      ++class_counts[d.labels[k]];
+    }
+  }
+  {
+    std::string counts;
+    for (int c = 0; c < kClassCount; ++c) counts += " " + std::to_string(class_counts[c]);
+    log("views " + std::to_string(views) + ", proposals kept " + std::to_string(rows) + " (per class:" + counts + ")");
+  }
+  for (int c = 0; c < kClassCount; ++c) {
+    if (class_counts[c] == 0) throw InputError("fit_detector: no labelled proposal of class " + std::to_string(c) +
+                                               " in the train views (use more samples)");
+  }
+
+  detect::DetectorModel model;
+  model.config_hash = benchmark::hash_hex(config.canonical());
+  model.proposals = config.proposals;
+  model.presence_threshold = config.presence_threshold;
+  standardisation(X, model.feature_mean, model.feature_scale);
+  for (Eigen::Index f = 0; f < X.cols(); ++f) {
+    X.col(f) = (X.col(f).array() - model.feature_mean(f)) / model.feature_scale(f);
+  }
+
+  // Stage 2: the classifier, every class with the same total weight.
+  Eigen::VectorXd weights(rows);
+  for (size_t i = 0; i < rows; ++i) weights(static_cast<Eigen::Index>(i)) = static_cast<double>(rows) / (kClassCount * class_counts[labels[i]]);
+  const solvers::FitSummary cls_summary =
+      solvers::fit_softmax_mlp(X, labels, weights, kClassCount, config.classifier, &model.classifier);
+  log(summary_line("classifier (softmax cross-entropy, L-BFGS)", cls_summary));
+  if (!cls_summary.usable) throw std::runtime_error("classifier fit failed: " + cls_summary.message);
+  {
+    // Training accuracy (balanced).
+    std::array<int, kClassCount> right{};
+    Eigen::VectorXf x(kRegionFeatureCount), y(kClassCount), h;
+    for (size_t i = 0; i < rows; ++i) {
+      x = X.row(static_cast<Eigen::Index>(i)).transpose().cast<float>();
+      model.classifier.forward(x, y, h);
+      Eigen::Index arg;
+      y.maxCoeff(&arg);
+      right[labels[i]] += arg == labels[i];
+    }
+    double bal = 0;
+    for (int c = 0; c < kClassCount; ++c) bal += static_cast<double>(right[c]) / class_counts[c] / kClassCount;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "classifier balanced train accuracy %.3f", bal);
+    log(buf);
+  }
+
+  // Stage 3: the box heads.
+  nlohmann::ordered_json box_json = nlohmann::ordered_json::array();
+  for (int c = 0; c < 6; ++c) {
+    std::vector<const BoxSample*> mine;
+    for (const auto& d : data) {
+      for (const auto& b : d.boxes) {
+        if (b.cls == c) mine.push_back(&b);
+      }
+    }
+    detect::BoxHead& head = model.box_heads[c];
+    double lh = 0, ly = 0;
+    for (const BoxSample* b : mine) lh += 0.5 * (std::log(b->truth.size.x()) + std::log(b->truth.size.z())), ly += std::log(b->truth.size.y());
+    head.mean_log_size = Eigen::Vector3f(static_cast<float>(lh / mine.size()), static_cast<float>(lh / mine.size()),
+                                         static_cast<float>(ly / mine.size()));
+    Eigen::MatrixXd BX(mine.size(), detect::kBoxInputCount), BY(mine.size(), detect::kBoxOutputCount);
+    for (size_t i = 0; i < mine.size(); ++i) {
+      BX.row(static_cast<Eigen::Index>(i)) = mine[i]->inputs.cast<double>().transpose();
+      BY.row(static_cast<Eigen::Index>(i)) =
+          detect::box_targets(mine[i]->frame, mine[i]->truth, head.mean_log_size).cast<double>().transpose();
+    }
+    Eigen::MatrixXd W;
+    const solvers::FitSummary s = solvers::fit_huber_linear(BX, BY, config.box_head, &W);
+    head.weights = W.cast<float>();
+    log(summary_line("box head " + std::string(sim::category_name(sim::target_categories()[c])) + " (" +
+                         std::to_string(mine.size()) + " boxes, smooth-L1, Levenberg-Marquardt)",
+                     s));
+    if (!s.usable) throw std::runtime_error("box head fit failed: " + s.message);
+    nlohmann::ordered_json j = summary_json(s);
+    j["boxes"] = mine.size();
+    box_json.push_back(j);
+  }
+
+  // Stage 4: detections with their true IoU, with a model whose controller is still zero.
+  model.controller_mean = Eigen::VectorXf::Zero(detect::kControllerInputCount);
+  model.controller_scale = Eigen::VectorXf::Ones(detect::kControllerInputCount);
+  model.controller = Mlp::zeros(detect::kControllerInputCount, config.controller.hidden, 1);
+  std::vector<std::vector<ControllerSample>> detections(n);
+  {
+    auto shared = std::make_shared<const detect::DetectorModel>(model);
+    std::vector<sim::Env> envs(threads);
+    std::vector<detect::ObjectDetector> detectors(threads, detect::ObjectDetector(shared));
+    parallel_for(
+        n, threads, [&](int i, int w) { detections[i] = collect_detections(train[i], i, config, envs[w], detectors[w]); },
+        [&](int done, int total) {
+          if (options.progress) options.progress("detect on views", done, total);
+        });
+  }
+  size_t m = 0, positives = 0;
+  for (const auto& d : detections) {
+    m += d.size();
+    for (const auto& c : d) positives += c.iou > 0.25;
+  }
+  if (positives == 0 || positives == m) throw std::runtime_error("controller: need both positive and negative detections");
+  Eigen::MatrixXd CX(m, detect::kControllerInputCount);
+  Eigen::VectorXd CY(m), CW(m);
+  {
+    size_t r = 0;
+    for (const auto& d : detections) {
+      for (const auto& c : d) {
+        CX.row(static_cast<Eigen::Index>(r)) = c.inputs.cast<double>().transpose();
+        CY(static_cast<Eigen::Index>(r)) = c.iou;
+        // Positives and negatives resampled to balance: equal total weight.
+        CW(static_cast<Eigen::Index>(r)) = c.iou > 0.25 ? 0.5 * m / positives : 0.5 * m / (m - positives);
+        ++r;
+      }
+    }
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "detections %zu (IoU > 0.25: %zu, %.1f%%)", m, positives, 100.0 * positives / m);
+  log(buf);
+  standardisation(CX, model.controller_mean, model.controller_scale);
+  for (Eigen::Index f = 0; f < CX.cols(); ++f) {
+    CX.col(f) = (CX.col(f).array() - model.controller_mean(f)) / model.controller_scale(f);
+  }
+  const solvers::FitSummary ctl_summary = solvers::fit_huber_mlp(CX, CY, CW, config.controller, &model.controller);
+  log(summary_line("controller (smooth-L1 on IoU, L-BFGS)", ctl_summary));
+  if (!ctl_summary.usable) throw std::runtime_error("controller fit failed: " + ctl_summary.message);
+
+  nlohmann::ordered_json meta;
+  meta["train_samples"] = n;
+  meta["train_views"] = views;
+  meta["classifier_rows"] = rows;
+  meta["class_counts"] = class_counts;
+  meta["box_samples"] = boxes;
+  meta["controller_rows"] = m;
+  meta["controller_positives"] = positives;
+  meta["classifier_fit"] = summary_json(cls_summary);
+  meta["box_head_fits"] = box_json;
+  meta["controller_fit"] = summary_json(ctl_summary);
+  model.metadata_json = meta.dump();
+  return model;
+}
+
+std::vector<ViewResult> evaluate_at_oracle_views(const detect::DetectorModel& model,
+                                                 const std::vector<benchmark::Sample>& samples, int threads,
+                                                 const std::function<void(int, int)>& progress) {
+  std::vector<ViewResult> results(samples.size());
+  auto shared = std::make_shared<const detect::DetectorModel>(model);
+  threads = std::max(1, threads);
+  std::vector<sim::Env> envs(threads);
+  std::vector<detect::ObjectDetector> detectors(threads, detect::ObjectDetector(shared));
+  std::vector<std::vector<int>> pixel_buffers(threads);
+  parallel_for(
+      static_cast<int>(samples.size()), threads,
+      [&](int i, int w) {
+        const benchmark::Sample& s = samples[i];
+        sim::Env& env = envs[w];
+        sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+        for (const sim::Action a : s.oracle_actions) o = env.step(a).observation;
+        ViewResult& r = results[i];
+        r.sample_id = s.id;
+        r.difficulty = s.difficulty;
+        r.target = s.target;
+        const sim::SceneObject& target = sim::EnvGroundTruth::target(env);
+        r.distance_m = std::hypot(target.box.center.x() - o.pose.x, target.box.center.z() - o.pose.z);
+        const auto instance = sim::EnvGroundTruth::instance_image(env);
+        for (const auto id : instance) r.visible_pixels += id == target.instance_id;
+        r.visible_fraction = sim::TargetViews(sim::EnvGroundTruth::scene(env), o.intrinsics).visible_fraction(o.pose);
+        const auto d = detectors[w].detect(o, s.target);
+        // Proposal-level confusion of the classifier on this view.
+        const auto labels = label_proposals(detectors[w].proposals(), instance, sim::EnvGroundTruth::scene(env), LabelConfig{}, nullptr);
+        for (size_t k = 0; k < labels.size(); ++k) {
+          if (labels[k] < 0) continue;
+          const float* p = detectors[w].probabilities(static_cast<int>(k));
+          const int arg = static_cast<int>(std::max_element(p, p + kClassCount) - p);
+          ++r.confusion[labels[k] * kClassCount + arg];
+        }
+        if (!d) return;
+        r.detected = true;
+        r.iou = geometry::box_iou_exact(d->box, target.box).iou;
+        r.confidence = d->confidence;
+        r.probability = d->probability;
+        // The detection's dominant instance, for the confusion matrix.
+        auto& pixels = pixel_buffers[w];
+        detectors[w].proposals().proposal_pixels(d->proposal, pixels);
+        std::map<std::uint16_t, int> counts;
+        for (const int p : pixels) ++counts[instance[p]];
+        std::uint16_t best = 0;
+        int best_count = -1;
+        for (const auto& [id, c] : counts) {
+          if (c > best_count) best = id, best_count = c;
+        }
+        r.true_class = best == 0 ? kOtherClass : detect::class_index(sim::EnvGroundTruth::scene(env).object(best).category);
+      },
+      progress);
+  return results;
+}
+
+}  // namespace aos::train
