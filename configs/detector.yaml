@@ -17,7 +17,7 @@ labels:
   min_purity: 0.7
   min_coverage: 0.6
   ignore_coverage: 0.3
-  negatives_per_view: 12
+  negatives_per_view: 8
 
 # Segmentation and grouping (src/detect/proposals.h).
 proposals:

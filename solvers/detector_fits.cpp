@@ -41,13 +41,20 @@ struct MlpGradient {
         b2(p + (s.hidden > 0 ? s.w1() + s.hidden + s.outputs * s.hidden : s.outputs * s.inputs), s.outputs) {}
 };
 
+// Buffers of one objective, reused across evaluations: fresh ~100 MB temporaries per
+// evaluation cost more in page faults than the products themselves.
+struct Scratch {
+  Eigen::MatrixXd Z1, A, Z, dZ, dZ1;
+};
+
 // Forward pass: the output layer's inputs A (n x h, or X itself) and the outputs Z (n x c).
 void forward(const Eigen::MatrixXd& X, const MlpView& m, const MlpShape& s, Eigen::MatrixXd& Z1, Eigen::MatrixXd& A,
              Eigen::MatrixXd& Z) {
   if (s.hidden > 0) {
     Z1.noalias() = X * m.w1.transpose();
     Z1.rowwise() += m.b1.transpose();
-    A = Z1.cwiseMax(0.0);
+    A.resize(Z1.rows(), Z1.cols());
+    A.array() = Z1.array().max(0.0);
     Z.noalias() = A * m.w2.transpose();
   } else {
     Z.noalias() = X * m.w2.transpose();
@@ -57,13 +64,13 @@ void forward(const Eigen::MatrixXd& X, const MlpView& m, const MlpShape& s, Eige
 
 // Backward from dL/dZ (n x c) to the packed gradient (L2 added by the caller).
 void backward(const Eigen::MatrixXd& X, const MlpView& m, const MlpShape& s, const Eigen::MatrixXd& Z1,
-              const Eigen::MatrixXd& A, const Eigen::MatrixXd& dZ, double* gradient) {
+              const Eigen::MatrixXd& A, const Eigen::MatrixXd& dZ, Eigen::MatrixXd& dZ1, double* gradient) {
   MlpGradient g(gradient, s);
   g.b2 = dZ.colwise().sum().transpose();
   if (s.hidden > 0) {
     g.w2.noalias() = dZ.transpose() * A;
-    Eigen::MatrixXd dZ1 = dZ * m.w2;
-    dZ1 = dZ1.cwiseProduct((Z1.array() > 0.0).cast<double>().matrix());
+    dZ1.noalias() = dZ * m.w2;
+    dZ1.array() *= (Z1.array() > 0.0).cast<double>();
     g.w1.noalias() = dZ1.transpose() * X;
     g.b1 = dZ1.colwise().sum().transpose();
   } else {
@@ -164,25 +171,27 @@ Objective softmax_mlp_objective(const Eigen::MatrixXd& X, const std::vector<int>
                                 int classes, int hidden, double l2) {
   const MlpShape s{static_cast<int>(X.cols()), hidden, classes};
   const double wsum = weights.sum();
-  return [&X, &labels, &weights, s, wsum, l2](const Eigen::VectorXd& p, Eigen::VectorXd* gradient) {
+  auto scratch = std::make_shared<Scratch>();
+  return [&X, &labels, &weights, s, wsum, l2, scratch](const Eigen::VectorXd& p, Eigen::VectorXd* gradient) {
     const MlpView m(p.data(), s);
-    Eigen::MatrixXd Z1, A, Z;
+    Eigen::MatrixXd &Z1 = scratch->Z1, &A = scratch->A, &Z = scratch->Z, &dZ = scratch->dZ;
     forward(X, m, s, Z1, A, Z);
+    // dZ = (softmax(Z) - onehot) * w_i / sum w.
+    const Eigen::VectorXd mx = Z.rowwise().maxCoeff();
+    dZ.resize(Z.rows(), Z.cols());
+    dZ.array() = (Z.colwise() - mx).array().exp();
+    const Eigen::VectorXd sums = dZ.rowwise().sum();
     double cost = 0.0;
-    Eigen::MatrixXd dZ(Z.rows(), Z.cols());
     for (Eigen::Index i = 0; i < Z.rows(); ++i) {
-      const double mx = Z.row(i).maxCoeff();
-      const Eigen::RowVectorXd e = (Z.row(i).array() - mx).exp().matrix();
-      const double sum = e.sum();
       const int y = labels[static_cast<size_t>(i)];
-      cost += weights(i) * (std::log(sum) + mx - Z(i, y));
-      dZ.row(i) = e / sum * (weights(i) / wsum);
+      cost += weights(i) * (std::log(sums(i)) + mx(i) - Z(i, y));
+      dZ.row(i) *= weights(i) / (wsum * sums(i));
       dZ(i, y) -= weights(i) / wsum;
     }
     cost /= wsum;
     if (gradient) {
       gradient->setZero(s.count());
-      backward(X, m, s, Z1, A, dZ, gradient->data());
+      backward(X, m, s, Z1, A, dZ, scratch->dZ1, gradient->data());
     }
     return cost + l2_term(m, s, l2, gradient ? gradient->data() : nullptr);
   };
@@ -193,12 +202,13 @@ Objective huber_mlp_objective(const Eigen::MatrixXd& X, const Eigen::VectorXd& y
   const MlpShape s{static_cast<int>(X.cols()), hidden, 1};
   const double wsum = weights.sum();
   auto loss = std::make_shared<ceres::HuberLoss>(delta);
-  return [&X, &y, &weights, s, wsum, l2, loss](const Eigen::VectorXd& p, Eigen::VectorXd* gradient) {
+  auto scratch = std::make_shared<Scratch>();
+  return [&X, &y, &weights, s, wsum, l2, loss, scratch](const Eigen::VectorXd& p, Eigen::VectorXd* gradient) {
     const MlpView m(p.data(), s);
-    Eigen::MatrixXd Z1, A, Z;
+    Eigen::MatrixXd &Z1 = scratch->Z1, &A = scratch->A, &Z = scratch->Z, &dZ = scratch->dZ;
     forward(X, m, s, Z1, A, Z);
     double cost = 0.0;
-    Eigen::MatrixXd dZ(Z.rows(), 1);
+    dZ.resize(Z.rows(), 1);
     for (Eigen::Index i = 0; i < Z.rows(); ++i) {
       const double r = Z(i, 0) - y(i);
       double rho[3];
@@ -209,7 +219,7 @@ Objective huber_mlp_objective(const Eigen::MatrixXd& X, const Eigen::VectorXd& y
     cost /= wsum;
     if (gradient) {
       gradient->setZero(s.count());
-      backward(X, m, s, Z1, A, dZ, gradient->data());
+      backward(X, m, s, Z1, A, dZ, scratch->dZ1, gradient->data());
     }
     return cost + l2_term(m, s, l2, gradient ? gradient->data() : nullptr);
   };

@@ -35,14 +35,15 @@ add_executable(sim_alloc_tests sim_alloc_test.cpp)
 target_link_libraries(sim_alloc_tests PRIVATE aos_simulator GTest::gtest_main aos_warnings)
 gtest_discover_tests(sim_alloc_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests aos_iou_cli_test.cpp aos_sim_cli_test.cpp)
+add_executable(cli_tests aos_iou_cli_test.cpp aos_sim_cli_test.cpp aos_fit_detector_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS} aos_warnings)
 target_include_directories(cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>"
                                              AOS_SIM_BINARY="$<TARGET_FILE:aos_sim>"
                                              AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"
-                                             AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>")
-add_dependencies(cli_tests aos_iou aos_sim aos_make_benchmark aos_eval)
+                                             AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>"
+                                             AOS_FIT_DETECTOR_BINARY="$<TARGET_FILE:aos_fit_detector>")
+add_dependencies(cli_tests aos_iou aos_sim aos_make_benchmark aos_eval aos_fit_detector)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).
@@ -56,3 +57,22 @@ set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(sim_bench bench/sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE aos_simulator benchmark::benchmark aos_warnings)
 set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(detector_fits_tests detector_fits_test.cpp)
+target_link_libraries(detector_fits_tests PRIVATE aos_solvers GTest::gtest_main aos_warnings)
+gtest_discover_tests(detector_fits_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(detect_tests detect_test.cpp)
+target_link_libraries(detect_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
+gtest_discover_tests(detect_tests DISCOVERY_TIMEOUT 60)
+add_executable(detect_bench bench/detect_bench.cpp)
+target_link_libraries(detect_bench PRIVATE aos_detect benchmark::benchmark aos_warnings)
+set_target_properties(detect_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(fit_bench bench/fit_bench.cpp)
+target_link_libraries(fit_bench PRIVATE aos_solvers benchmark::benchmark aos_warnings)
+set_target_properties(fit_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(detector_training_tests detector_training_test.cpp)
+target_link_libraries(detector_training_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
+target_compile_definitions(detector_training_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(detector_training_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

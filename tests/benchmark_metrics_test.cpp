@@ -46,6 +46,24 @@ std::vector<EpisodeRecord> four_episodes() {
   };
 }
 
+TEST(Metrics, StopErrorRateCountsWrongStopsAndMissedStops) {
+  const auto e = four_episodes();
+  // T = 10: B never stops although step 10 had IoU 0.3; C stops with IoU 0.1; A stops
+  // right; D stops only at 15 and saw no good box by 10.
+  EXPECT_FALSE(stop_error(e[0], 10));
+  EXPECT_TRUE(stop_error(e[1], 10));
+  EXPECT_TRUE(stop_error(e[2], 10));
+  EXPECT_FALSE(stop_error(e[3], 10));
+  EXPECT_DOUBLE_EQ(compute_metrics(e, 10).stop_error_rate.value, 50.0);
+  // T = 5: B's good box comes later, so only C is wrong.
+  EXPECT_FALSE(stop_error(e[1], 5));
+  EXPECT_DOUBLE_EQ(compute_metrics(e, 5).stop_error_rate.value, 25.0);
+  // T = 30: D's stop at 15 with IoU 0.5 is right.
+  EXPECT_FALSE(stop_error(e[3], 30));
+  EXPECT_DOUBLE_EQ(compute_metrics(e, 30).stop_error_rate.value, 50.0);
+  EXPECT_DOUBLE_EQ(compute_metrics(e, 30, "hard").stop_error_rate.value, 50.0);
+}
+
 TEST(Metrics, KnownValuesAtT10) {
   const Metrics m = compute_metrics(four_episodes(), 10);
   EXPECT_EQ(m.episodes, 4);

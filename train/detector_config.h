@@ -27,7 +27,7 @@ struct LabelConfig {
   double min_coverage = 0.6;  ///< ...and share of that instance's visible pixels it holds:
                               ///< both met -> the instance's class; purity met but coverage
   double ignore_coverage = 0.3;  ///< in [ignore_coverage, min_coverage) -> left out.
-  int negatives_per_view = 12;   ///< "other" proposals kept per view (seeded choice).
+  int negatives_per_view = 8;    ///< "other" proposals kept per view (seeded choice).
 };
 
 struct DetectorFitConfig {

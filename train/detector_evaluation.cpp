@@ -125,7 +125,11 @@ std::string evaluation_table(const DetectorEvaluation& e) {
   out += "\n|---|---|---|---|---|---|---|---|\n";
   for (int r = 0; r < detect::kClassCount; ++r) {
     out += std::string("| ") + names[r] + " |";
-    for (int c = 0; c < detect::kClassCount; ++c) out += " " + std::to_string(m[r * detect::kClassCount + c]) + " |";
+    for (int c = 0; c < detect::kClassCount; ++c) {
+      out += ' ';
+      out += std::to_string(m[r * detect::kClassCount + c]);  // (appended in parts: GCC 12 -Wrestrict)
+      out += " |";
+    }
     out += "\n";
   }
   return out;
@@ -229,7 +233,7 @@ void write_calibration_plot(const DetectorEvaluation& e, const std::filesystem::
   cv::putText(img, "predicted IoU (controller)", cv::Point(margin + 90, size - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0));
   cv::putText(img, "true IoU", cv::Point(6, margin - 14), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
-  cv::putText(img, "blue: detections, red: binned mean", cv::Point(margin + 10, margin - 14), cv::FONT_HERSHEY_SIMPLEX,
+  cv::putText(img, "blue: detections, red: binned mean", cv::Point(size - margin - 250, margin - 14), cv::FONT_HERSHEY_SIMPLEX,
               0.45, cv::Scalar(0, 0, 160));
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) throw InputError(path.string() + ": cannot encode PNG");

@@ -276,7 +276,10 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   }
   {
     std::string counts;
-    for (int c = 0; c < kClassCount; ++c) counts += " " + std::to_string(class_counts[c]);
+    for (int c = 0; c < kClassCount; ++c) {
+      counts += ' ';
+      counts += std::to_string(class_counts[c]);
+    }
     log("views " + std::to_string(views) + ", proposals kept " + std::to_string(rows) + " (per class:" + counts + ")");
   }
   for (int c = 0; c < kClassCount; ++c) {

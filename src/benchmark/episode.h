@@ -48,6 +48,11 @@ struct EpisodeOutcome {
   double spl = 0.0;
 };
 
+/// True when the episode's termination at budget T was wrong (the paper's Table 4 "stop
+/// error"): it stopped at some t <= T with IoU <= 0.25, or it did not stop by T although
+/// the prediction of some step t <= T had IoU > 0.25.
+bool stop_error(const EpisodeRecord& record, int budget);
+
 /// Evaluates a record at budget T (1 <= T). Records shorter than T without a stop are
 /// evaluated at their last step.
 EpisodeOutcome evaluate(const EpisodeRecord& record, int budget);
@@ -60,6 +65,7 @@ struct MetricValue {
 struct Metrics {
   int episodes = 0;
   MetricValue recall, miou, mel, spl;  ///< R and MIoU and SPL in percent, MEL in steps.
+  MetricValue stop_error_rate;         ///< % of episodes with a wrong termination (stop_error).
 };
 
 struct MetricsOptions {

@@ -117,16 +117,16 @@ std::vector<int> parse_budgets(const std::string& text) {
 }
 
 std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {
-  std::string out = "| T | subset | episodes | R (%) | 95% CI | MIoU (%) | MEL | SPL (%) |\n"
-                    "|---|---|---|---|---|---|---|---|\n";
+  std::string out = "| T | subset | episodes | R (%) | 95% CI | MIoU (%) | MEL | SPL (%) | stop error (%) |\n"
+                    "|---|---|---|---|---|---|---|---|---|\n";
   char row[256];
   for (const int T : budgets) {
     for (const char* subset : {"all", "easy", "moderate", "hard"}) {
       const Metrics m = compute_metrics(records, T, std::string(subset) == "all" ? "" : subset);
       if (m.episodes == 0) continue;
-      std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f |\n", T, subset,
+      std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f | %.2f |\n", T, subset,
                     m.episodes, m.recall.value, m.recall.ci_low, m.recall.ci_high, m.miou.value, m.mel.value,
-                    m.spl.value);
+                    m.spl.value, m.stop_error_rate.value);
       out += row;
     }
   }

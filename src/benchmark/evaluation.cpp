@@ -52,25 +52,42 @@ EpisodeSpec episode_spec(const Sample& s) {
   return spec;
 }
 
-std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
-  if (options.policy != "random" && options.policy != "oracle") {
-    throw InputError("--policy: unknown policy '" + options.policy + "' (random, oracle)");
+void check_evaluation_options(const EvaluationOptions& options) {
+  if (options.policy != "random" && options.policy != "oracle" && options.policy != "none") {
+    throw InputError("--policy: unknown policy '" + options.policy + "' (none, random, oracle)");
   }
-  if (options.detector != "gt") throw InputError("--detector: unknown detector '" + options.detector + "' (gt)");
-  if (options.stop != "gt") throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt)");
+  if (options.detector != "gt" && options.detector != "learned") {
+    throw InputError("--detector: unknown detector '" + options.detector + "' (gt, learned)");
+  }
+  if (options.stop != "gt" && options.stop != "learned") {
+    throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt, learned)");
+  }
+  if (options.stop == "learned" && options.detector != "learned") {
+    throw InputError("--stop learned needs --detector learned: the controller scores the learned detector's own detections");
+  }
+}
+
+std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
+  check_evaluation_options(options);
+  const bool learned = options.detector == "learned" || options.stop == "learned";
+  if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
+  RunnerOptions runner = options.runner;
+  if (options.policy == "none") runner.max_steps = 1;
   std::vector<EpisodeRecord> records(samples.size());
   std::atomic<size_t> next{0};
   std::string error;
   std::mutex error_mutex;
   auto worker = [&] {
     sim::Env env;
-    auto detector = make_gt_detector(env);
-    auto stop = make_gt_stop(env);
+    AgentParts parts;
+    if (learned) parts = options.make_learned();
+    std::unique_ptr<Detector> detector = options.detector == "learned" ? std::move(parts.detector) : make_gt_detector(env);
+    std::unique_ptr<StopController> stop = options.stop == "learned" ? std::move(parts.stop) : make_gt_stop(env);
     std::unique_ptr<Policy> policy =
         options.policy == "oracle" ? std::unique_ptr<Policy>(new OraclePolicy(samples)) : make_random_policy();
     for (size_t i; (i = next++) < samples.size();) {
       try {
-        records[i] = run_episode(env, episode_spec(samples[i]), *detector, *stop, *policy, options.runner);
+        records[i] = run_episode(env, episode_spec(samples[i]), *detector, *stop, *policy, runner);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (error.empty()) error = samples[i].id + ": " + e.what();
@@ -105,10 +122,12 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
       e["MIoU"] = m.miou.value;
       e["MEL"] = m.mel.value;
       e["SPL"] = m.spl.value;
+      e["stop_error_rate"] = m.stop_error_rate.value;
       e["R_ci"] = {m.recall.ci_low, m.recall.ci_high};
       e["MIoU_ci"] = {m.miou.ci_low, m.miou.ci_high};
       e["MEL_ci"] = {m.mel.ci_low, m.mel.ci_high};
       e["SPL_ci"] = {m.spl.ci_low, m.spl.ci_high};
+      e["stop_error_rate_ci"] = {m.stop_error_rate.ci_low, m.stop_error_rate.ci_high};
       e["episodes"] = m.episodes;
       at[subset] = e;
     }

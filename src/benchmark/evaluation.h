@@ -2,6 +2,8 @@
 // Running a split of the benchmark through Algorithm 1 and reporting the paper's metrics
 // (docs/benchmark.md, "Evaluation").
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,12 +13,21 @@
 
 namespace aos::benchmark {
 
+/// A detector and the stop controller that scores its detections, made per worker.
+struct AgentParts {
+  std::unique_ptr<Detector> detector;
+  std::unique_ptr<StopController> stop;
+};
+
 struct EvaluationOptions {
-  std::string policy = "random";   ///< random | oracle
-  std::string detector = "gt";     ///< gt (oracle diagnostic)
-  std::string stop = "gt";         ///< gt (oracle diagnostic)
+  std::string policy = "random";   ///< none (ND: the start view only) | random | oracle
+  std::string detector = "gt";     ///< gt (oracle diagnostic) | learned
+  std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned)
   RunnerOptions runner;            ///< T_max = 30.
   int threads = 2;
+  /// Makes the learned detector and controller (set by the tool for "learned": this
+  /// library does not know how they are built). Called once per worker thread.
+  std::function<AgentParts()> make_learned;
 };
 
 /// True when the named component reads ground truth (labelled in every report).
@@ -25,13 +36,20 @@ bool is_oracle_diagnostic(const std::string& component);
 /// The episode spec of a sample (start pose, labels, per-sample policy seed).
 EpisodeSpec episode_spec(const Sample& sample);
 
-/// Runs every sample; records in sample order whatever the thread count.
-/// @throws InputError for an unknown policy, detector or stop name.
+/// @throws InputError for an unknown policy, detector or stop name, or a learned stop with
+/// the gt detector.
+void check_evaluation_options(const EvaluationOptions& options);
+
+/// Runs every sample; records in sample order whatever the thread count. With policy
+/// "none" each episode is the start view alone (one step), as the paper's ND baseline.
+/// @throws InputError for an unknown policy, detector or stop name, a learned stop with
+/// the gt detector, or "learned" without make_learned.
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options);
 
 /// The JSON report: {"split", "policy", "detector", "stop", "oracle_diagnostic", "episodes",
-/// "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard": {"R", "MIoU", "MEL", "SPL", "R_ci",
-/// "MIoU_ci", "MEL_ci", "SPL_ci", "episodes"}}}}, R, MIoU and SPL in percent.
+/// "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard": {"R", "MIoU", "MEL", "SPL",
+/// "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci", "SPL_ci", "stop_error_rate_ci",
+/// "episodes"}}}}, R, MIoU, SPL and the stop error rate in percent.
 std::string report_json(const std::string& split, const EvaluationOptions& options,
                         const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
 

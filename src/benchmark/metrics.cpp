@@ -32,6 +32,19 @@ EpisodeOutcome evaluate(const EpisodeRecord& record, int budget) {
   return out;
 }
 
+bool stop_error(const EpisodeRecord& record, int budget) {
+  AOS_DEMAND(budget >= 1);
+  if (record.stop_step && *record.stop_step <= budget) {
+    const StepRecord& step = record.steps[*record.stop_step - 1];
+    return !(step.prediction.has_value() && step.iou > kSuccessIou);
+  }
+  const int last = std::min<int>(budget, static_cast<int>(record.steps.size()));
+  for (int t = 0; t < last; ++t) {
+    if (record.steps[t].prediction.has_value() && record.steps[t].iou > kSuccessIou) return true;
+  }
+  return false;
+}
+
 namespace {
 
 MetricValue with_bootstrap(const std::vector<double>& values, double scale, Random& rng, int resamples) {
@@ -63,7 +76,7 @@ MetricValue with_bootstrap(const std::vector<double>& values, double scale, Rand
 
 Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget, const std::string& difficulty,
                         const MetricsOptions& options) {
-  std::vector<double> success, iou, length, spl;
+  std::vector<double> success, iou, length, spl, stop_errors;
   for (const EpisodeRecord& r : records) {
     if (!difficulty.empty() && r.difficulty != difficulty) continue;
     const EpisodeOutcome o = evaluate(r, budget);
@@ -71,16 +84,18 @@ Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget, c
     iou.push_back(o.iou);
     length.push_back(o.length);
     spl.push_back(o.spl);
+    stop_errors.push_back(stop_error(r, budget) ? 1.0 : 0.0);
   }
   Metrics m;
   m.episodes = static_cast<int>(success.size());
   // One generator per metric so that each interval is reproducible on its own.
   Random r1(options.bootstrap_seed), r2(options.bootstrap_seed), r3(options.bootstrap_seed),
-      r4(options.bootstrap_seed);
+      r4(options.bootstrap_seed), r5(options.bootstrap_seed);
   m.recall = with_bootstrap(success, 100.0, r1, options.bootstrap_resamples);
   m.miou = with_bootstrap(iou, 100.0, r2, options.bootstrap_resamples);
   m.mel = with_bootstrap(length, 1.0, r3, options.bootstrap_resamples);
   m.spl = with_bootstrap(spl, 100.0, r4, options.bootstrap_resamples);
+  m.stop_error_rate = with_bootstrap(stop_errors, 100.0, r5, options.bootstrap_resamples);
   return m;
 }
 

@@ -13,17 +13,20 @@
 #include "src/benchmark/evaluation.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+#include "src/detect/detector.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
+  std::string detector_model = "models/detector.json";
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
   app.add_option("--split", split, "val or test (default val)")->check(CLI::IsMember({"train", "val", "test"}));
-  app.add_option("--policy", options.policy, "random or oracle");
-  app.add_option("--detector", options.detector, "gt (oracle diagnostic)");
-  app.add_option("--stop", options.stop, "gt (oracle diagnostic)");
+  app.add_option("--policy", options.policy, "none (ND: start view only), random or oracle (diagnostic)");
+  app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
+  app.add_option("--stop", options.stop, "gt (oracle diagnostic) or learned (needs --detector learned)");
+  app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
@@ -34,7 +37,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
+    if (options.detector == "learned" || options.stop == "learned") {
+      auto model = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_model));
+      options.make_learned = [model] {
+        aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model);
+        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop)};
+      };
+    }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
     const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
     std::vector<aos::benchmark::Sample> samples;
@@ -50,7 +61,8 @@ int main(int argc, char** argv) {
                             aos::benchmark::is_oracle_diagnostic(options.policy);
     std::printf("split %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s\n\n%s", split.c_str(),
                 options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
-                diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : "", records.size(), seconds,
+                diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
+                records.size(), seconds,
                 aos::benchmark::metrics_table(records, budgets).c_str());
     if (!report.empty()) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));

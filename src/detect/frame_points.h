@@ -4,6 +4,7 @@
 // normal from the neighbours on the flatter side. Agent-side only: built from the
 // observation's depth, intrinsics and the agent's own camera pose.
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -15,17 +16,26 @@ namespace aos::detect {
 
 struct FramePoints {
   int width = 0, height = 0;
-  std::vector<Eigen::Vector3f> p_W;     ///< World point of each pixel (metres); 0 if no depth.
+  std::vector<Eigen::Vector3f> p_W;     ///< World point of each pixel (metres); NaN if no depth.
   std::vector<Eigen::Vector3f> n_W;     ///< Unit normal facing the camera; 0 if unknown.
   /// 0: no depth or no normal; 1: a normal, but the pixel lies on a face at most a pixel
   /// or two wide (its neighbours turn by more than 5 deg on both sides); 2: reliable.
   std::vector<std::uint8_t> valid;
   Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();  ///< Camera centre, world frame.
   float focal_px = 1.0f;
+
+  // Scratch of compute_frame_points, kept to avoid allocating per frame.
+  std::vector<float> turn_u_, turn_v_;
+};
+
+struct FramePointOptions {
+  /// No normal (valid 0) for points below this height: the floor, which the proposals
+  /// drop by height alone. -inf computes every normal.
+  float skip_below_m = -INFINITY;
 };
 
 /// Fills `out` from the observation, resizing its buffers only when the image size
 /// changes (no allocation per frame otherwise).
-void compute_frame_points(const sim::Observation& o, FramePoints& out);
+void compute_frame_points(const sim::Observation& o, FramePoints& out, const FramePointOptions& options = {});
 
 }  // namespace aos::detect

@@ -58,14 +58,19 @@ int ProposalGenerator::find(int i) {
 }
 
 void ProposalGenerator::run(const sim::Observation& o) {
-  compute_frame_points(o, points_);
+  compute_frame_points(o, points_, FramePointOptions{options_.floor_height_m});
+  depth_ = &o.depth;
   const size_t n = points_.p_W.size();
   structure_.resize(n);
   const float floor_h = options_.floor_height_m, ceiling_h = options_.ceiling_height_m;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f& p = points_.p_W[i];
     const Eigen::Vector3f& nn = points_.n_W[i];
-    structure_[i] = !points_.valid[i] || (p.y() < floor_h && nn.y() > 0.9f) || (p.y() > ceiling_h && nn.y() < -0.9f);
+    // The floor by height alone (a pixel next to a crease has no reliable normal, and nothing
+    // the agent looks for is thinner than a few millimetres above it); the ceiling by
+    // height and a downward (or unreliable) normal.
+    structure_[i] = !points_.valid[i] || p.y() < floor_h ||
+                    (p.y() > ceiling_h && (nn.y() < -0.9f || points_.valid[i] != 2));
   }
   label_segments();
   accumulate_stats(o);
@@ -75,51 +80,61 @@ void ProposalGenerator::run(const sim::Observation& o) {
 void ProposalGenerator::label_segments() {
   const int w = points_.width, h = points_.height;
   const size_t n = points_.p_W.size();
-  parent_.resize(n);
-  for (size_t i = 0; i < n; ++i) parent_[i] = static_cast<int>(i);
-  const Eigen::Vector3f cam = points_.camera_W;
   auto joins = [&](size_t i, size_t j) {
     const Eigen::Vector3f& pi = points_.p_W[i];
     const Eigen::Vector3f& pj = points_.p_W[j];
-    const float z = (pi - cam).norm();
+    const float z = (*depth_)[i];
     const Eigen::Vector3f d = pj - pi;
-    if (d.norm() > options_.gap_m + options_.gap_per_m * z) return false;
+    const float gap = options_.gap_m + options_.gap_per_m * z;
+    if (d.squaredNorm() > gap * gap) return false;
     // Local convexity: each point on or behind the other's tangent plane.
     const float tol = options_.plane_tolerance_m + options_.plane_tolerance_per_m * z;
     return points_.n_W[i].dot(d) < tol && -points_.n_W[j].dot(d) < tol;
   };
+  auto candidate = [&](size_t i) { return points_.valid[i] == 2 && !structure_[i]; };
+  // Two-pass labelling: a provisional label per pixel, joined to its left and upper
+  // neighbours, with union-find on the labels (far fewer than pixels). Labels grow with
+  // the first pixel, and a union keeps the smaller one, so a component's root is the
+  // label of its first pixel in raster order.
+  label_.assign(n, -1);
+  parent_.clear();
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const size_t i = static_cast<size_t>(v) * w + u;
-      if (points_.valid[i] != 2 || structure_[i]) continue;
-      if (u + 1 < w && points_.valid[i + 1] == 2 && !structure_[i + 1] && joins(i, i + 1)) {
-        const int a = find(static_cast<int>(i)), b = find(static_cast<int>(i + 1));
-        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+      if (!candidate(i)) continue;
+      const bool left = u > 0 && candidate(i - 1) && joins(i - 1, i);
+      const bool up = v > 0 && candidate(i - w) && joins(i - w, i);
+      int l;
+      if (left && up) {
+        const int a = find(label_[i - 1]), b = find(label_[i - w]);
+        l = std::min(a, b);
+        parent_[std::max(a, b)] = l;
+      } else if (left) {
+        l = label_[i - 1];
+      } else if (up) {
+        l = label_[i - w];
+      } else {
+        l = static_cast<int>(parent_.size());
+        parent_.push_back(l);
       }
-      if (v + 1 < h && points_.valid[i + w] == 2 && !structure_[i + w] && joins(i, i + w)) {
-        const int a = find(static_cast<int>(i)), b = find(static_cast<int>(i + w));
-        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-      }
+      label_[i] = l;
     }
   }
   // Component sizes, then ids for components of at least min_segment_pixels, in the order
   // of their first pixel (deterministic).
-  segment_of_pixel_.assign(n, -1);
-  pixel_order_.assign(n, 0);  // reused as a size counter per root first
+  const size_t labels = parent_.size();
+  root_size_.assign(labels, 0);
+  root_segment_.assign(labels, -1);
   for (size_t i = 0; i < n; ++i) {
-    if (!structure_[i] && points_.valid[i] == 2) ++pixel_order_[find(static_cast<int>(i))];
+    if (label_[i] >= 0) ++root_size_[label_[i] = find(label_[i])];
   }
   int segments = 0;
-  segment_offset_.clear();
+  segment_of_pixel_.assign(n, -1);
   for (size_t i = 0; i < n; ++i) {
-    if (structure_[i] || points_.valid[i] != 2) continue;
-    const int r = find(static_cast<int>(i));
-    if (static_cast<size_t>(r) == i && pixel_order_[r] >= options_.min_segment_pixels) {
-      segment_of_pixel_[i] = segments++;
-    }
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (!structure_[i] && points_.valid[i] == 2) segment_of_pixel_[i] = segment_of_pixel_[find(static_cast<int>(i))];
+    const int r = label_[i];
+    if (r < 0) continue;
+    if (root_segment_[r] < 0 && root_size_[r] >= options_.min_segment_pixels) root_segment_[r] = segments++;
+    segment_of_pixel_[i] = root_segment_[r];
   }
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
@@ -129,15 +144,16 @@ void ProposalGenerator::label_segments() {
       const size_t i = forward ? k : n - 1 - k;
       if (structure_[i] || points_.valid[i] != 1 || segment_of_pixel_[i] >= 0) continue;
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
-      const float z = (points_.p_W[i] - cam).norm();
-      float best = options_.gap_m + options_.gap_per_m * z;
+      const float z = (*depth_)[i];
+      const float gap = options_.gap_m + options_.gap_per_m * z;
+      float best = gap * gap;
       const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
       for (int q = 0; q < 4; ++q) {
         const int uu = u + du[q], vv = v + dv[q];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
         const size_t j = static_cast<size_t>(vv) * w + uu;
         if (segment_of_pixel_[j] < 0) continue;
-        const float d = (points_.p_W[j] - points_.p_W[i]).norm();
+        const float d = (points_.p_W[j] - points_.p_W[i]).squaredNorm();
         if (d < best) best = d, segment_of_pixel_[i] = segment_of_pixel_[j];
       }
     }
@@ -149,7 +165,8 @@ void ProposalGenerator::label_segments() {
   }
   for (int s = 0; s < segments; ++s) segment_offset_[s + 1] += segment_offset_[s];
   pixel_order_.resize(static_cast<size_t>(segment_offset_[segments]));
-  std::vector<int>& cursor = parent_;  // parent_ is free now
+  std::vector<int>& cursor = root_size_;  // free now
+  cursor.resize(std::max<size_t>(cursor.size(), static_cast<size_t>(segments)));
   for (int s = 0; s < segments; ++s) cursor[s] = segment_offset_[s];
   for (size_t i = 0; i < n; ++i) {
     const int s = segment_of_pixel_[i];
@@ -169,12 +186,30 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
   for (int s = 0; s < segments; ++s) links_[s].clear();
   const Eigen::Vector3f cam = points_.camera_W;
   const float f2 = points_.focal_px * points_.focal_px;
-  auto grey = [&](size_t i) {
+  grey_.resize(o.rgb.size() / 3);
+  for (size_t i = 0; i < grey_.size(); ++i) {
     const std::uint8_t* c = &o.rgb[3 * i];
-    return (0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]) / 255.0f;
-  };
+    grey_[i] = (0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]) * (1.0f / 255.0f);
+  }
+  const std::vector<float>& grey = grey_;
+  // Bounds first: segments that can never be proposals (walls, large furniture, rugs) get
+  // their bounds only, which is all eligible() looks at.
   for (int s = 0; s < segments; ++s) {
     RegionStats& st = segment_stats_[s];
+    st.segments = 1;
+    const auto [begin, end] = segment_pixels(s);
+    st.pixels = static_cast<double>(end - begin);
+    for (const int* it = begin; it != end; ++it) {
+      const Eigen::Vector3f& p = points_.p_W[static_cast<size_t>(*it)];
+      st.y_min = std::min(st.y_min, p.y()), st.y_max = std::max(st.y_max, p.y());
+      st.x_min = std::min(st.x_min, p.x()), st.x_max = std::max(st.x_max, p.x());
+      st.z_min = std::min(st.z_min, p.z()), st.z_max = std::max(st.z_max, p.z());
+    }
+  }
+  for (int s = 0; s < segments; ++s) {
+    RegionStats& st = segment_stats_[s];
+    if (!eligible(st)) continue;
+    st = RegionStats{};
     st.segments = 1;
     int last_link = -1;
     const auto [begin, end] = segment_pixels(s);
@@ -184,13 +219,15 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
       const Eigen::Vector3f& p = points_.p_W[i];
       const Eigen::Vector3f& nn = points_.n_W[i];
       const float z = o.depth[i];
-      const Eigen::Vector3f ray = (p - cam).normalized();
+      const Eigen::Vector3f ray = p - cam;
+      const float cos_incidence = std::abs(nn.dot(ray)) / std::sqrt(ray.squaredNorm());
       st.pixels += 1;
       st.depth_sum += z;
-      st.area_m2 += z * z / f2 / std::max(std::abs(nn.dot(ray)), 0.2f);
+      st.area_m2 += z * z / f2 / std::max(cos_incidence, 0.2f);
       const Eigen::Vector3d pd = p.cast<double>();
       st.p_sum += pd;
-      st.pp_sum += pd * pd.transpose();
+      st.pp_sum(0, 0) += pd.x() * pd.x(), st.pp_sum(0, 1) += pd.x() * pd.y(), st.pp_sum(0, 2) += pd.x() * pd.z();
+      st.pp_sum(1, 1) += pd.y() * pd.y(), st.pp_sum(1, 2) += pd.y() * pd.z(), st.pp_sum(2, 2) += pd.z() * pd.z();
       if (nn.y() > 0.9f) st.up += 1;
       else if (nn.y() < -0.9f) st.down += 1;
       else if (std::abs(nn.y()) < 0.2f) st.horizontal += 1;
@@ -215,7 +252,7 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
       }
       st.value[mx < 0.3 ? 0 : mx < 0.7 ? 1 : 2] += 1;
       if (u > 0 && v > 0 && u + 1 < w && v + 1 < h) {
-        const float gx = grey(i + 1) - grey(i - 1), gy = grey(i + w) - grey(i - w);
+        const float gx = grey[i + 1] - grey[i - 1], gy = grey[i + w] - grey[i - w];
         const float ax = std::abs(gx), ay = std::abs(gy);
         st.gradient_sum += ax + ay;
         // Orientation bins: horizontal, vertical and the two diagonals.
@@ -245,7 +282,7 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
         const bool behind = zj > 0.0f && zj < z - gap;
         if (behind) st.boundary_behind += 1;
         const Eigen::Vector3f& pj = points_.p_W[j];
-        const bool touching = zj > 0.0f && (pj - p).norm() < touch;
+        const bool touching = zj > 0.0f && (pj - p).squaredNorm() < touch * touch;
         const bool rests = touching && points_.n_W[j].y() > 0.9f && p.y() > pj.y() + 0.002f;
         if (rests) st.boundary_rests += 1;
         if (t < 0) continue;
@@ -266,6 +303,9 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
         ps.self_rests += rests;
       }
     }
+  }
+  for (RegionStats& st : segment_stats_) {
+    st.pp_sum(1, 0) = st.pp_sum(0, 1), st.pp_sum(2, 0) = st.pp_sum(0, 2), st.pp_sum(2, 1) = st.pp_sum(1, 2);
   }
   // Fill each link's view of the other side.
   for (int s = 0; s < segments; ++s) {

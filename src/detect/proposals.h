@@ -2,8 +2,8 @@
 // Class-agnostic object proposals from one RGB-D frame (docs/detector.md, "Proposals"),
 // the role Faster R-CNN's region proposals play in the paper.
 //
-//  1. Back-project depth (frame_points.h); drop the structure: the floor (up-facing points
-//     at height ~0) and the ceiling (down-facing points above 2.3 m).
+//  1. Back-project depth (frame_points.h); drop the structure: the floor (points below
+//     4 mm) and the ceiling (down-facing points above 2.3 m).
 //  2. Over-segment by local convexity: 4-neighbours join when each point lies on or behind
 //     the other's tangent plane (one flat or convex surface, e.g. across a box's edge);
 //     depth jumps, concave creases (an object standing on a table, a part on a base) and
@@ -16,6 +16,7 @@
 // parts' and every proposal costs a few additions.
 
 #include <array>
+#include <span>
 #include <cstdint>
 #include <vector>
 
@@ -27,7 +28,7 @@
 namespace aos::detect {
 
 struct ProposalOptions {
-  float floor_height_m = 0.004f;        ///< Up-facing points below this are floor.
+  float floor_height_m = 0.004f;        ///< Points below this are floor.
   float ceiling_height_m = 2.3f;        ///< Down-facing points above this are ceiling.
   float plane_tolerance_m = 0.001f;     ///< Tangent-plane distance, plus...
   float plane_tolerance_per_m = 0.0005f; ///< ...this much per metre of depth.
@@ -113,8 +114,10 @@ class ProposalGenerator {
 
   ProposalOptions options_;
   FramePoints points_;
+  const std::span<const float>* depth_ = nullptr;  // the frame being processed
+  std::vector<float> grey_;
   std::vector<std::uint8_t> structure_;
-  std::vector<int> parent_;
+  std::vector<int> label_, parent_, root_size_, root_segment_;  // labelling
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;
   std::vector<RegionStats> segment_stats_;

@@ -1,0 +1,93 @@
+// aos_fit_detector and aos_eval with the learned detector: a tiny benchmark fitted and
+// evaluated end to end, and every bad model, config and flag case as one line and exit 2.
+#include <nlohmann/json.hpp>
+
+#include "tests/cli_test_support.h"
+
+namespace aos::testing_support {
+namespace {
+
+class FitDetectorCli : public CliTest {
+ protected:
+  FitDetectorCli() : CliTest(AOS_FIT_DETECTOR_BINARY) {}
+  Outcome eval(const std::string& args) { return run_captured(std::string(AOS_EVAL_BINARY) + " " + args, dir); }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+};
+
+TEST_F(FitDetectorCli, BadConfigModelAndFlagsExitTwoWithOneLine) {
+  write("bad.yaml", "classifier: {hiden: 3}\n");
+  write("samples.jsonl", "");
+  Outcome o = run("--benchmark " + dir.string() + " --config " + path("bad.yaml"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: " + path("bad.yaml") + ": key 'classifier.hiden': unknown key\n");
+  o = run("--benchmark " + dir.string() + " --evaluate --model " + path("missing.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: " + path("missing.json") + ": cannot open for reading\n");
+  write("truncated.json", "{\"format\": \"aos-detector\", \"format_version\": 1, \"feature_ver");
+  o = run("--benchmark " + dir.string() + " --evaluate --model " + path("truncated.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: " + path("truncated.json") + ": not valid JSON (truncated or corrupt model file?)\n");
+  // aos_eval loads the same model files with the same messages.
+  o = eval("--benchmark " + dir.string() + " --detector learned --stop learned --detector-model " + path("truncated.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("truncated.json") + ": not valid JSON (truncated or corrupt model file?)\n");
+  write("v2.json", "{\"format\": \"aos-detector\", \"format_version\": 2}");
+  o = eval("--benchmark " + dir.string() + " --detector learned --detector-model " + path("v2.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("v2.json") + ": field 'format_version': this build reads version 1, got 2\n");
+  o = eval("--benchmark " + dir.string() + " --detector gt --stop learned");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop learned needs --detector learned: the controller scores the learned detector's own "
+                   "detections\n");
+}
+
+TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
+  // Train rooms 1-2 so that 12 samples cover the six categories (they change every
+  // `rooms` indices).
+  write("bench.yaml",
+        "splits:\n  train: {rooms: [1, 2], samples: 12, fixed_start: false, max_oracle_length: 60}\n"
+        "  val: {rooms: [21, 25], samples: 4}\n  test: {rooms: [26, 30], samples: 4}\n");
+  Outcome o = run_captured(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " + path("bench.yaml") + " --out " +
+                               path("bench"),
+                           dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  write("det.yaml",
+        "views: {oracle_path: 3, viewpoint: 2, random_walk: 1, random_walk_steps: 4, random_free: 1}\n"
+        "classifier: {hidden: 16, max_iterations: 40}\nbox_head: {max_iterations: 10}\n"
+        "controller: {hidden: 8, max_iterations: 40}\n");
+  o = run("--benchmark " + path("bench") + " --config " + path("det.yaml") + " --out " + path("det.json") +
+          " --threads 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("classifier (softmax cross-entropy, L-BFGS):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("controller (smooth-L1 on IoU, L-BFGS):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("wrote " + path("det.json")), std::string::npos);
+  const auto model = nlohmann::json::parse(slurp(dir / "det.json"));
+  EXPECT_EQ(model["format"], "aos-detector");
+  EXPECT_EQ(model["metadata"]["train_samples"], 12);
+  EXPECT_TRUE(model["metadata"].contains("val_oracle_views"));
+  // --evaluate writes the report and the calibration plot.
+  o = run("--benchmark " + path("bench") + " --evaluate --model " + path("det.json") + " --split val --report " +
+          path("eval.json") + " --plot " + path("calibration.png"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto report = nlohmann::json::parse(slurp(dir / "eval.json"));
+  EXPECT_EQ(report["subsets"]["all"]["views"], 4);
+  EXPECT_EQ(report["confusion"].size(), 7u);
+  EXPECT_GT(fs::file_size(dir / "calibration.png"), 1000u);
+  // The paper's rows with the learned detector and stop: ND and RA.
+  for (const std::string policy : {"none", "random"}) {
+    o = eval("--benchmark " + path("bench") + " --split test --policy " + policy +
+             " --detector learned --stop learned --detector-model " + path("det.json") + " --out " + path("r.json"));
+    ASSERT_EQ(o.code, 0) << o.err;
+    EXPECT_NE(o.out.find("(learned agent: no ground truth)"), std::string::npos) << o.out;
+    const auto r = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_EQ(r["oracle_diagnostic"], false);
+    EXPECT_EQ(r["episodes"], 4);
+    EXPECT_TRUE(r["metrics"]["30"]["all"].contains("stop_error_rate"));
+    if (policy == "none") {
+      EXPECT_LE(r["metrics"]["30"]["all"]["MEL"].get<double>(), 30.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aos::testing_support

@@ -1,0 +1,107 @@
+// Detector speed on one core: proposals alone, and detect + confidence per frame, on
+// 300 x 300 frames from a fixed set of views (the oracle-like best views of six scenes and
+// their start views). Uses the shipped model when AOS_DETECTOR_MODEL names one, else a
+// model with random weights (the same work per frame).
+#include <cstdlib>
+#include <memory>
+
+#include <benchmark/benchmark.h>
+
+#include "src/common/random.h"
+#include "src/detect/detector.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace {
+
+namespace sim = aos::sim;
+namespace detect = aos::detect;
+using aos::Mlp;
+using aos::Random;
+
+struct Frames {
+  std::vector<std::vector<std::uint8_t>> rgb;
+  std::vector<std::vector<float>> depth;
+  std::vector<sim::Observation> obs;
+  std::vector<sim::Category> targets;
+};
+
+const Frames& frames() {
+  static const Frames f = [] {
+    Frames out;
+    for (int k = 0; k < 6; ++k) {
+      const sim::Category c = sim::target_categories()[k];
+      sim::Env env;
+      auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({3 + 4 * k, 17u + k, c}));
+      env.reset(scene);
+      const auto best = sim::TargetViews(*scene, env.options().camera).best_view(sim::EnvGroundTruth::free_space(env));
+      for (int view = 0; view < 2; ++view) {
+        const sim::Observation o = view == 0 || !best ? env.reset(scene) : env.reset(scene, best->pose);
+        out.rgb.emplace_back(o.rgb.begin(), o.rgb.end());
+        out.depth.emplace_back(o.depth.begin(), o.depth.end());
+        out.obs.push_back(o);
+        out.targets.push_back(c);
+      }
+    }
+    for (size_t i = 0; i < out.obs.size(); ++i) {
+      out.obs[i].rgb = out.rgb[i];
+      out.obs[i].depth = out.depth[i];
+    }
+    return out;
+  }();
+  return f;
+}
+
+std::shared_ptr<const detect::DetectorModel> model() {
+  if (const char* path = std::getenv("AOS_DETECTOR_MODEL")) {
+    return std::make_shared<const detect::DetectorModel>(detect::read_detector_model(path));
+  }
+  Random rng(1);
+  auto fill = [&](auto& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.uniform(-0.5, 0.5));
+  };
+  detect::DetectorModel m;
+  m.feature_mean = Eigen::VectorXf::Zero(detect::kRegionFeatureCount);
+  m.feature_scale = Eigen::VectorXf::Ones(detect::kRegionFeatureCount);
+  m.classifier = Mlp::zeros(detect::kRegionFeatureCount, 64, detect::kClassCount);
+  fill(m.classifier.w1), fill(m.classifier.w2);
+  m.controller_mean = Eigen::VectorXf::Zero(detect::kControllerInputCount);
+  m.controller_scale = Eigen::VectorXf::Ones(detect::kControllerInputCount);
+  m.controller = Mlp::zeros(detect::kControllerInputCount, 32, 1);
+  m.presence_threshold = 0.0f;
+  return std::make_shared<const detect::DetectorModel>(m);
+}
+
+void BM_Proposals300(benchmark::State& state) {
+  const Frames& f = frames();
+  detect::ProposalGenerator gen;
+  // Over the frame set once: the mean proposal count, and a checksum that changes
+  // whenever the segmentation or grouping does.
+  double checksum = 0, proposals = 0;
+  for (const auto& o : f.obs) {
+    gen.run(o);
+    proposals += static_cast<double>(gen.proposals().size()) / f.obs.size();
+    for (const auto& p : gen.proposals()) checksum += p.stats.pixels * (1 + p.count) + p.stats.boundary_behind;
+  }
+  size_t i = 0;
+  for (auto _ : state) gen.run(f.obs[i++ % f.obs.size()]);
+  state.counters["proposals"] = proposals;
+  state.counters["checksum"] = checksum;
+}
+BENCHMARK(BM_Proposals300)->Unit(benchmark::kMillisecond);
+
+void BM_DetectAndConfidence300(benchmark::State& state) {
+  const Frames& f = frames();
+  detect::ObjectDetector detector(model());
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % f.obs.size();
+    auto d = detector.detect(f.obs[k], f.targets[k]);
+    benchmark::DoNotOptimize(d);
+  }
+}
+BENCHMARK(BM_DetectAndConfidence300)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,224 @@
+// The detector at inference: back-projection against analytic geometry, proposals on a
+// rendered scene, no peeking (a prediction depends on the observation's bytes only), the
+// model file's round trip and every bad-model case.
+#include <cmath>
+#include <algorithm>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/detect/detector.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace aos::detect {
+namespace {
+
+// A model with seeded random weights and the right shapes (what it detects is arbitrary,
+// but it is a function of the features alone).
+DetectorModel random_model(std::uint64_t seed) {
+  Random rng(seed);
+  auto fill = [&](auto& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.uniform(-0.5, 0.5));
+  };
+  DetectorModel m;
+  m.config_hash = "0123456789abcdef";
+  m.feature_mean = Eigen::VectorXf::Zero(kRegionFeatureCount);
+  m.feature_scale = Eigen::VectorXf::Ones(kRegionFeatureCount);
+  m.classifier = Mlp::zeros(kRegionFeatureCount, 8, kClassCount);
+  fill(m.classifier.w1), fill(m.classifier.b1), fill(m.classifier.w2), fill(m.classifier.b2);
+  for (BoxHead& h : m.box_heads) {
+    fill(h.weights);
+    h.weights *= 0.1f;
+    h.mean_log_size = Eigen::Vector3f(-1.2f, -1.2f, -1.0f);
+  }
+  m.controller_mean = Eigen::VectorXf::Zero(kControllerInputCount);
+  m.controller_scale = Eigen::VectorXf::Ones(kControllerInputCount);
+  m.controller = Mlp::zeros(kControllerInputCount, 4, 1);
+  fill(m.controller.w1), fill(m.controller.b1), fill(m.controller.w2), fill(m.controller.b2);
+  m.presence_threshold = 0.0f;
+  return m;
+}
+
+TEST(FramePoints, FloorPointsBackProjectOntoThePlaneWithUpNormals) {
+  sim::Env env;
+  // Room 1, looking down at the floor from the seed's start pose.
+  sim::Observation o = env.reset(sim::SceneSpec{1, 0, sim::Category::kGarbageCan});
+  o = env.step(sim::Action::kLookDown).observation;
+  o = env.step(sim::Action::kLookDown).observation;
+  FramePoints fp;
+  compute_frame_points(o, fp);
+  const auto instance = sim::EnvGroundTruth::instance_image(env);
+  const sim::Scene& scene = sim::EnvGroundTruth::scene(env);
+  int floor_pixels = 0, reliable = 0, off = 0;
+  for (size_t i = 0; i < instance.size(); ++i) {
+    if (instance[i] == 0 || scene.object(instance[i]).category != sim::Category::kFloor) continue;
+    ++floor_pixels;
+    EXPECT_NEAR(fp.p_W[i].y(), 0.0, 2e-4);
+    if (fp.valid[i] != 2) continue;
+    ++reliable;
+    off += fp.n_W[i].y() < 0.999f;
+  }
+  EXPECT_GT(floor_pixels, 1000);
+  // Reliable normals are exact on the plane; a pixel where two walls meet the floor can
+  // see three straight pixels across the corner by coincidence (one such pixel here).
+  EXPECT_GT(reliable, 0.9 * floor_pixels);
+  EXPECT_LE(off, reliable / 1000);
+}
+
+TEST(Proposals, TheTargetAtItsBestViewHasAWholeProposalAndTheFloorIsNeverInOne) {
+  int whole = 0, cases = 0;
+  for (const sim::Category c : sim::target_categories()) {
+    sim::Env env;
+    const auto shared = std::make_shared<const sim::Scene>(sim::generate_scene(sim::SceneSpec{4, 11, c}));
+    const sim::Scene& scene = *shared;
+    env.reset(shared);
+    sim::TargetViews views(scene, env.options().camera);
+    const auto best = views.best_view(sim::EnvGroundTruth::free_space(env));
+    ASSERT_TRUE(best.has_value());
+    const sim::Observation o = env.reset(shared, best->pose);
+    ProposalGenerator gen;
+    gen.run(o);
+    const auto instance = sim::EnvGroundTruth::instance_image(env);
+    const int target = scene.target_instance;
+    int target_pixels = 0;
+    for (size_t i = 0; i < instance.size(); ++i) {
+      target_pixels += instance[i] == target;
+      if (instance[i] && scene.object(instance[i]).category == sim::Category::kFloor) {
+        EXPECT_EQ(gen.segment_image()[i], -1);
+      }
+    }
+    double best_iou = 0;
+    std::vector<int> pixels;
+    for (int k = 0; k < static_cast<int>(gen.proposals().size()); ++k) {
+      gen.proposal_pixels(k, pixels);
+      int inter = 0;
+      for (const int i : pixels) inter += instance[i] == target;
+      best_iou = std::max(best_iou, static_cast<double>(inter) / (pixels.size() + target_pixels - inter));
+    }
+    ++cases;
+    whole += best_iou > 0.7;
+    EXPECT_GT(best_iou, 0.4) << sim::category_name(c);
+  }
+  EXPECT_GE(whole, 5) << "of " << cases;
+}
+
+TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {
+  auto model = std::make_shared<const DetectorModel>(random_model(3));
+  std::vector<std::uint8_t> rgb;
+  std::vector<float> depth;
+  sim::Observation copy;
+  std::optional<Detection> direct;
+  {
+    sim::Env env;
+    env.reset(sim::SceneSpec{2, 5, sim::Category::kBox});
+    const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
+                          .best_view(sim::EnvGroundTruth::free_space(env));
+    ASSERT_TRUE(best.has_value());
+    const sim::Observation o = env.reset(sim::SceneSpec{2, 5, sim::Category::kBox}, best->pose);
+    ObjectDetector detector(model);
+    direct = detector.detect(o, sim::Category::kBox);
+    rgb.assign(o.rgb.begin(), o.rgb.end());
+    depth.assign(o.depth.begin(), o.depth.end());
+    copy = o;
+  }  // the environment, its scene and its ground truth are gone
+  copy.rgb = rgb;
+  copy.depth = depth;
+  ObjectDetector fresh(model);
+  const auto again = fresh.detect(copy, sim::Category::kBox);
+  ASSERT_TRUE(direct.has_value());
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(direct->box.center, again->box.center);
+  EXPECT_EQ(direct->box.size, again->box.size);
+  EXPECT_EQ(direct->box.rotation, again->box.rotation);
+  EXPECT_EQ(direct->confidence, again->confidence);
+}
+
+TEST(Detector, TwoScenesRenderingTheSameBytesGetTheSamePrediction) {
+  // Scene B is scene A with different ground truth: every object's box moved 1 m, the
+  // categories rotated and another object named the target. The meshes are the same, so
+  // the two render to the same bytes, and the detector must not tell them apart.
+  auto a = std::make_shared<sim::Scene>(sim::generate_scene({6, 9, sim::Category::kHousePlant}));
+  auto b = std::make_shared<sim::Scene>(*a);
+  for (sim::SceneObject& obj : b->objects) {
+    obj.box.center.x() += 1.0;
+    obj.category = static_cast<sim::Category>((static_cast<int>(obj.category) + 5) % sim::kCategoryCount);
+  }
+  b->target_instance = b->objects[b->objects.size() / 2].instance_id;
+  sim::Env env_a, env_b;
+  env_a.reset(a);
+  const auto best = sim::TargetViews(*a, env_a.options().camera).best_view(sim::EnvGroundTruth::free_space(env_a));
+  ASSERT_TRUE(best.has_value());
+  const sim::Observation oa = env_a.reset(a, best->pose);
+  const sim::Observation ob = env_b.reset(b, best->pose);
+  ASSERT_TRUE(std::equal(oa.rgb.begin(), oa.rgb.end(), ob.rgb.begin()));
+  ASSERT_TRUE(std::equal(oa.depth.begin(), oa.depth.end(), ob.depth.begin()));
+  EXPECT_NE(sim::EnvGroundTruth::target(env_a).box.center, sim::EnvGroundTruth::target(env_b).box.center);
+  auto model = std::make_shared<const DetectorModel>(random_model(5));
+  for (const sim::Category c : sim::target_categories()) {
+    ObjectDetector da(model), db(model);
+    const auto pa = da.detect(oa, c), pb = db.detect(ob, c);
+    ASSERT_EQ(pa.has_value(), pb.has_value());
+    if (pa) {
+      EXPECT_EQ(pa->box.center, pb->box.center);
+      EXPECT_EQ(pa->box.size, pb->box.size);
+      EXPECT_EQ(pa->confidence, pb->confidence);
+    }
+  }
+}
+
+TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
+  const DetectorModel m = random_model(7);
+  const std::string text = detector_model_json(m);
+  const DetectorModel back = parse_detector_model(text, "m.json");
+  EXPECT_EQ(detector_model_json(back), text);
+  EXPECT_EQ(back.classifier.w1, m.classifier.w1);
+  EXPECT_EQ(back.controller.b2, m.controller.b2);
+  EXPECT_EQ(back.box_heads[4].weights, m.box_heads[4].weights);
+  EXPECT_EQ(back.proposals.plane_tolerance_m, m.proposals.plane_tolerance_m);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_detector_model(text, "m.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
+  const std::string good = detector_model_json(random_model(7));
+  EXPECT_EQ(error_of(good.substr(0, good.size() / 2)), "m.json: not valid JSON (truncated or corrupt model file?)");
+  EXPECT_EQ(error_of("[1, 2]"), "m.json: not a detector model (expected a JSON object)");
+  EXPECT_EQ(error_of("{\"format\": \"aos-planner\"}"), "m.json: not a detector model (field 'format' is not \"aos-detector\")");
+  auto edit = [&](const std::string& from, const std::string& to) {
+    std::string t = good;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  };
+  EXPECT_EQ(error_of(edit("\"format_version\": 1", "\"format_version\": 2")),
+            "m.json: field 'format_version': this build reads version 1, got 2");
+  EXPECT_EQ(error_of(edit("\"feature_version\": 1", "\"feature_version\": 0")),
+            "m.json: field 'feature_version': this build computes features version 1, got 0 (refit the model)");
+  EXPECT_EQ(error_of(edit("\"classifier\"", "\"classifie\"")), "m.json: field 'classifier': missing");
+  EXPECT_EQ(error_of(edit("\"outputs\": 7", "\"outputs\": 6")), "m.json: field 'classifier.outputs': expected 7, got 6");
+  EXPECT_EQ(error_of(edit("\"feature_scale\": [", "\"feature_scale\": [\"x\", ")),
+            "m.json: field 'feature_scale': expected 52 values, got 53");
+  EXPECT_EQ(error_of(edit("\"feature_scale\": [\n  1,", "\"feature_scale\": [\n  -1,")),
+            "m.json: field 'feature_scale[0]': must be > 0");
+  EXPECT_EQ(error_of(edit("\"presence_threshold\": 0", "\"presence_threshold\": \"0\"")),
+            "m.json: field 'presence_threshold': expected a number");
+  try {
+    read_detector_model("/nonexistent/detector.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/detector.json: cannot open for reading");
+  }
+}
+
+}  // namespace
+}  // namespace aos::detect
