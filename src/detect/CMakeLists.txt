@@ -10,3 +10,6 @@ add_library(aos_detect STATIC
 )
 target_include_directories(aos_detect PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_detect PUBLIC aos_benchmark PRIVATE aos_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+# The per-pixel loops vectorise only when a float compare or division may be speculated:
+# no FP traps are ever enabled, and sqrt need not set errno. Neither flag changes a result.
+target_compile_options(aos_detect PRIVATE -fno-math-errno -fno-trapping-math)

@@ -8,12 +8,17 @@ namespace {
 
 constexpr float kStraightSine2 = 0.087f * 0.087f;  // (sin 5 deg)^2
 
-// Squared sine of the turn between two successive steps a, b (0 on a plane: a pixel row
-// samples a straight line of it), or 2 when either step is missing or too long.
-inline float turn(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float max_step2) {
-  const float la = a.squaredNorm(), lb = b.squaredNorm();
-  if (!(la <= max_step2) || !(lb <= max_step2) || la == 0.0f || lb == 0.0f) return 2.0f;
-  return a.cross(b).squaredNorm() / (la * lb);
+// Squared sine of the turn between two successive steps a = p1 - p0, b = p2 - p1 (0 on a
+// plane: a pixel row samples a straight line of it), or 2 when either step is missing
+// (NaN) or longer than sqrt(max2). Plain floats so that the row loops vectorise.
+inline float turn(float ax, float ay, float az, float bx, float by, float bz, float max2) {
+  const float la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz;
+  const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+  // Unconditional division and bitwise ands, so that the loop has no branch and vectorises
+  // (a division under a condition cannot be speculated with trapping math).
+  const float q = (cx * cx + cy * cy + cz * cz) / (la * lb);
+  const bool ok = (la <= max2) & (lb <= max2) & (la > 0.0f) & (lb > 0.0f);
+  return ok ? q : 2.0f;
 }
 
 }  // namespace
@@ -26,8 +31,10 @@ void compute_frame_points(const sim::Observation& o, FramePoints& out, const Fra
     out.p_W.assign(n, Eigen::Vector3f::Zero());
     out.n_W.assign(n, Eigen::Vector3f::Zero());
     out.valid.assign(n, 0);
+    out.x_.assign(n, 0.0f), out.y_.assign(n, 0.0f), out.z_.assign(n, 0.0f);
     out.turn_u_.assign(n, 2.0f);
     out.turn_v_.assign(n, 2.0f);
+    out.column_.assign(static_cast<size_t>(w), 0.0f);
   }
   const float f = static_cast<float>(o.intrinsics.focal_px());
   const float cx = 0.5f * static_cast<float>(w), cy = 0.5f * static_cast<float>(h);
@@ -35,72 +42,103 @@ void compute_frame_points(const sim::Observation& o, FramePoints& out, const Fra
   const Eigen::Vector3f t = o.X_WC.translation().cast<float>();
   out.camera_W = t;
   out.focal_px = f;
-  // p_W = z * (a_u R.col(0) + b_v R.col(1) + R.col(2)) + t with a_u, b_v the pixel's
-  // normalised image coordinates.
+  float* X = out.x_.data();
+  float* Y = out.y_.data();
+  float* Z = out.z_.data();
+  const float* depth = o.depth.data();
+  for (int u = 0; u < w; ++u) out.column_[u] = (static_cast<float>(u) + 0.5f - cx) / f;
+  // p_W = z * (a_u R.col(0) + b_v R.col(1) + R.col(2)) + t, a_u and b_v the pixel's
+  // normalised image coordinates; NaN without depth.
   for (int v = 0; v < h; ++v) {
-    const Eigen::Vector3f row = (static_cast<float>(v) + 0.5f - cy) / f * R.col(1) + R.col(2);
+    const float b = (static_cast<float>(v) + 0.5f - cy) / f;
+    const float rx = b * R(0, 1) + R(0, 2), ry = b * R(1, 1) + R(1, 2), rz = b * R(2, 1) + R(2, 2);
+    const size_t row = static_cast<size_t>(v) * w;
     for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      const float z = o.depth[i];
-      if (!(z > 0.0f) || !std::isfinite(z)) {
-        out.p_W[i].setConstant(NAN);
-        continue;
-      }
-      out.p_W[i] = z * ((static_cast<float>(u) + 0.5f - cx) / f * R.col(0) + row) + t;
+      const size_t i = row + u;
+      const float z = depth[i], a = out.column_[u];
+      const bool ok = (z > 0.0f) & (z < INFINITY);
+      const float x = z * (a * R(0, 0) + rx) + t.x(), y = z * (a * R(1, 0) + ry) + t.y(), zz = z * (a * R(2, 0) + rz) + t.z();
+      X[i] = ok ? x : NAN;
+      Y[i] = ok ? y : NAN;
+      Z[i] = ok ? zz : NAN;
+      out.p_W[i] = Eigen::Vector3f(X[i], Y[i], Z[i]);
     }
   }
-  // The turn of each pair of successive steps: turn_u_[i] is between the steps i -> i+1
-  // and i+1 -> i+2, which is pixel i's right side and pixel i+2's left side.
+  // turn_u_[i]: the turn of pixels i, i+1, i+2 (pixel i's right side, pixel i+2's left
+  // side); turn_v_ the same downwards.
+  float* TU = out.turn_u_.data();
+  float* TV = out.turn_v_.data();
   for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      const float z = o.depth[i];
-      const float max_step = 0.1f * z + 0.05f, max2 = max_step * max_step;
-      out.turn_u_[i] = u + 2 < w ? turn(out.p_W[i + 1] - out.p_W[i], out.p_W[i + 2] - out.p_W[i + 1], max2) : 2.0f;
-      out.turn_v_[i] = v + 2 < h ? turn(out.p_W[i + w] - out.p_W[i], out.p_W[i + 2 * w] - out.p_W[i + w], max2) : 2.0f;
+    const size_t row = static_cast<size_t>(v) * w;
+    for (int u = 0; u + 2 < w; ++u) {
+      const size_t i = row + u;
+      const float m = 0.1f * depth[i] + 0.05f;
+      TU[i] = turn(X[i + 1] - X[i], Y[i + 1] - Y[i], Z[i + 1] - Z[i], X[i + 2] - X[i + 1], Y[i + 2] - Y[i + 1],
+                   Z[i + 2] - Z[i + 1], m * m);
+    }
+    TU[row + w - 2] = TU[row + w - 1] = 2.0f;
+    if (v + 2 < h) {
+      for (int u = 0; u < w; ++u) {
+        const size_t i = row + u, j = i + w, k = j + w;
+        const float m = 0.1f * depth[i] + 0.05f;
+        TV[i] = turn(X[j] - X[i], Y[j] - Y[i], Z[j] - Z[i], X[k] - X[j], Y[k] - Y[j], Z[k] - Z[j], m * m);
+      }
+    } else {
+      for (int u = 0; u < w; ++u) TV[row + u] = 2.0f;
     }
   }
   // Normals: of the two horizontal (and two vertical) neighbours, the one on whose side
   // the surface continues straight for two pixels (the smaller turn), so that a pixel next
   // to a crease, a step or a silhouette takes its own face's tangent. With only one
   // usable neighbour on an axis, that one (the pixel is then not "reliable").
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      out.valid[i] = 0;
+  const float skip = options.skip_below_m;
+  const float tx = t.x(), ty = t.y(), tz = t.z();
+  auto finish = [&](size_t i, float ux, float uy, float uz, float vx, float vy, float vz, float eu, float ev, bool usable) {
+    float nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    const float len2 = nx * nx + ny * ny + nz * nz;
+    const float inv = 1.0f / std::sqrt(len2);
+    nx *= inv, ny *= inv, nz *= inv;
+    const bool flip = nx * (tx - X[i]) + ny * (ty - Y[i]) + nz * (tz - Z[i]) < 0.0f;
+    nx = flip ? -nx : nx, ny = flip ? -ny : ny, nz = flip ? -nz : nz;
+    const bool ok = usable & (eu <= 2.5f) & (ev <= 2.5f) & (len2 > 1e-24f);
+    out.n_W[i] = ok ? Eigen::Vector3f(nx, ny, nz) : Eigen::Vector3f::Zero();
+    out.valid[i] = ok ? ((eu < kStraightSine2) & (ev < kStraightSine2) ? 2 : 1) : 0;
+  };
+  auto normal = [&](int u, int v) {
+    const size_t i = static_cast<size_t>(v) * w + u;
+    const float z = depth[i];
+    if (!((z > 0.0f) & (Y[i] >= skip))) {  // no depth (NaN) or floor
       out.n_W[i].setZero();
-      const float z = o.depth[i];
-      if (!(z > 0.0f) || out.p_W[i].y() < options.skip_below_m) continue;  // NaN p_W: no depth
-      const float max_step = 0.1f * z + 0.05f, max2 = max_step * max_step;
-      const Eigen::Vector3f& p = out.p_W[i];
-      auto pick = [&](const std::vector<float>& turns, size_t stride, bool has_next, bool has_prev, bool has_next2,
-                      bool has_prev2, Eigen::Vector3f& tangent) {
-        float best = 3.0f;
-        if (has_next) {
-          const Eigen::Vector3f step = out.p_W[i + stride] - p;
-          if (step.squaredNorm() <= max2) best = has_next2 ? turns[i] : 2.0f, tangent = step;
-        }
-        if (has_prev) {
-          const Eigen::Vector3f step = p - out.p_W[i - stride];
-          if (step.squaredNorm() <= max2) {
-            const float e = has_prev2 ? turns[i - 2 * stride] : 2.0f;
-            if (e < best) best = e, tangent = step;
-          }
-        }
-        return best;
-      };
-      Eigen::Vector3f tu = Eigen::Vector3f::Zero(), tv = Eigen::Vector3f::Zero();
-      const float eu = pick(out.turn_u_, 1, u + 1 < w, u > 0, u + 2 < w, u > 1, tu);
-      const float ev = pick(out.turn_v_, static_cast<size_t>(w), v + 1 < h, v > 0, v + 2 < h, v > 1, tv);
-      if (eu > 2.5f || ev > 2.5f) continue;
-      Eigen::Vector3f nrm = tu.cross(tv);
-      const float len2 = nrm.squaredNorm();
-      if (!(len2 > 1e-24f)) continue;
-      nrm /= std::sqrt(len2);
-      if (nrm.dot(t - out.p_W[i]) < 0.0f) nrm = -nrm;
-      out.n_W[i] = nrm;
-      out.valid[i] = eu < kStraightSine2 && ev < kStraightSine2 ? 2 : 1;
+      out.valid[i] = 0;
+      return;
     }
+    const float m = 0.1f * z + 0.05f, max2 = m * m;
+    // Picks the tangent of one axis (stride 1 or w); returns its turn (3: none).
+    auto pick = [&](const float* turns, size_t stride, bool has_next, bool has_prev, bool has_next2, bool has_prev2,
+                    float& px, float& py, float& pz) {
+      float best = 3.0f;
+      if (has_next) {
+        const size_t j = i + stride;
+        const float sx = X[j] - X[i], sy = Y[j] - Y[i], sz = Z[j] - Z[i];
+        if (sx * sx + sy * sy + sz * sz <= max2) best = has_next2 ? turns[i] : 2.0f, px = sx, py = sy, pz = sz;
+      }
+      if (has_prev) {
+        const size_t j = i - stride;
+        const float sx = X[i] - X[j], sy = Y[i] - Y[j], sz = Z[i] - Z[j];
+        if (sx * sx + sy * sy + sz * sz <= max2) {
+          const float e = has_prev2 ? turns[i - 2 * stride] : 2.0f;
+          if (e < best) best = e, px = sx, py = sy, pz = sz;
+        }
+      }
+      return best;
+    };
+    float ux = 0, uy = 0, uz = 0, vx = 0, vy = 0, vz = 0;
+    const float eu = pick(TU, 1, u + 1 < w, u > 0, u + 2 < w, u > 1, ux, uy, uz);
+    const float ev = pick(TV, static_cast<size_t>(w), v + 1 < h, v > 0, v + 2 < h, v > 1, vx, vy, vz);
+    finish(i, ux, uy, uz, vx, vy, vz, eu, ev, (z > 0.0f) & (Y[i] >= skip));
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) normal(u, v);
   }
 }
 

@@ -138,11 +138,15 @@ void ProposalGenerator::label_segments() {
   }
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
+  unreliable_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    if (!structure_[i] && points_.valid[i] == 1) unreliable_.push_back(static_cast<int>(i));
+  }
   for (int pass = 0; pass < 4; ++pass) {
     const bool forward = pass % 2 == 0;
-    for (size_t k = 0; k < n; ++k) {
-      const size_t i = forward ? k : n - 1 - k;
-      if (structure_[i] || points_.valid[i] != 1 || segment_of_pixel_[i] >= 0) continue;
+    for (size_t k = 0; k < unreliable_.size(); ++k) {
+      const size_t i = static_cast<size_t>(unreliable_[forward ? k : unreliable_.size() - 1 - k]);
+      if (segment_of_pixel_[i] >= 0) continue;
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
       const float z = (*depth_)[i];
       const float gap = options_.gap_m + options_.gap_per_m * z;
@@ -207,9 +211,10 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
     }
   }
   for (int s = 0; s < segments; ++s) {
-    RegionStats& st = segment_stats_[s];
-    if (!eligible(st)) continue;
-    st = RegionStats{};
+    if (!eligible(segment_stats_[s])) continue;
+    // A local accumulator (not a reference into the vector) so that the sums can stay in
+    // registers across the pixel loop.
+    RegionStats st;
     st.segments = 1;
     int last_link = -1;
     const auto [begin, end] = segment_pixels(s);
@@ -303,6 +308,7 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
         ps.self_rests += rests;
       }
     }
+    segment_stats_[s] = st;
   }
   for (RegionStats& st : segment_stats_) {
     st.pp_sum(1, 0) = st.pp_sum(0, 1), st.pp_sum(2, 0) = st.pp_sum(0, 2), st.pp_sum(2, 1) = st.pp_sum(1, 2);

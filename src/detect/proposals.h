@@ -117,7 +117,7 @@ class ProposalGenerator {
   const std::span<const float>* depth_ = nullptr;  // the frame being processed
   std::vector<float> grey_;
   std::vector<std::uint8_t> structure_;
-  std::vector<int> label_, parent_, root_size_, root_segment_;  // labelling
+  std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;
   std::vector<RegionStats> segment_stats_;
