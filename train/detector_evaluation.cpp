@@ -47,6 +47,15 @@ std::vector<Bin> bins() {
   return b;
 }
 
+// The views' proposal confusion counts summed: [label * kClassCount + argmax].
+std::array<long, detect::kClassCount * detect::kClassCount> total_confusion(const std::vector<ViewResult>& views) {
+  std::array<long, detect::kClassCount * detect::kClassCount> m{};
+  for (const auto& v : views) {
+    for (size_t i = 0; i < m.size(); ++i) m[i] += v.confusion[i];
+  }
+  return m;
+}
+
 std::vector<ViewResult> select(const std::vector<ViewResult>& views, const Bin& bin) {
   std::vector<ViewResult> out;
   for (const auto& v : views) {
@@ -115,10 +124,7 @@ std::string evaluation_table(const DetectorEvaluation& e) {
     out += line;
   }
   // Confusion matrix of the classifier over labelled proposals (rows: label).
-  std::array<long, detect::kClassCount * detect::kClassCount> m{};
-  for (const auto& v : e.views) {
-    for (size_t i = 0; i < m.size(); ++i) m[i] += v.confusion[i];
-  }
+  const auto m = total_confusion(e.views);
   out += "\nClassifier confusion over labelled proposals (rows: label, columns: argmax):\n\n| label |";
   const char* names[] = {"Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue", "other"};
   for (const char* n : names) out += std::string(" ") + n + " |";
@@ -160,10 +166,7 @@ std::string evaluation_json(const DetectorEvaluation& e, const std::string& spli
     if (!subset.empty()) subsets[b.name] = summary_json(summarise(subset));
   }
   j["subsets"] = subsets;
-  std::array<long, detect::kClassCount * detect::kClassCount> m{};
-  for (const auto& v : e.views) {
-    for (size_t i = 0; i < m.size(); ++i) m[i] += v.confusion[i];
-  }
+  const auto m = total_confusion(e.views);
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   for (int r = 0; r < detect::kClassCount; ++r) {
     nlohmann::ordered_json row = nlohmann::ordered_json::array();

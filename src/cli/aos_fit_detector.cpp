@@ -22,18 +22,21 @@ class ProgressBar {
  public:
   void operator()(const std::string& stage, int done, int total) {
     const auto now = std::chrono::steady_clock::now();
-    if (stage != stage_) stage_ = stage, start_ = now;
+    if (stage != stage_) stage_ = stage, start_ = now, start_done_ = done;
     const double s = std::chrono::duration<double>(now - start_).count();
-    const double rate = s > 0 ? done / s : 0.0;
+    const double rate = s > 0.1 ? (done - start_done_) / s : 0.0;
     const int width = 30, filled = total > 0 ? width * done / total : width;
-    std::fprintf(stderr, "\r%s [%s%s] %d/%d samples  %.1f/s  ETA %.0f s   ", stage.c_str(), std::string(filled, '#').c_str(),
-                 std::string(width - filled, '.').c_str(), done, total, rate, rate > 0 ? (total - done) / rate : 0.0);
+    char eta[32] = "?";
+    if (rate > 0) std::snprintf(eta, sizeof eta, "%.0f s", (total - done) / rate);
+    std::fprintf(stderr, "\r%s [%s%s] %d/%d samples  %.1f/s  ETA %s   ", stage.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, total, rate, eta);
     if (done == total) std::fprintf(stderr, "\n");
   }
 
  private:
   std::string stage_;
   std::chrono::steady_clock::time_point start_;
+  int start_done_ = 0;
 };
 
 std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const std::string& split, int limit) {

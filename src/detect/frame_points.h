@@ -25,7 +25,7 @@ struct FramePoints {
   float focal_px = 1.0f;
 
   // Scratch of compute_frame_points, kept to avoid allocating per frame.
-  std::vector<float> x_, y_, z_, turn_u_, turn_v_, column_;
+  std::vector<float> x_, y_, z_, nx_, ny_, nz_, valid_f_, turn_u_, turn_v_, column_;
 };
 
 struct FramePointOptions {

@@ -7,6 +7,32 @@
 
 namespace aos::detect {
 
+namespace {
+
+struct JoinParameters {
+  float gap_m, gap_per_m, tolerance_m, tolerance_per_m;
+};
+
+// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end).
+void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
+                const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
+                const float* __restrict depth, const std::uint8_t* __restrict candidate, size_t begin, size_t end,
+                size_t stride, const JoinParameters& p, std::uint8_t* __restrict flags) {
+  for (size_t b = begin; b < end; ++b) {
+    const size_t a = b - stride;
+    const float z = depth[a];
+    const float dx = X[b] - X[a], dy = Y[b] - Y[a], dz = Z[b] - Z[a];
+    const float gap = p.gap_m + p.gap_per_m * z;
+    const float tol = p.tolerance_m + p.tolerance_per_m * z;
+    const float along_a = NX[a] * dx + NY[a] * dy + NZ[a] * dz;
+    const float along_b = NX[b] * dx + NY[b] * dy + NZ[b] * dz;
+    const bool near = !(dx * dx + dy * dy + dz * dz > gap * gap);
+    flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol));
+  }
+}
+
+}  // namespace
+
 void RegionStats::add(const RegionStats& o) {
   pixels += o.pixels, depth_sum += o.depth_sum, area_m2 += o.area_m2;
   p_sum += o.p_sum, pp_sum += o.pp_sum;
@@ -80,18 +106,32 @@ void ProposalGenerator::run(const sim::Observation& o) {
 void ProposalGenerator::label_segments() {
   const int w = points_.width, h = points_.height;
   const size_t n = points_.p_W.size();
-  auto joins = [&](size_t i, size_t j) {
-    const Eigen::Vector3f& pi = points_.p_W[i];
-    const Eigen::Vector3f& pj = points_.p_W[j];
-    const float z = (*depth_)[i];
-    const Eigen::Vector3f d = pj - pi;
-    const float gap = options_.gap_m + options_.gap_per_m * z;
-    if (d.squaredNorm() > gap * gap) return false;
-    // Local convexity: each point on or behind the other's tangent plane.
-    const float tol = options_.plane_tolerance_m + options_.plane_tolerance_per_m * z;
-    return points_.n_W[i].dot(d) < tol && -points_.n_W[j].dot(d) < tol;
-  };
-  auto candidate = [&](size_t i) { return points_.valid[i] == 2 && !structure_[i]; };
+  // Join flags first, in a loop without branches that vectorises: join_left_[i] says pixel
+  // i joins i - 1, join_up_[i] that it joins i - w. Two pixels join when both are
+  // candidates (reliable normal, not structure), their 3D step is at most the gap, and
+  // each lies on or behind the other's tangent plane (local convexity).
+  const float* X = points_.x_.data();
+  const float* Y = points_.y_.data();
+  const float* Z = points_.z_.data();
+  const float* NX = points_.nx_.data();
+  const float* NY = points_.ny_.data();
+  const float* NZ = points_.nz_.data();
+  candidate_.resize(n);
+  for (size_t i = 0; i < n; ++i) candidate_[i] = points_.valid[i] == 2 && !structure_[i];
+  join_left_.resize(n);
+  join_up_.resize(n);
+  const JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m};
+  for (int v = 0; v < h; ++v) {
+    const size_t row = static_cast<size_t>(v) * w;
+    join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row + 1, row + w, 1, jp, join_left_.data());
+    join_left_[row] = 0;
+    if (v > 0) {
+      join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row, row + w, static_cast<size_t>(w), jp,
+                 join_up_.data());
+    } else {
+      for (int u = 0; u < w; ++u) join_up_[row + u] = 0;
+    }
+  }
   // Two-pass labelling: a provisional label per pixel, joined to its left and upper
   // neighbours, with union-find on the labels (far fewer than pixels). Labels grow with
   // the first pixel, and a union keeps the smaller one, so a component's root is the
@@ -101,10 +141,10 @@ void ProposalGenerator::label_segments() {
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const size_t i = static_cast<size_t>(v) * w + u;
-      if (!candidate(i)) continue;
-      const bool left = u > 0 && candidate(i - 1) && joins(i - 1, i);
-      const bool up = v > 0 && candidate(i - w) && joins(i - w, i);
-      int l;
+      if (!candidate_[i]) continue;
+      const bool left = join_left_[i] != 0;
+      const bool up = join_up_[i] != 0;
+        int l;
       if (left && up) {
         const int a = find(label_[i - 1]), b = find(label_[i - w]);
         l = std::min(a, b);

@@ -118,6 +118,7 @@ class ProposalGenerator {
   std::vector<float> grey_;
   std::vector<std::uint8_t> structure_;
   std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
+  std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;
   std::vector<RegionStats> segment_stats_;
