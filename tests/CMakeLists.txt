@@ -76,3 +76,7 @@ add_executable(detector_training_tests detector_training_test.cpp)
 target_link_libraries(detector_training_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
 target_compile_definitions(detector_training_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(detector_training_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+add_executable(detect_alloc_tests detect_alloc_test.cpp)
+target_link_libraries(detect_alloc_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
+gtest_discover_tests(detect_alloc_tests DISCOVERY_TIMEOUT 60)

@@ -80,11 +80,10 @@ Eigen::Matrix<float, kControllerInputCount, 1> ObjectDetector::controller_inputs
 }
 
 float ObjectDetector::controller_output(const Eigen::Matrix<float, kControllerInputCount, 1>& inputs) {
-  x_.resize(kControllerInputCount);
-  x_ = (inputs - model_->controller_mean).cwiseQuotient(model_->controller_scale);
-  y_.resize(1);
-  model_->controller.forward(x_, y_, hidden_);
-  return y_(0);
+  controller_x_ = (inputs - model_->controller_mean).cwiseQuotient(model_->controller_scale);
+  Eigen::Matrix<float, 1, 1> y;
+  model_->controller.forward(controller_x_, y, controller_hidden_);
+  return y(0);
 }
 
 std::optional<Detection> ObjectDetector::detect_in_analysed(sim::Category target) {

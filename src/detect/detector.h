@@ -63,7 +63,8 @@ class ObjectDetector {
   std::vector<float> probabilities_;
   std::vector<int> pixels_;
   std::vector<Eigen::Vector3f> points_;
-  Eigen::VectorXf x_, y_, hidden_;
+  Eigen::VectorXf x_, y_, hidden_;                     // classifier
+  Eigen::VectorXf controller_x_, controller_hidden_;  // controller
 };
 
 /// The runner's Detector and StopController backed by one learned model. The stop

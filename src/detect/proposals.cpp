@@ -136,7 +136,7 @@ void ProposalGenerator::label_segments() {
   // neighbours, with union-find on the labels (far fewer than pixels). Labels grow with
   // the first pixel, and a union keeps the smaller one, so a component's root is the
   // label of its first pixel in raster order.
-  label_.assign(n, -1);
+  label_.resize(n);  // read only where candidate_ is set
   parent_.clear();
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
@@ -166,13 +166,13 @@ void ProposalGenerator::label_segments() {
   root_size_.assign(labels, 0);
   root_segment_.assign(labels, -1);
   for (size_t i = 0; i < n; ++i) {
-    if (label_[i] >= 0) ++root_size_[label_[i] = find(label_[i])];
+    if (candidate_[i]) ++root_size_[label_[i] = find(label_[i])];
   }
   int segments = 0;
   segment_of_pixel_.assign(n, -1);
   for (size_t i = 0; i < n; ++i) {
+    if (!candidate_[i]) continue;
     const int r = label_[i];
-    if (r < 0) continue;
     if (root_segment_[r] < 0 && root_size_[r] >= options_.min_segment_pixels) root_segment_[r] = segments++;
     segment_of_pixel_[i] = root_segment_[r];
   }
@@ -290,7 +290,11 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
         st.low_saturation += 1;
       } else {
         double hue;
-        if (mx == rgb.x()) hue = std::fmod((rgb.y() - rgb.z()) / chroma + 6.0, 6.0);
+        if (mx == rgb.x()) {
+          // fmod(h + 6, 6) for h in [-1, 1], exactly (Sterbenz: the subtraction is exact).
+          hue = (rgb.y() - rgb.z()) / chroma + 6.0;
+          if (hue >= 6.0) hue -= 6.0;
+        }
         else if (mx == rgb.y()) hue = (rgb.z() - rgb.x()) / chroma + 2.0;
         else hue = (rgb.x() - rgb.y()) / chroma + 4.0;
         st.hue[std::min(7, static_cast<int>(hue / 6.0 * 8.0))] += sat;

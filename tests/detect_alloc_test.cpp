@@ -1,0 +1,92 @@
+// The detector's proposals allocate nothing per frame once their buffers have grown: a
+// counting global operator new around repeated frames (own binary, since replacing
+// operator new affects the whole program).
+#include <atomic>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "src/detect/detector.h"
+#include "src/sim/env.h"
+#include "src/sim/target_view.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+// Our operator new is malloc, so free is the matching release (GCC 12 cannot see that
+// through inlined standard containers and warns).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace aos::detect {
+namespace {
+
+TEST(Allocation, ProposalsAllocateNothingAfterWarmUp) {
+  // Six views (best views and start views of three scenes), copied out of the envs.
+  std::vector<std::vector<std::uint8_t>> rgb;
+  std::vector<std::vector<float>> depth;
+  std::vector<sim::Observation> frames;
+  for (const auto& spec : {sim::SceneSpec{3, 4, sim::Category::kStatue}, sim::SceneSpec{8, 2, sim::Category::kBox},
+                           sim::SceneSpec{15, 6, sim::Category::kHousePlant}}) {
+    sim::Env env;
+    auto scene = std::make_shared<const sim::Scene>(sim::generate_scene(spec));
+    env.reset(scene);
+    const auto best = sim::TargetViews(*scene, env.options().camera).best_view(sim::EnvGroundTruth::free_space(env));
+    for (int view = 0; view < 2; ++view) {
+      const sim::Observation o = view == 0 || !best ? env.reset(scene) : env.reset(scene, best->pose);
+      rgb.emplace_back(o.rgb.begin(), o.rgb.end());
+      depth.emplace_back(o.depth.begin(), o.depth.end());
+      frames.push_back(o);
+    }
+  }
+  for (size_t i = 0; i < frames.size(); ++i) frames[i].rgb = rgb[i], frames[i].depth = depth[i];
+  ProposalGenerator gen;
+  for (int warm = 0; warm < 2; ++warm) {
+    for (const auto& o : frames) gen.run(o);
+  }
+  const long before = g_allocations.load();
+  size_t proposals = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (const auto& o : frames) {
+      gen.run(o);
+      proposals += gen.proposals().size();
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(proposals, 3u * frames.size());
+  // The whole detector: only cv::minAreaRect (the footprint of the one chosen region)
+  // allocates, its convex hull's few buffers.
+  DetectorModel m;
+  m.feature_mean = Eigen::VectorXf::Zero(kRegionFeatureCount);
+  m.feature_scale = Eigen::VectorXf::Ones(kRegionFeatureCount);
+  m.classifier = Mlp::zeros(kRegionFeatureCount, 16, kClassCount);
+  m.controller_mean = Eigen::VectorXf::Zero(kControllerInputCount);
+  m.controller_scale = Eigen::VectorXf::Ones(kControllerInputCount);
+  m.controller = Mlp::zeros(kControllerInputCount, 8, 1);
+  m.presence_threshold = 0.0f;
+  ObjectDetector detector(std::make_shared<const DetectorModel>(m));
+  for (const auto& o : frames) detector.detect(o, sim::Category::kBox);
+  const long start = g_allocations.load();
+  int detections = 0;
+  for (const auto& o : frames) detections += detector.detect(o, sim::Category::kBox).has_value();
+  const long per_detection = (g_allocations.load() - start) / std::max(1, detections);
+  RecordProperty("allocations_per_detection", static_cast<int>(per_detection));
+  std::printf("allocations per detection (cv::minAreaRect): %ld\n", per_detection);
+  EXPECT_LE(per_detection, 8);
+}
+
+}  // namespace
+}  // namespace aos::detect
