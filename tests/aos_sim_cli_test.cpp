@@ -14,6 +14,30 @@ class AosSimCli : public CliTest {
   AosSimCli() : CliTest(AOS_SIM_BINARY) {}
 };
 
+TEST_F(AosSimCli, RefusedLooksAreLoggedAsFailed) {
+  // Looking down four times: the horizon stops at 60 deg and the refused looks say so.
+  const Outcome r = run("--room 5 --seed 42 --target HousePlant --actions LookDown,LookDown,LookDown,LookDown --width 32 "
+                        "--height 24 --out " + (dir / "walk").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream poses(slurp(dir / "walk" / "poses.jsonl"));
+  std::string line;
+  int refused = 0, lines = 0, last_horizon = 0;
+  while (std::getline(poses, line)) {
+    const auto j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j.contains("failed")) << line;
+    EXPECT_EQ(j["collided"], false);
+    if (j["failed"] == true) {
+      ++refused;
+      EXPECT_EQ(j["horizon_deg"], 60);
+      EXPECT_EQ(j["horizon_deg"].get<int>(), last_horizon);
+    }
+    last_horizon = j["horizon_deg"].get<int>();
+    ++lines;
+  }
+  EXPECT_EQ(lines, 5);
+  EXPECT_GE(refused, 2);
+}
+
 TEST_F(AosSimCli, WalkWritesImagesSceneAndPoses) {
   const fs::path out = dir / "walk";
   const Outcome r = run("--room 2 --seed 5 --target GarbageCan --actions MoveAhead,RotateLeft,LookDown "

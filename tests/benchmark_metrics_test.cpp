@@ -125,6 +125,30 @@ TEST(EpisodeLog, RoundTripAndExactRescore) {
   EXPECT_DOUBLE_EQ(compute_metrics(back, 20).recall.value, 75.0);  // C now succeeds too
 }
 
+TEST(EpisodeLog, RefusedMovesAndLooksRoundTripAndOldLogsStillRead) {
+  EpisodeRecord r = record("R", 3, {}, std::nullopt, 2);
+  r.steps[0].collided = true;  // the move after step 1 was refused
+  r.steps[1].failed = true;    // the look after step 2 was refused
+  const std::string line = episode_json_line(r);
+  EXPECT_NE(line.find("\"collided\":true"), std::string::npos) << line;
+  EXPECT_NE(line.find("\"failed\":true"), std::string::npos) << line;
+  const auto back = parse_episode_log(line + "\n", "log.jsonl");
+  ASSERT_EQ(back[0].steps.size(), 3u);
+  EXPECT_TRUE(back[0].steps[0].collided);
+  EXPECT_FALSE(back[0].steps[0].failed);
+  EXPECT_TRUE(back[0].steps[1].failed);
+  EXPECT_FALSE(back[0].steps[2].collided);  // the last step takes no action: no flags
+  // A log without the flags (written before they existed) reads as all false.
+  std::string old = line;
+  for (const std::string key : {",\"collided\":true", ",\"collided\":false", ",\"failed\":true", ",\"failed\":false"}) {
+    for (size_t at; (at = old.find(key)) != std::string::npos;) old.erase(at, key.size());
+  }
+  ASSERT_EQ(old.find("collided"), std::string::npos) << old;
+  const auto plain = parse_episode_log(old + "\n", "log.jsonl");
+  EXPECT_FALSE(plain[0].steps[0].collided);
+  EXPECT_FALSE(plain[0].steps[1].failed);
+}
+
 TEST(EpisodeLog, ErrorsNameFileAndLine) {
   auto error_of = [](const std::string& text) {
     try {
@@ -139,6 +163,41 @@ TEST(EpisodeLog, ErrorsNameFileAndLine) {
   std::string line = episode_json_line(record("A", 3, {{3, 0.8}}, 3, 2));
   line.replace(line.find("\"stop_step\":3"), 13, "\"stop_step\":9");
   EXPECT_EQ(error_of(line), "log.jsonl:1: stop_step 9 is outside 1..3");
+}
+
+// Looks down on every step: from horizon 60 on, each look is refused.
+class LookDownPolicy final : public Policy {
+ public:
+  std::string name() const override { return "look-down"; }
+  void begin_episode(const std::string&, std::uint64_t) override {}
+  sim::Action act(const sim::Observation&, sim::Category, int) override { return sim::Action::kLookDown; }
+};
+
+TEST(Runner, RecordsRefusedLooks) {
+  sim::Env env;
+  EpisodeSpec spec;
+  spec.id = "look";
+  spec.scene = sim::SceneSpec{4, 2, sim::Category::kHousePlant};
+  env.reset(spec.scene);
+  spec.start = env.pose();
+  spec.start.horizon_deg = 0;
+  LookDownPolicy policy;
+  auto detector = make_gt_detector(env);
+  // A stop that never fires, so that all five steps run.
+  class Never final : public StopController {
+   public:
+    std::string name() const override { return "never"; }
+    double confidence(const sim::Observation&, const std::optional<geometry::OrientedBox>&) override { return 0.0; }
+  } never;
+  const EpisodeRecord r = run_episode(env, spec, *detector, never, policy, RunnerOptions{5});
+  ASSERT_EQ(r.steps.size(), 5u);
+  // Horizon 0 -> 30 -> 60, then refused twice; the last step takes no action.
+  EXPECT_FALSE(r.steps[0].failed);
+  EXPECT_FALSE(r.steps[1].failed);
+  EXPECT_TRUE(r.steps[2].failed);
+  EXPECT_TRUE(r.steps[3].failed);
+  EXPECT_FALSE(r.steps[4].failed);
+  for (const auto& s : r.steps) EXPECT_FALSE(s.collided);
 }
 
 TEST(Runner, GtDetectorAndGtStopStopAtTheFirstGoodView) {

@@ -28,6 +28,8 @@ struct StepRecord {
   double iou = 0.0;                                 ///< Exact IoU with the target's box.
   double confidence = 0.0;                          ///< The stop controller's output.
   std::string action;                               ///< Action taken after this step ("" if none).
+  bool collided = false;  ///< That action was a move refused by the free-space check.
+  bool failed = false;    ///< That action was a look refused at the horizon limits.
 };
 
 struct EpisodeRecord {

@@ -39,6 +39,10 @@ std::string episode_json_line(const EpisodeRecord& r) {
     step["box"] = s.prediction ? box_json(*s.prediction) : Json(nullptr);
     step["iou"] = s.iou;
     step["confidence"] = s.confidence;
+    if (!s.action.empty()) {
+      step["collided"] = s.collided;
+      step["failed"] = s.failed;
+    }
     steps.push_back(step);
   }
   j["actions"] = actions;
@@ -65,8 +69,11 @@ std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::s
       }
       step.iou = s.at("iou").get<double>();
       step.confidence = s.at("confidence").get<double>();
-      // Action i was taken after step i + 1; the last step has none.
+      // Action i was taken after step i + 1; the last step has none. Its outcome flags are
+      // optional (logs written before they existed have none).
       if (index < static_cast<int>(actions.size())) step.action = actions[index].get<std::string>();
+      if (s.contains("collided")) step.collided = s.at("collided").get<bool>();
+      if (s.contains("failed")) step.failed = s.at("failed").get<bool>();
       ++index;
       r.steps.push_back(step);
     }

@@ -31,7 +31,10 @@ EpisodeRecord run_episode(sim::Env& env, const EpisodeSpec& spec, Detector& dete
     if (t < options.max_steps) {
       const sim::Action action = policy.act(o, spec.scene.target, t);
       step.action = std::string(sim::action_name(action));
-      o = env.step(action).observation;
+      const sim::StepResult result = env.step(action);
+      step.collided = result.collided;
+      step.failed = result.failed;
+      o = result.observation;
     }
     record.steps.push_back(step);
   }

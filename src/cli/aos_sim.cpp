@@ -153,14 +153,14 @@ int run_walk(Flags flags) {
   std::filesystem::create_directories(dir);
   const double camera_height = env.options().agent.camera_height_m;
   std::vector<AgentPose> path = {o.pose};
-  std::string poses = pose_json_line(0, "Start", o.pose, camera_height, false) + "\n";
+  std::string poses = pose_json_line(0, "Start", o.pose, camera_height, false, false) + "\n";
   write_step(dir, 0, o, env);
   for (size_t i = 0; i < actions.size(); ++i) {
     const StepResult r = env.step(actions[i]);
     const int step = static_cast<int>(i) + 1;
     write_step(dir, step, r.observation, env);
     path.push_back(r.pose);
-    poses += pose_json_line(step, std::string(action_name(actions[i])), r.pose, camera_height, r.collided) + "\n";
+    poses += pose_json_line(step, std::string(action_name(actions[i])), r.pose, camera_height, r.collided, r.failed) + "\n";
   }
   const Scene& scene = EnvGroundTruth::scene(env);
   const auto topdown = encode_topdown_png(scene, path, env.options().camera.hfov_deg);

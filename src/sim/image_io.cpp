@@ -127,7 +127,7 @@ std::string scene_json(const Scene& scene) {
 }
 
 std::string pose_json_line(int step, const std::string& action, const AgentPose& pose, double camera_height_m,
-                           bool collided) {
+                           bool collided, bool failed) {
   nlohmann::ordered_json j;
   j["step"] = step;
   j["action"] = action;
@@ -137,6 +137,7 @@ std::string pose_json_line(int step, const std::string& action, const AgentPose&
   j["yaw_deg"] = pose.yaw_deg;
   j["horizon_deg"] = pose.horizon_deg;
   j["collided"] = collided;
+  j["failed"] = failed;
   return j.dump();
 }
 

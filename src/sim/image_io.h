@@ -30,8 +30,9 @@ std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vect
 /// "category", "center", "size", "yaw"}, ...]} for every object, structure included.
 std::string scene_json(const Scene& scene);
 
-/// One poses.jsonl line (no newline): step, action, x, y, z, yaw_deg, horizon_deg, collided.
+/// One poses.jsonl line (no newline): step, action, x, y, z, yaw_deg, horizon_deg,
+/// collided (a refused move), failed (a refused look).
 std::string pose_json_line(int step, const std::string& action, const AgentPose& pose, double camera_height_m,
-                           bool collided);
+                           bool collided, bool failed);
 
 }  // namespace aos::sim
