@@ -11,25 +11,13 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/counting_new.h"
+
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// Our operator new is malloc, so free is the matching release (GCC 12 cannot see that
-// through inlined standard containers and warns).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using aos::testing_support::g_allocations;
 
 namespace aos::detect {
 namespace {

@@ -10,22 +10,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/counting_new.h"
+
 #include "geometry/box_iou.h"
 #include "src/common/random.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using aos::testing_support::g_allocations;
 
 namespace aos::sim {
 namespace {
