@@ -176,6 +176,12 @@ void ProposalGenerator::label_segments() {
     if (root_segment_[r] < 0 && root_size_[r] >= options_.min_segment_pixels) root_segment_[r] = segments++;
     segment_of_pixel_[i] = root_segment_[r];
   }
+  // Pixel counts per segment (segment_offset_[s + 1]), completed by the fill below; the
+  // prefix sum then gives each segment's range of pixel_order_.
+  segment_offset_.assign(segments + 1, 0);
+  for (size_t r = 0; r < labels; ++r) {
+    if (root_segment_[r] >= 0) segment_offset_[root_segment_[r] + 1] = root_size_[r];
+  }
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
   unreliable_.clear();
@@ -200,13 +206,10 @@ void ProposalGenerator::label_segments() {
         const float d = (points_.p_W[j] - points_.p_W[i]).squaredNorm();
         if (d < best) best = d, segment_of_pixel_[i] = segment_of_pixel_[j];
       }
+      if (segment_of_pixel_[i] >= 0) ++segment_offset_[segment_of_pixel_[i] + 1];
     }
   }
   // Pixels of each segment, contiguous (counting sort).
-  segment_offset_.assign(segments + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    if (segment_of_pixel_[i] >= 0) ++segment_offset_[segment_of_pixel_[i] + 1];
-  }
   for (int s = 0; s < segments; ++s) segment_offset_[s + 1] += segment_offset_[s];
   pixel_order_.resize(static_cast<size_t>(segment_offset_[segments]));
   std::vector<int>& cursor = root_size_;  // free now
@@ -253,9 +256,12 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
   for (int s = 0; s < segments; ++s) {
     if (!eligible(segment_stats_[s])) continue;
     // A local accumulator (not a reference into the vector) so that the sums can stay in
-    // registers across the pixel loop.
+    // registers across the pixel loop; the world bounds are the first pass's.
     RegionStats st;
     st.segments = 1;
+    const RegionStats& bounds = segment_stats_[s];
+    st.y_min = bounds.y_min, st.y_max = bounds.y_max, st.x_min = bounds.x_min, st.x_max = bounds.x_max;
+    st.z_min = bounds.z_min, st.z_max = bounds.z_max;
     int last_link = -1;
     const auto [begin, end] = segment_pixels(s);
     for (const int* it = begin; it != end; ++it) {
@@ -308,9 +314,6 @@ void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
         const int bin = ax > 2.414f * ay ? 0 : ay > 2.414f * ax ? 1 : (gx * gy > 0 ? 2 : 3);
         st.gradient_orientation[bin] += ax + ay;
       }
-      st.y_min = std::min(st.y_min, p.y()), st.y_max = std::max(st.y_max, p.y());
-      st.x_min = std::min(st.x_min, p.x()), st.x_max = std::max(st.x_max, p.x());
-      st.z_min = std::min(st.z_min, p.z()), st.z_max = std::max(st.z_max, p.z());
       st.u_min = std::min(st.u_min, u), st.u_max = std::max(st.u_max, u);
       st.v_min = std::min(st.v_min, v), st.v_max = std::max(st.v_max, v);
       // Boundary.
