@@ -70,6 +70,23 @@ std::vector<sim::AgentPose> training_views(const benchmark::Sample& s, const sim
   return poses;
 }
 
+// A train sample's scene and views, and the generator that drew them: stage 1 goes on
+// drawing from it, stage 4 renders the same views again.
+struct SampleViews {
+  std::shared_ptr<const sim::Scene> scene;
+  std::vector<sim::AgentPose> poses;
+  Random rng{0};
+};
+
+SampleViews sample_views(const benchmark::Sample& s, int index, const DetectorFitConfig& config, sim::Env& env) {
+  SampleViews v;
+  v.scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
+  env.reset(v.scene, s.start);
+  v.rng = Random(mix_seed(config.seed, static_cast<std::uint64_t>(index)));
+  v.poses = training_views(s, *v.scene, sim::EnvGroundTruth::free_space(env), config.views, v.rng);
+  return v;
+}
+
 // --- Labels --------------------------------------------------------------------------
 
 struct ProposalLabel {
@@ -128,13 +145,12 @@ struct SampleData {
 SampleData collect_proposals(const benchmark::Sample& s, int index, const DetectorFitConfig& config, sim::Env& env,
                              detect::ProposalGenerator& gen) {
   SampleData out;
-  auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
-  env.reset(scene, s.start);
-  Random rng(mix_seed(config.seed, static_cast<std::uint64_t>(index)));
-  const auto poses = training_views(s, *scene, sim::EnvGroundTruth::free_space(env), config.views, rng);
+  SampleViews views = sample_views(s, index, config, env);
+  const auto& scene = views.scene;
+  Random& rng = views.rng;  // goes on to choose the negatives
   std::vector<int> pixels;
   std::vector<Eigen::Vector3f> points;
-  for (const sim::AgentPose& pose : poses) {
+  for (const sim::AgentPose& pose : views.poses) {
     const sim::Observation o = env.reset(scene, pose);
     ++out.views;
     gen.run(o);
@@ -149,13 +165,9 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
       const auto f = detect::region_features(gen.proposals()[k].stats, gen.points().camera_W, o.width, o.height);
       out.features.push_back(f);
       out.labels.push_back(labels[k].label);
-      gen.proposal_pixels(static_cast<int>(k), pixels);
-      points.clear();
-      const size_t stride = std::max<size_t>(1, pixels.size() / 2000);
-      for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W[pixels[i]]);
       BoxSample b;
       b.cls = labels[k].label;
-      b.frame = detect::region_frame(points, gen.points().camera_W);
+      b.frame = detect::proposal_frame(gen, static_cast<int>(k), pixels, points);
       b.inputs = detect::box_inputs(b.frame, f);
       b.truth = scene->object(labels[k].instance).box;
       out.boxes.push_back(b);
@@ -183,12 +195,10 @@ struct ControllerSample {
 std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int index, const DetectorFitConfig& config,
                                                  sim::Env& env, detect::ObjectDetector& detector) {
   std::vector<ControllerSample> out;
-  auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
-  env.reset(scene, s.start);
-  Random rng(mix_seed(config.seed, static_cast<std::uint64_t>(index)));  // the same views as stage 1
-  const auto poses = training_views(s, *scene, sim::EnvGroundTruth::free_space(env), config.views, rng);
+  const SampleViews views = sample_views(s, index, config, env);  // the same views as stage 1
+  const auto& scene = views.scene;
   const geometry::OrientedBox truth = scene->object(scene->target_instance).box;
-  for (const sim::AgentPose& pose : poses) {
+  for (const sim::AgentPose& pose : views.poses) {
     const sim::Observation o = env.reset(scene, pose);
     const auto d = detector.detect(o, s.target);
     if (!d) continue;

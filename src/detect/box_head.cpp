@@ -64,6 +64,15 @@ RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eig
   return f;
 }
 
+RegionFrame proposal_frame(const ProposalGenerator& gen, int k, std::vector<int>& pixels,
+                           std::vector<Eigen::Vector3f>& points) {
+  gen.proposal_pixels(k, pixels);
+  points.clear();
+  const size_t stride = std::max<size_t>(1, pixels.size() / 2000);
+  for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W[pixels[i]]);
+  return region_frame(points, gen.points().camera_W);
+}
+
 BoxInputs box_inputs(const RegionFrame& frame, const RegionFeatures& features) {
   BoxInputs x;
   x << 1.0f, static_cast<float>(frame.extent_u), static_cast<float>(frame.extent_w),

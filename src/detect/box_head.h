@@ -36,6 +36,12 @@ struct RegionFrame {
 /// The frame of `points_W` (at least one) seen from `camera_W`.
 RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& camera_W);
 
+/// The frame of proposal k of `gen`'s frame, from at most ~2,000 of its pixels' points
+/// (every n-th pixel). Fitting and inference both use it, so their frames agree exactly;
+/// `pixels` and `points` are scratch buffers, reused.
+RegionFrame proposal_frame(const ProposalGenerator& gen, int k, std::vector<int>& pixels,
+                           std::vector<Eigen::Vector3f>& points);
+
 inline constexpr int kBoxInputCount = 12;
 inline constexpr int kBoxOutputCount = 7;
 inline constexpr double kBoxOutputScale = 0.1;  ///< metres, log units and radians alike

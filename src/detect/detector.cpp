@@ -40,14 +40,7 @@ void ObjectDetector::analyse(const sim::Observation& o) {
   }
 }
 
-RegionFrame ObjectDetector::frame_of(int k) {
-  generator_.proposal_pixels(k, pixels_);
-  points_.clear();
-  // At most ~2,000 points: every n-th pixel.
-  const size_t stride = std::max<size_t>(1, pixels_.size() / 2000);
-  for (size_t i = 0; i < pixels_.size(); i += stride) points_.push_back(generator_.points().p_W[pixels_[i]]);
-  return region_frame(points_, generator_.points().camera_W);
-}
+RegionFrame ObjectDetector::frame_of(int k) { return proposal_frame(generator_, k, pixels_, points_); }
 
 geometry::OrientedBox ObjectDetector::box_of(int k, sim::Category target, const RegionFrame& frame) const {
   const BoxHead& head = model_->box_heads[class_index(target)];
