@@ -46,6 +46,11 @@ target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_i
 add_dependencies(cli_tests aos_iou aos_sim aos_make_benchmark aos_eval aos_fit_detector)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(planner_tests planner_network_test.cpp planner_training_test.cpp)
+target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
+target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)
+
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).
 find_package(benchmark REQUIRED)
 add_executable(iou_bench bench/iou_bench.cpp)

@@ -5,6 +5,7 @@ add_library(aos_benchmark STATIC
   evaluation.cpp
   metrics.cpp
   oracle.cpp
+  oracle_teacher.cpp
   runner.cpp
   sample.cpp
   viewpoints.cpp

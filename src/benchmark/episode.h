@@ -71,7 +71,7 @@ struct Metrics {
 };
 
 struct MetricsOptions {
-  int bootstrap_resamples = 1000;
+  int bootstrap_resamples = 1000;  ///< 0: no interval (ci_low = ci_high = value).
   std::uint64_t bootstrap_seed = 20211020;
 };
 

@@ -53,14 +53,18 @@ EpisodeSpec episode_spec(const Sample& s) {
 }
 
 void check_evaluation_options(const EvaluationOptions& options) {
-  if (options.policy != "random" && options.policy != "oracle" && options.policy != "none") {
-    throw InputError("--policy: unknown policy '" + options.policy + "' (none, random, oracle)");
+  if (options.policy != "random" && options.policy != "oracle" && options.policy != "none" &&
+      options.policy != "learned") {
+    throw InputError("--policy: unknown policy '" + options.policy + "' (none, random, oracle, learned)");
   }
   if (options.detector != "gt" && options.detector != "learned") {
     throw InputError("--detector: unknown detector '" + options.detector + "' (gt, learned)");
   }
-  if (options.stop != "gt" && options.stop != "learned") {
-    throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt, learned)");
+  if (options.stop != "gt" && options.stop != "learned" && options.stop != "policy") {
+    throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt, learned, policy)");
+  }
+  if (options.stop == "policy" && options.policy != "learned") {
+    throw InputError("--stop policy needs --policy learned with a stop action (NC-CSASR)");
   }
   if (options.stop == "learned" && options.detector != "learned") {
     throw InputError("--stop learned needs --detector learned: the controller scores the learned detector's own detections");
@@ -71,6 +75,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
   check_evaluation_options(options);
   const bool learned = options.detector == "learned" || options.stop == "learned";
   if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
+  if (options.policy == "learned" && !options.make_policy) throw InputError("the learned planner is not available in this tool");
   RunnerOptions runner = options.runner;
   if (options.policy == "none") runner.max_steps = 1;
   std::vector<EpisodeRecord> records(samples.size());
@@ -82,9 +87,12 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
     AgentParts parts;
     if (learned) parts = options.make_learned();
     std::unique_ptr<Detector> detector = options.detector == "learned" ? std::move(parts.detector) : make_gt_detector(env);
-    std::unique_ptr<StopController> stop = options.stop == "learned" ? std::move(parts.stop) : make_gt_stop(env);
-    std::unique_ptr<Policy> policy =
-        options.policy == "oracle" ? std::unique_ptr<Policy>(new OraclePolicy(samples)) : make_random_policy();
+    std::unique_ptr<StopController> stop = options.stop == "learned"  ? std::move(parts.stop)
+                                           : options.stop == "policy" ? make_never_stop()
+                                                                      : make_gt_stop(env);
+    std::unique_ptr<Policy> policy = options.policy == "oracle"    ? std::unique_ptr<Policy>(new OraclePolicy(samples))
+                                     : options.policy == "learned" ? options.make_policy()
+                                                                   : make_random_policy();
     for (size_t i; (i = next++) < samples.size();) {
       try {
         records[i] = run_episode(env, episode_spec(samples[i]), *detector, *stop, *policy, runner);

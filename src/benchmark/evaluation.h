@@ -20,14 +20,17 @@ struct AgentParts {
 };
 
 struct EvaluationOptions {
-  std::string policy = "random";   ///< none (ND: the start view only) | random | oracle
+  std::string policy = "random";   ///< none (ND: the start view only) | random | oracle | learned
   std::string detector = "gt";     ///< gt (oracle diagnostic) | learned
-  std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned)
+  std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned) |
+                                   ///< policy (the learned policy's stop action, NC-CSASR)
   RunnerOptions runner;            ///< T_max = 30.
   int threads = 2;
   /// Makes the learned detector and controller (set by the tool for "learned": this
   /// library does not know how they are built). Called once per worker thread.
   std::function<AgentParts()> make_learned;
+  /// Makes the learned planner (for policy "learned"), once per worker thread.
+  std::function<std::unique_ptr<Policy>()> make_policy;
 };
 
 /// True when the named component reads ground truth (labelled in every report).

@@ -54,6 +54,10 @@ MetricValue with_bootstrap(const std::vector<double>& values, double scale, Rand
   double sum = 0;
   for (const double v : values) sum += v;
   m.value = scale * sum / n;
+  if (resamples <= 0) {  // no interval asked for: it collapses onto the value
+    m.ci_low = m.ci_high = m.value;
+    return m;
+  }
   std::vector<double> means(resamples);
   for (int b = 0; b < resamples; ++b) {
     double s = 0;

@@ -23,7 +23,7 @@ EpisodeRecord run_episode(sim::Env& env, const EpisodeSpec& spec, Detector& dete
     step.prediction = detector.detect(o, spec.scene.target);
     step.confidence = stop.confidence(o, step.prediction);
     if (step.prediction) step.iou = geometry::box_iou_exact(*step.prediction, record.target_box).iou;
-    if (step.confidence > kSuccessIou) {
+    if (step.confidence > kSuccessIou || policy.stop(o, spec.scene.target, t)) {
       record.steps.push_back(step);
       record.stop_step = t;
       break;
@@ -93,8 +93,15 @@ class GtStop final : public StopController {
   const sim::Env& env_;
 };
 
+class NeverStop final : public StopController {
+ public:
+  std::string name() const override { return "policy"; }
+  double confidence(const sim::Observation&, const std::optional<geometry::OrientedBox>&) override { return 0.0; }
+};
+
 }  // namespace
 
+std::unique_ptr<StopController> make_never_stop() { return std::make_unique<NeverStop>(); }
 std::unique_ptr<Policy> make_random_policy() { return std::make_unique<RandomPolicy>(); }
 std::unique_ptr<Detector> make_gt_detector(const sim::Env& env, double min_visible) {
   return std::make_unique<GtDetector>(env, min_visible);

@@ -1,8 +1,8 @@
 #pragma once
 // Algorithm 1 of the paper (docs/benchmark.md, "Episode runner"):
 //   for t = 1..T_max: observe; the detector predicts the target's box and the controller
-//   its confidence; if confidence > 0.25 stop; otherwise the policy picks an action and
-//   the agent steps.
+//   its confidence; if confidence > 0.25 (or the policy's own stop action, NC-CSASR) stop;
+//   otherwise the policy picks an action and the agent steps.
 // Detector, StopController and Policy are interfaces that see only what the agent sees:
 // the observation (RGB-D, intrinsics, own pose) and the target category.
 
@@ -39,6 +39,12 @@ class Policy {
   /// Called once per episode before step 1.
   virtual void begin_episode(const std::string& sample_id, std::uint64_t seed) = 0;
   virtual sim::Action act(const sim::Observation& o, sim::Category target, int t) = 0;
+  /// For a policy with its own stop action (NC-CSASR): asked at every step before the
+  /// controller's verdict; true ends the episode there. The default never stops.
+  virtual bool stop(const sim::Observation& o, sim::Category target, int t) {
+    (void)o, (void)target, (void)t;
+    return false;
+  }
 };
 
 /// What to run: a scene, a start pose and the labels the metrics need.
@@ -67,6 +73,9 @@ std::unique_ptr<Policy> make_random_policy();
 /// ORACLE DIAGNOSTIC (reads ground truth): the target's true box whenever its visible
 /// fraction from the current pose is at least `min_visible`, else nothing.
 std::unique_ptr<Detector> make_gt_detector(const sim::Env& env, double min_visible = 0.1);
+
+/// Never stops (confidence 0): with a policy that has its own stop action.
+std::unique_ptr<StopController> make_never_stop();
 
 /// ORACLE DIAGNOSTIC (reads ground truth): confidence = the true IoU of the prediction,
 /// i.e. stop as soon as IoU > 0.25 (the paper's GT-CSASR setting).

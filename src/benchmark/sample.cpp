@@ -124,6 +124,49 @@ std::vector<Sample> read_samples(const std::filesystem::path& path) {
   return parse_samples(read_text_file(path), path.string());
 }
 
+sim::TargetViewOptions target_view_options(const BenchmarkConfig& config) {
+  sim::TargetViewOptions view_options;
+  view_options.samples = config.visibility_samples;
+  view_options.min_distance_m = std::max(0.5, config.oracle.min_range_m);
+  view_options.max_distance_m = config.oracle.max_range_m;
+  view_options.ring_step_m = 0.5;
+  view_options.angles = 16;
+  return view_options;
+}
+
+std::vector<Eigen::Vector2d> goal_viewpoints(const BenchmarkConfig& config, const sim::Scene& scene,
+                                             const geometry::FreeSpace& free_space, const sim::TargetViews& views,
+                                             Sample::Viewpoint* best_out) {
+  const OracleOptions& oracle = config.oracle;
+  // Viewpoints: the optimiser's, started from the best candidates of the ring search and
+  // checked with exact geometry; the ring candidates themselves only if none passes.
+  std::vector<Eigen::Vector2d> viewpoints;
+  Sample::Viewpoint best;
+  best.visible_fraction = -1.0;
+  const std::vector<sim::TargetViews::Best> ring = views.good_views(free_space, oracle.min_visible_fraction);
+  if (ring.empty()) return viewpoints;
+  const ViewpointSearch search = search_viewpoints(scene, free_space, views, oracle.min_visible_fraction,
+                                                   oracle.min_range_m, oracle.max_range_m, config.optimizer, ring);
+  for (const CheckedViewpoint& c : search.accepted) {
+    viewpoints.emplace_back(c.solution.x, c.solution.z);
+    if (c.visible_fraction > best.visible_fraction) {
+      best = {c.solution.x, c.solution.z, c.solution.yaw_rad * 180.0 / kPi, c.solution.pitch_rad * 180.0 / kPi,
+              c.visible_fraction, "ipopt"};
+    }
+  }
+  // The ring candidates join the goal set: with the optimiser's few viewpoints alone the
+  // A* goal region is so small that the search costs ~0.5 s a sample.
+  const bool have_optimum = !viewpoints.empty();
+  for (const auto& g : ring) {
+    viewpoints.emplace_back(g.pose.x, g.pose.z);
+    if (!have_optimum && g.fraction > best.visible_fraction) {
+      best = {g.pose.x, g.pose.z, g.pose.yaw_deg, static_cast<double>(g.pose.horizon_deg), g.fraction, "ring"};
+    }
+  }
+  if (best_out != nullptr) *best_out = best;
+  return viewpoints;
+}
+
 Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int index) {
   const int rooms = split.last_room - split.first_room + 1;
   Sample s;
@@ -135,43 +178,16 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
   s.target = sim::target_categories()[(index / rooms) % 6];
   OracleOptions oracle = config.oracle;
   oracle.max_length = split.max_oracle_length;
-  sim::TargetViewOptions view_options;
-  view_options.samples = config.visibility_samples;
-  view_options.min_distance_m = std::max(0.5, oracle.min_range_m);
-  view_options.max_distance_m = oracle.max_range_m;
-  view_options.ring_step_m = 0.5;
-  view_options.angles = 16;
+  const sim::TargetViewOptions view_options = target_view_options(config);
   const std::uint64_t base = mix_seed(mix_seed(config.seed, split_salt(split.name)), static_cast<std::uint64_t>(index));
   for (int scene_attempt = 0; scene_attempt < config.max_scene_attempts; ++scene_attempt) {
     s.seed = mix_seed(base, static_cast<std::uint64_t>(scene_attempt)) >> 16;  // JSON-safe (< 2^48)
     const sim::Scene scene = sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target});
     const geometry::FreeSpace free_space(scene.room);
     const sim::TargetViews views(scene, geometry::PinholeCamera{}, view_options);
-    // Viewpoints: the optimiser's, started from the best candidates of the ring search and
-    // checked with exact geometry; the ring candidates themselves only if none passes.
-    std::vector<Eigen::Vector2d> viewpoints;
     Sample::Viewpoint best;
-    best.visible_fraction = -1.0;
-    const std::vector<sim::TargetViews::Best> ring = views.good_views(free_space, oracle.min_visible_fraction);
-    if (ring.empty()) continue;
-    const ViewpointSearch search = search_viewpoints(scene, free_space, views, oracle.min_visible_fraction,
-                                                     oracle.min_range_m, oracle.max_range_m, config.optimizer, ring);
-    for (const CheckedViewpoint& c : search.accepted) {
-      viewpoints.emplace_back(c.solution.x, c.solution.z);
-      if (c.visible_fraction > best.visible_fraction) {
-        best = {c.solution.x, c.solution.z, c.solution.yaw_rad * 180.0 / kPi, c.solution.pitch_rad * 180.0 / kPi,
-                c.visible_fraction, "ipopt"};
-      }
-    }
-    // The ring candidates join the goal set: with the optimiser's few viewpoints alone the
-    // A* goal region is so small that the search costs ~0.5 s a sample.
-    const bool have_optimum = !viewpoints.empty();
-    for (const auto& g : ring) {
-      viewpoints.emplace_back(g.pose.x, g.pose.z);
-      if (!have_optimum && g.fraction > best.visible_fraction) {
-        best = {g.pose.x, g.pose.z, g.pose.yaw_deg, static_cast<double>(g.pose.horizon_deg), g.fraction, "ring"};
-      }
-    }
+    const std::vector<Eigen::Vector2d> viewpoints = goal_viewpoints(config, scene, free_space, views, &best);
+    if (viewpoints.empty()) continue;
 
     const sim::SceneObject& target = scene.object(scene.target_instance);
     for (int start_attempt = 0; start_attempt < config.max_start_attempts; ++start_attempt) {

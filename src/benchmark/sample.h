@@ -11,6 +11,7 @@
 #include "src/benchmark/benchmark_config.h"
 #include "src/sim/agent.h"
 #include "src/sim/scene.h"
+#include "src/sim/target_view.h"
 
 namespace aos::benchmark {
 
@@ -41,6 +42,16 @@ std::string sample_json_line(const Sample& s);
 /// @throws InputError "FILE:LINE: problem".
 std::vector<Sample> parse_samples(const std::string& text, const std::string& source);
 std::vector<Sample> read_samples(const std::filesystem::path& path);
+
+/// The visibility options of a config's exact target views.
+sim::TargetViewOptions target_view_options(const BenchmarkConfig& config);
+
+/// The oracle's goal set of a scene: the checked Ipopt viewpoints, then the ring search's
+/// candidates (empty when the ring search finds no good view). `best` receives the
+/// sample's reported viewpoint.
+std::vector<Eigen::Vector2d> goal_viewpoints(const BenchmarkConfig& config, const sim::Scene& scene,
+                                             const geometry::FreeSpace& free_space, const sim::TargetViews& views,
+                                             Sample::Viewpoint* best = nullptr);
 
 /// Builds one sample (index `index` of split `split`): deterministic in (config, split,
 /// index) alone, so the result does not depend on threads or order.

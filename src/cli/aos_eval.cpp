@@ -14,19 +14,27 @@
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/detect/detector.h"
+#include "train/planner_model.h"
+#include "train/planner_policy.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
-  std::string detector_model = "models/detector.json";
+  std::string detector_model = "models/detector.json", planner_model = "models/planner.bin";
+  std::string planner_actions = "sample";
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
   app.add_option("--split", split, "val or test (default val)")->check(CLI::IsMember({"train", "val", "test"}));
-  app.add_option("--policy", options.policy, "none (ND: start view only), random or oracle (diagnostic)");
+  app.add_option("--policy", options.policy,
+                 "none (ND: start view only), random, oracle (diagnostic) or learned (the trained planner)");
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
-  app.add_option("--stop", options.stop, "gt (oracle diagnostic) or learned (needs --detector learned)");
+  app.add_option("--stop", options.stop,
+                 "gt (oracle diagnostic), learned (needs --detector learned) or policy (the planner's stop action)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
+  app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
+  app.add_option("--planner-actions", planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
+      ->check(CLI::IsMember({"sample", "greedy"}));
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
@@ -39,11 +47,28 @@ int main(int argc, char** argv) {
   try {
     aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
-    if (options.detector == "learned" || options.stop == "learned") {
-      auto model = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_model));
+    std::shared_ptr<const aos::detect::DetectorModel> model;
+    if (options.detector == "learned" || options.stop == "learned" || options.policy == "learned") {
+      model = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_model));
       options.make_learned = [model] {
         aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model);
         return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop)};
+      };
+    }
+    if (options.policy == "learned") {
+      auto planner = std::make_shared<const aos::train::PlannerModel>(aos::train::load_planner_model(planner_model));
+      const std::string detector_hash = aos::train::file_hash(detector_model);
+      if (planner->detector_model_hash != detector_hash) {
+        throw aos::InputError(planner_model + ": field 'detector_model_hash': " + planner->detector_model_hash +
+                              ", but --detector-model " + detector_model + " hashes to " + detector_hash +
+                              " (the planner's features come from the detector it was trained with)");
+      }
+      if (options.stop == "policy" && !planner->stop_action) {
+        throw aos::InputError("--stop policy: " + planner_model + " has no stop action (trained with stop_action: false)");
+      }
+      const bool greedy = planner_actions == "greedy";
+      options.make_policy = [planner, model, greedy] {
+        return std::make_unique<aos::train::PlannerPolicy>(planner, model, greedy);
       };
     }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());

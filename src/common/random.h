@@ -23,6 +23,8 @@ class Random {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   /// Uniform integer in [0, n), n > 0.
   int index(int n) { return static_cast<int>(uniform() * n); }
+  /// The generator's state: Random(state()) continues the same sequence (checkpoints).
+  std::uint64_t state() const { return state_; }
   /// True with probability p.
   bool chance(double p) { return uniform() < p; }
 

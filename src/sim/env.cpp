@@ -61,7 +61,9 @@ StepResult Env::step(Action action) {
   const ActionOutcome outcome = apply_action(pose_, action, *free_space_, options_.agent);
   pose_ = outcome.pose;
   StepResult result;
-  result.observation = observe();
+  // A refused action leaves the pose, hence the frame (the renderer is deterministic),
+  // unchanged: the buffers already hold it.
+  result.observation = outcome.success ? observe() : current_observation();
   result.success = outcome.success;
   result.collided = outcome.collided;
   result.failed = outcome.failed;
@@ -70,8 +72,12 @@ StepResult Env::step(Action action) {
 }
 
 Observation Env::observe() {
+  renderer_->render(camera_pose_of(pose_, options_.agent), frame_);
+  return current_observation();
+}
+
+Observation Env::current_observation() const {
   const Eigen::Isometry3d X_WC = camera_pose_of(pose_, options_.agent);
-  renderer_->render(X_WC, frame_);
   Observation o;
   o.width = frame_.width;
   o.height = frame_.height;

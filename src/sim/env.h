@@ -64,6 +64,7 @@ class Env {
  private:
   friend class EnvGroundTruth;
   Observation observe();
+  Observation current_observation() const;  // views of the buffers, no rendering
 
   EnvOptions options_;
   std::shared_ptr<const Scene> scene_;

@@ -1,0 +1,140 @@
+// aos_train_planner: train the cross-modal action planner (docs/planner.md): imitation of
+// the Ipopt-viewpoint expert with --pretrain (behaviour cloning, then DAgger), or A2C with
+// the cost-sensitive active search reward (from --init weights, or fresh ones).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/sample.h"
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+#include "src/detect/detector_model.h"
+#include "train/planner_config.h"
+#include "train/planner_training.h"
+
+namespace {
+
+std::vector<aos::benchmark::Sample> split_of(const std::vector<aos::benchmark::Sample>& all, const std::string& split,
+                                            const std::string& source) {
+  std::vector<aos::benchmark::Sample> out;
+  for (const auto& s : all) {
+    if (s.split == split) out.push_back(s);
+  }
+  if (out.empty()) throw aos::InputError(source + ": no samples in split '" + split + "'");
+  return out;
+}
+
+// The benchmark folder's manifest must have been made with the expert's config.
+void check_manifest(const std::filesystem::path& dir, const aos::benchmark::BenchmarkConfig& config,
+                    const std::string& config_path) {
+  const std::filesystem::path manifest = dir / "manifest.json";
+  const std::string text = aos::read_text_file(manifest);
+  const std::string hash = aos::benchmark::hash_hex(config.canonical());
+  const std::string key = "\"config_hash\": \"";
+  const size_t at = text.find(key);
+  if (at == std::string::npos) throw aos::InputError(manifest.string() + ": field 'config_hash': missing");
+  const std::string stored = text.substr(at + key.size(), 16);
+  if (stored != hash) {
+    throw aos::InputError(manifest.string() + ": field 'config_hash': " + stored + ", but " + config_path +
+                          " hashes to " + hash + " (the expert must use the benchmark's own config)");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_train_planner: train the planner by imitation (--pretrain) or A2C."};
+  std::string benchmark_dir, config_path = "configs/planner.yaml", detector_path = "models/detector.json";
+  std::string out = "models/planner.bin", init_path, benchmark_config_path = "configs/benchmark.yaml";
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool pretrain = false, resume = false;
+  long long stop_after = -1, env_steps = -1;
+  int limit = -1;
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
+  app.add_option("--config", config_path, "Training config (default configs/planner.yaml)");
+  app.add_option("--detector-model", detector_path, "Learned detector (default models/detector.json)");
+  app.add_option("--out", out, "Model file to write (default models/planner.bin); checkpoint and curves beside it");
+  app.add_flag("--pretrain", pretrain, "Imitation: behaviour cloning of the Ipopt-viewpoint expert, then DAgger");
+  app.add_option("--init", init_path, "Start from this planner model's weights");
+  app.add_flag("--resume", resume, "Continue from <out>.ckpt");
+  app.add_option("--threads", threads, "Worker threads (the weights do not depend on it)");
+  app.add_option("--benchmark-config", benchmark_config_path,
+                 "With --pretrain: the config the benchmark was made with (default configs/benchmark.yaml)");
+  app.add_option("--env-steps", env_steps, "Override a2c.env_steps (the budget)");
+  app.add_option("--stop-after-updates", stop_after, "Stop after this many A2C updates (tests)");
+  app.add_option("--limit", limit, "Use only this many train samples, spread over the split (tests, quick runs)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (threads < 1) throw aos::InputError("--threads: must be >= 1, got " + std::to_string(threads));
+    aos::train::PlannerConfig config = aos::train::load_planner_config(config_path);
+    if (env_steps >= 0) config.a2c.env_steps = env_steps;
+    auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
+    const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
+    const auto all = aos::benchmark::read_samples(samples_path);
+    auto train = split_of(all, "train", samples_path.string());
+    if (limit > 0 && limit < static_cast<int>(train.size())) {
+      std::vector<aos::benchmark::Sample> some;
+      for (int k = 0; k < limit; ++k) some.push_back(train[static_cast<size_t>(k) * train.size() / limit]);
+      train = some;
+    }
+    const auto val = split_of(all, "val", samples_path.string());
+    aos::train::PlannerTrainingOptions options;
+    options.out = out;
+    options.threads = threads;
+    options.resume = resume;
+    options.detector_model_hash = aos::train::file_hash(detector_path);
+    options.stop_after_updates = stop_after;
+    options.log = [](const std::string& line, bool progress) {
+      if (progress) {
+        std::fprintf(stderr, "\r%s   ", line.c_str());
+      } else {
+        std::fprintf(stderr, "\r");
+        std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+      }
+    };
+    std::optional<aos::train::PlannerModel> init;
+    if (!init_path.empty()) {
+      init = aos::train::load_planner_model(init_path);
+      if (init->detector_model_hash != options.detector_model_hash) {
+        throw aos::InputError(init_path + ": field 'detector_model_hash': " + init->detector_model_hash +
+                              ", but --detector-model " + detector_path + " hashes to " + options.detector_model_hash);
+      }
+    }
+    std::printf("config %s (hash %s), detector %s (hash %s), %zu train / %zu val samples, %d threads\n",
+                config_path.c_str(), aos::benchmark::hash_hex(config.canonical()).c_str(), detector_path.c_str(),
+                options.detector_model_hash.c_str(), train.size(), val.size(), threads);
+    aos::train::PlannerModel model;
+    if (pretrain) {
+      const auto bench = aos::benchmark::read_benchmark_config(benchmark_config_path);
+      check_manifest(benchmark_dir, bench, benchmark_config_path);
+      model = aos::train::pretrain_planner(config, bench, detector, train, val, init ? &*init : nullptr, options);
+    } else {
+      model = aos::train::train_planner_a2c(config, detector, train, val, init ? &*init : nullptr, options);
+      if (stop_after >= 0 && model.updates < (config.a2c.env_steps + config.a2c.envs * config.a2c.rollout - 1) /
+                                                 (config.a2c.envs * config.a2c.rollout)) {
+        std::printf("stopped after %lld updates (checkpoint %s)\n", static_cast<long long>(model.updates),
+                    aos::train::checkpoint_path(out).string().c_str());
+        return 0;
+      }
+    }
+    std::printf("wrote %s (stage %s, %lld env steps, %lld imitation steps), curves %s\n", out.c_str(),
+                model.stage.c_str(), static_cast<long long>(model.env_steps),
+                static_cast<long long>(model.pretrain_steps), aos::train::curves_csv_path(out).string().c_str());
+    return 0;
+  } catch (const aos::InputError& e) {
+    std::cerr << "\naos_train_planner: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "\naos_train_planner: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,306 @@
+// The planner's parts around the network: the model file (round trip, every corruption),
+// the config (the YAML equals the defaults; bad keys), the observation features (a
+// function of the observation bytes alone), the training environment's reward (paper
+// Eq. 1-2), the imitation teacher (it reproduces the benchmark's oracle), and the policy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/oracle_teacher.h"
+#include "src/benchmark/sample.h"
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+#include "train/planner_config.h"
+#include "train/planner_model.h"
+#include "train/planner_policy.h"
+#include "train/planner_training.h"
+#include "train/search_environment.h"
+
+namespace aos::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::shared_ptr<const detect::DetectorModel> shipped_detector() {
+  static auto model = std::make_shared<const detect::DetectorModel>(
+      detect::read_detector_model(fs::path(AOS_SOURCE_DIR) / "models" / "detector.json"));
+  return model;
+}
+
+PlannerConfig small_config() {
+  PlannerConfig c;
+  c.network.visual = 16, c.network.word = 8, c.network.hidden = 12, c.network.time = 4;
+  return c;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("aos_planner_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string expect_input_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return "";
+}
+
+TEST(PlannerModelFile, RoundTripsBitForBit) {
+  const PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
+  const fs::path path = scratch("m.bin");
+  save_planner_model(path, m);
+  const PlannerModel back = load_planner_model(path);
+  EXPECT_EQ(back.parameters, m.parameters);
+  EXPECT_TRUE(back.shape == m.shape);
+  EXPECT_EQ(back.detector_model_hash, "00112233aabbccdd");
+  EXPECT_EQ(back.config_hash, m.config_hash);
+  EXPECT_EQ(back.stage, "init");
+  save_planner_model(scratch("m2.bin"), back);
+  EXPECT_EQ(read_text_file(path), read_text_file(scratch("m2.bin")));
+}
+
+TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
+  const PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
+  const fs::path path = scratch("c.bin");
+  save_planner_model(path, m);
+  const std::string bytes = read_text_file(path);
+  auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary) << b; };
+  const std::string p = path.string();
+  write(bytes.substr(0, bytes.size() / 2));
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+            p + ": checksum mismatch: the file is truncated or corrupted");
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  write(flipped);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+            p + ": checksum mismatch: the file is truncated or corrupted");
+  write("AOSPLNR");
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": too short to be a planner file (7 bytes)");
+  write("{\"json\": \"model\"} and then some more bytes");
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+            p + ": not a planner model (it does not start with 'AOSPLNR1')");
+  // A checkpoint is not a model.
+  FloatArrayFile f;
+  f.header = m.header();
+  f.arrays.emplace_back("parameters", m.parameters);
+  write_float_array_file(path, "AOSPCKP1", f);
+  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find("not a planner model"), std::string::npos);
+  // A well-formed file with the wrong parameter count, version or shape.
+  f.arrays[0].second.pop_back();
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find("the network's shape needs"), std::string::npos);
+  f.arrays[0].second = m.parameters;
+  f.header["format_version"] = 2;
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+            p + ": field 'format_version': this build reads version 1, got 2");
+  f.header = m.header();
+  f.header["network"]["actions"] = 7;
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
+  f.header = m.header();
+  f.header.erase("stage");
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'stage': missing or not a string");
+  f.header = m.header();
+  f.arrays[0].second[3] = NAN;
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": array 'parameters' holds a non-finite value");
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(scratch("missing.bin")); }),
+            scratch("missing.bin").string() + ": cannot open for reading");
+}
+
+TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
+  const PlannerConfig shipped = load_planner_config(fs::path(AOS_SOURCE_DIR) / "configs" / "planner.yaml");
+  EXPECT_EQ(shipped.canonical(), PlannerConfig{}.canonical());
+  EXPECT_EQ(shipped.network.visual, 512);
+  EXPECT_EQ(shipped.network.word, 512);
+  EXPECT_EQ(shipped.network.time, 32);
+  EXPECT_EQ(shipped.reward.max_steps, 100);
+  EXPECT_EQ(shipped.reward.cost_weight, 1e-3);
+  EXPECT_EQ(shipped.a2c.gamma, 0.99);
+  EXPECT_EQ(shipped.a2c.entropy, 0.01);
+  EXPECT_EQ(shipped.a2c.value, 0.5);
+  EXPECT_GE(shipped.a2c.envs, 16);
+}
+
+TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {envz: 3}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.envz': unknown key");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {gamma: 1.5}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.gamma': must be in [0, 1], got 1.5");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {envs: 16, chunks: 3}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.chunks': must divide a2c.envs (16), got 3");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {optimizer: {method: sgd}}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.optimizer.method': expected adam or rmsprop, got 'sgd'");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("network: {hidden: many}\n", "p.yaml"); }),
+            "p.yaml: key 'network.hidden': expected a integer");
+  EXPECT_NE(expect_input_error([] { parse_planner_config("a2c: [1, 2\n", "p.yaml"); }).find("p.yaml:"), std::string::npos);
+  EXPECT_EQ(parse_planner_config("stop_action: true\n", "p.yaml").shape().actions, 9);
+}
+
+benchmark::Sample train_sample(int index) {
+  const benchmark::BenchmarkConfig config;
+  return benchmark::make_sample(config, config.splits[0], index);
+}
+
+TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
+  const benchmark::Sample s = train_sample(3);
+  std::vector<std::uint8_t> rgb;
+  std::vector<float> depth;
+  sim::Observation copy;
+  EncodedObservation direct;
+  AgentMemory memory;
+  {
+    sim::Env env;
+    const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+    memory.start = o.pose;
+    detect::ObjectDetector detector(shipped_detector());
+    detector.analyse(o);
+    encode_observation(o, detector, detector.detect_in_analysed(s.target), s.target, memory, direct);
+    rgb.assign(o.rgb.begin(), o.rgb.end());
+    depth.assign(o.depth.begin(), o.depth.end());
+    copy = o;
+  }  // the scene and its ground truth are gone
+  copy.rgb = rgb;
+  copy.depth = depth;
+  detect::ObjectDetector fresh(shipped_detector());
+  fresh.analyse(copy);
+  EncodedObservation again;
+  encode_observation(copy, fresh, fresh.detect_in_analysed(s.target), s.target, memory, again);
+  EXPECT_EQ(direct, again);
+  // Layout: one horizon, "no action yet", no displacement, probabilities and depths in range.
+  EXPECT_EQ(direct.segment<4>(54).sum(), 1.0f);
+  EXPECT_EQ(direct[58 + 8], 1.0f);
+  EXPECT_EQ(direct[68], 0.0f);
+  EXPECT_EQ(direct[71], 1.0f);
+  EXPECT_GE(direct.head<22>().minCoeff(), 0.0f);
+  EXPECT_LE(direct.head<22>().maxCoeff(), 1.0f);
+  EXPECT_GE(direct.segment<24>(30).minCoeff(), 0.0f);
+  EXPECT_LE(direct.segment<24>(30).maxCoeff(), 1.0f);
+}
+
+TEST(SearchEnvironmentTest, RewardIsThePapersAlongTheOraclePath) {
+  const benchmark::Sample s = train_sample(5);
+  RewardConfig reward;
+  SearchEnvironment env(shipped_detector(), reward, false);
+  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  const float cost = static_cast<float>(reward.cost_weight * reward.step_cost);
+  bool ended = false;
+  for (const sim::Action a : s.oracle_actions) {
+    const SearchStep st = env.step(static_cast<int>(a));
+    if (st.done) {
+      ASSERT_TRUE(st.success);
+      EXPECT_GT(env.current_iou(), 0.25);
+      EXPECT_EQ(st.reward, cost + static_cast<float>(env.current_iou() / 0.5 + 0.5));
+      ended = true;
+      break;
+    }
+    EXPECT_EQ(st.reward, cost);
+    EXPECT_LE(env.current_iou(), 0.25);
+  }
+  // T_max: with an unreachable success threshold, the episode ends at max_steps with -1.
+  reward.success_iou = 1.5;
+  reward.max_steps = 4;
+  SearchEnvironment never(shipped_detector(), reward, false);
+  never.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  for (int t = 1; t <= 4; ++t) {
+    const SearchStep st = never.step(static_cast<int>(sim::Action::kRotateLeft));
+    EXPECT_EQ(st.done, t == 4);
+    EXPECT_EQ(st.reward, t == 4 ? cost - 1.0f : cost);
+  }
+  (void)ended;
+}
+
+TEST(SearchEnvironmentTest, TheStopActionIsRewardedByTheDetectionsIou) {
+  const benchmark::Sample s = train_sample(5);
+  RewardConfig reward;
+  SearchEnvironment env(shipped_detector(), reward, true);
+  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  const float cost = static_cast<float>(reward.cost_weight * reward.step_cost);
+  // Moving never ends an episode by itself with the stop action, even at a good view.
+  for (const sim::Action a : s.oracle_actions) {
+    const SearchStep st = env.step(static_cast<int>(a));
+    EXPECT_FALSE(st.done);
+    EXPECT_EQ(st.reward, cost);
+  }
+  const double iou = env.current_iou();
+  const SearchStep stop = env.step(8);
+  EXPECT_TRUE(stop.done);
+  EXPECT_EQ(stop.success, iou > 0.25);
+  EXPECT_EQ(stop.reward, cost + static_cast<float>(iou > 0.25 ? iou / 0.5 + 0.5 : reward.wrong_stop));
+}
+
+TEST(SearchEnvironmentTest, ARefusedActionKeepsTheFrameAndFlagsTheFeatures) {
+  const benchmark::Sample s = train_sample(7);
+  SearchEnvironment env(shipped_detector(), RewardConfig{}, false);
+  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  // Looking up past -30 deg is refused at the latest on the third try.
+  SearchStep st;
+  for (int k = 0; k < 3 && !st.refused; ++k) st = env.step(static_cast<int>(sim::Action::kLookUp));
+  ASSERT_TRUE(st.refused);
+  EXPECT_EQ(env.features()[67], 1.0f);
+  EXPECT_EQ(env.features()[58 + static_cast<int>(sim::Action::kLookUp)], 1.0f);
+  EXPECT_EQ(env.pose().horizon_deg, -30);
+}
+
+TEST(OracleTeacherTest, ReproducesTheBenchmarksOracleLength) {
+  const benchmark::BenchmarkConfig config;
+  for (const int index : {2, 9}) {
+    const benchmark::Sample s = train_sample(index);
+    const benchmark::OracleTeacher teacher(config, s);
+    const auto path = teacher.shortest(s.start);
+    ASSERT_TRUE(path.has_value());
+    EXPECT_EQ(static_cast<int>(path->size()), s.oracle_length) << s.id;
+    // Walking the stored oracle path, every step's expert action keeps it shortest, and
+    // the final pose is a goal (no action).
+    sim::Env env;
+    env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+    for (size_t k = 0; k < s.oracle_actions.size(); ++k) {
+      const auto rest = teacher.shortest(env.pose());
+      ASSERT_TRUE(rest.has_value());
+      EXPECT_EQ(rest->size(), s.oracle_actions.size() - k);
+      env.step(s.oracle_actions[k]);
+    }
+    EXPECT_FALSE(teacher.next_action(env.pose()).has_value());
+  }
+}
+
+TEST(PlannerPolicyTest, ChooseActionSamplesTheSoftmaxAndGreedyTakesTheArgmax) {
+  const float logits[4] = {0.0f, std::log(2.0f), std::log(3.0f), std::log(4.0f)};  // p = 0.1 .. 0.4
+  EXPECT_EQ(choose_action(logits, 4, 0.999, true), 3);
+  int counts[4] = {0, 0, 0, 0};
+  const int n = 10000;
+  for (int k = 0; k < n; ++k) ++counts[choose_action(logits, 4, (k + 0.5) / n, false)];
+  for (int a = 0; a < 4; ++a) EXPECT_NEAR(counts[a] / static_cast<double>(n), 0.1 * (a + 1), 1e-3);
+}
+
+TEST(PlannerPolicyTest, EpisodesAreDeterministicInTheSeed) {
+  const benchmark::Sample s = train_sample(4);
+  auto model = std::make_shared<const PlannerModel>(initial_planner_model(small_config(), "x"));
+  auto run = [&](std::uint64_t seed) {
+    PlannerPolicy policy(model, shipped_detector());
+    sim::Env env;
+    sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+    policy.begin_episode(s.id, seed);
+    std::vector<int> actions;
+    for (int t = 1; t <= 6; ++t) {
+      const sim::Action a = policy.act(o, s.target, t);
+      actions.push_back(static_cast<int>(a));
+      o = env.step(a).observation;
+    }
+    return actions;
+  };
+  EXPECT_EQ(run(1), run(1));
+  EXPECT_NE(run(1), run(2));  // near-uniform initial policy: six draws differ
+}
+
+}  // namespace
+}  // namespace aos::train

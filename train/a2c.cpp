@@ -1,0 +1,444 @@
+// A2C for the planner (paper Eq. 4-7; docs/planner.md, "A2C").
+//
+// N environments in `chunks` groups. One update: every chunk rolls its environments k
+// steps with the current weights (one batched network step per time step), bootstraps
+// from the value of the state reached, computes k-step returns (or GAE) and backpropagates
+// through the k steps; the chunks run in parallel and their gradients are summed in chunk
+// order; then one optimiser step. The LSTM state is carried across updates (not across
+// episodes) and no gradient crosses an update boundary.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+
+#include "src/benchmark/evaluation.h"
+#include "src/common/error.h"
+#include "train/a2c_loss.h"
+#include "train/optimizer.h"
+#include "train/parallel.h"
+#include "train/planner_policy.h"
+#include "train/planner_training.h"
+#include "train/search_environment.h"
+
+namespace aos::train {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct EpisodeStat {
+  float ret = 0.0f;
+  bool success = false;
+  int length = 0;
+};
+
+struct EnvSlot {
+  std::unique_ptr<SearchEnvironment> env;
+  Random episode_rng{0}, action_rng{0};
+  EpisodeStart start;
+  std::vector<int> actions;  // this episode's so far (replayed on resume)
+  double episode_return = 0.0;
+};
+
+struct Chunk {
+  std::unique_ptr<PlannerNetwork<float>> net;
+  std::vector<EnvSlot> slots;
+  Eigen::MatrixXf h, c, x, probabilities;
+  std::vector<int> target, time;
+  std::vector<std::uint8_t> reset;
+  Eigen::MatrixXf rewards, dones, values, returns;  // k x B (values k + 1)
+  std::vector<int> actions;                         // k x B, row-major by step
+  std::vector<Eigen::MatrixXf> dlogits, dvalues;
+  std::vector<float> grad;
+  std::vector<EpisodeStat> finished;
+  double policy_loss = 0, value_loss = 0, entropy = 0;
+  double env_seconds = 0, forward_seconds = 0, backward_seconds = 0;
+};
+
+class A2c {
+ public:
+  A2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+      const std::vector<benchmark::Sample>& train, const PlannerTrainingOptions& options)
+      : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)), sampler_(train),
+        options_(options), optimizer_(config.a2c.optimizer, PlannerNetwork<float>(shape_, 1, 1).parameter_count()) {
+    const int B = a_.envs / a_.chunks;
+    chunks_.resize(static_cast<size_t>(a_.chunks));
+    for (int ci = 0; ci < a_.chunks; ++ci) {
+      Chunk& c = chunks_[static_cast<size_t>(ci)];
+      c.net = std::make_unique<PlannerNetwork<float>>(shape_, B, a_.rollout + 1);
+      c.h = Eigen::MatrixXf::Zero(shape_.hidden, B);
+      c.c = Eigen::MatrixXf::Zero(shape_.hidden, B);
+      c.x.resize(shape_.features, B);
+      c.probabilities.resize(shape_.actions, B);
+      c.target.resize(B), c.time.resize(B), c.reset.assign(B, 1);
+      c.rewards.resize(a_.rollout, B), c.dones.resize(a_.rollout, B);
+      c.values.resize(a_.rollout + 1, B), c.returns.resize(a_.rollout, B);
+      c.actions.resize(static_cast<size_t>(a_.rollout * B));
+      c.dlogits.assign(a_.rollout, Eigen::MatrixXf(shape_.actions, B));
+      c.dvalues.assign(a_.rollout, Eigen::MatrixXf(1, B));
+      c.grad.assign(static_cast<size_t>(c.net->parameter_count()), 0.0f);
+      c.slots.resize(static_cast<size_t>(B));
+      for (int j = 0; j < B; ++j) {
+        EnvSlot& s = c.slots[static_cast<size_t>(j)];
+        s.env = std::make_unique<SearchEnvironment>(detector_, config.reward, config.stop_action);
+        const std::uint64_t env_seed = mix_seed(config.seed, static_cast<std::uint64_t>(ci * B + j) + 0xA2C0);
+        s.episode_rng = Random(mix_seed(env_seed, 1));
+        s.action_rng = Random(mix_seed(env_seed, 2));
+      }
+    }
+  }
+
+  PlannerModel run(const PlannerModel& init, const std::vector<benchmark::Sample>& val) {
+    model_ = init;
+    model_.stage = "a2c";
+    model_.config_hash = benchmark::hash_hex(config_.canonical());
+    if (options_.resume) {
+      load_checkpoint();
+    } else {
+      model_.env_steps = 0;
+      model_.updates = 0;
+      parallel_for(a_.chunks, options_.threads, [&](int ci, int) {
+        for (EnvSlot& s : chunks_[static_cast<size_t>(ci)].slots) new_episode(s);
+      });
+    }
+    const std::vector<benchmark::Sample> val_subset = validation_subset(val, a_.val_episodes);
+    const std::int64_t steps_per_update = static_cast<std::int64_t>(a_.envs) * a_.rollout;
+    const std::int64_t total_updates = (a_.env_steps + steps_per_update - 1) / steps_per_update;
+    const Clock::time_point start = Clock::now();
+    const std::int64_t start_updates = model_.updates;
+    Clock::time_point last_log = start;
+    while (model_.updates < total_updates) {
+      update();
+      ++model_.updates;
+      model_.env_steps += steps_per_update;
+      const bool last = model_.updates == total_updates;
+      if (model_.updates % a_.checkpoint_every == 0 || last) {
+        CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
+        p.val_recall = val_subset.empty() ? -1.0
+                                          : validation_recall(model_, detector_, val_subset, options_.threads);
+        curves_.push_back(p);
+        save_checkpoint(elapsed_before_ + seconds_since(start));
+        write_curves(options_.out, curves_);
+        log(summary_line(p), false);
+      }
+      if (options_.stop_after_updates >= 0 && model_.updates - start_updates >= options_.stop_after_updates) {
+        return model_;
+      }
+      if (seconds_since(last_log) >= 2.0 || last) {
+        last_log = Clock::now();
+        const double t = seconds_since(start);
+        const double rate = static_cast<double>(model_.updates - start_updates) / std::max(t, 1e-9);
+        const double eta = static_cast<double>(total_updates - model_.updates) / std::max(rate, 1e-9);
+        const CurvePoint p = training_point(0.0);
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "a2c update %lld/%lld  %lld env steps  %.0f steps/s  %.2f updates/s  return %.3f  success %.1f%%"
+                      "  ETA %dm%02ds",
+                      static_cast<long long>(model_.updates), static_cast<long long>(total_updates),
+                      static_cast<long long>(model_.env_steps), rate * steps_per_update, rate, p.mean_return,
+                      p.success_rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+        log(line, true);
+      }
+    }
+    save_planner_model(options_.out, model_);
+    log(profile_line(), false);
+    return model_;
+  }
+
+ private:
+  void log(const std::string& line, bool progress) const {
+    if (options_.log) options_.log(line, progress);
+  }
+
+  void new_episode(EnvSlot& s) {
+    s.start = begin_training_episode(*s.env, sampler_, s.episode_rng, config_.reward.success_iou);
+    s.actions.clear();
+    s.episode_return = 0.0;
+  }
+
+  void fill_inputs(Chunk& c) {
+    for (size_t j = 0; j < c.slots.size(); ++j) {
+      const SearchEnvironment& env = *c.slots[j].env;
+      c.x.col(static_cast<Eigen::Index>(j)) = env.features();
+      c.target[j] = detect::class_index(env.target());
+      c.time[j] = std::min(env.steps_taken(), shape_.max_steps - 1);
+    }
+  }
+
+  void rollout_and_backward(Chunk& c) {
+    const float* p = model_.parameters.data();
+    const int k = a_.rollout, B = static_cast<int>(c.slots.size()), A = shape_.actions;
+    c.net->begin_segment(c.h, c.c);
+    for (int s = 0; s <= k; ++s) {
+      Clock::time_point t0 = Clock::now();
+      fill_inputs(c);
+      c.net->forward_step(p, s, c.x, c.target.data(), c.time.data(), c.reset.data());
+      c.forward_seconds += seconds_since(t0);
+      c.values.row(s) = c.net->values(s);
+      if (s == k) break;  // the bootstrap value only
+      t0 = Clock::now();
+      for (int j = 0; j < B; ++j) {
+        EnvSlot& slot = c.slots[static_cast<size_t>(j)];
+        const int a = choose_action(c.net->logits(s).col(j).data(), A, slot.action_rng.uniform(), false);
+        const SearchStep st = slot.env->step(a);
+        c.actions[static_cast<size_t>(s * B + j)] = a;
+        c.rewards(s, j) = st.reward;
+        c.dones(s, j) = st.done ? 1.0f : 0.0f;
+        slot.episode_return += st.reward;
+        slot.actions.push_back(a);
+        if (st.done) {
+          c.finished.push_back({static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()});
+          new_episode(slot);
+        }
+        c.reset[static_cast<size_t>(j)] = st.done ? 1 : 0;
+      }
+      c.env_seconds += seconds_since(t0);
+    }
+    c.h = c.net->h(k - 1);
+    c.c = c.net->c(k - 1);
+
+    // Returns and advantages.
+    const Clock::time_point t0 = Clock::now();
+    const float gamma = static_cast<float>(a_.gamma), lambda = static_cast<float>(a_.gae_lambda);
+    for (int j = 0; j < B; ++j) {
+      float R = c.values(k, j), advantage = 0.0f;
+      for (int s = k - 1; s >= 0; --s) {
+        const float live = 1.0f - c.dones(s, j);
+        if (a_.gae) {
+          const float next_value = s == k - 1 ? c.values(k, j) : c.values(s + 1, j);
+          const float delta = c.rewards(s, j) + gamma * live * next_value - c.values(s, j);
+          advantage = delta + gamma * lambda * live * advantage;
+          c.returns(s, j) = advantage + c.values(s, j);
+        } else {
+          R = c.rewards(s, j) + gamma * live * R;
+          c.returns(s, j) = R;
+        }
+      }
+    }
+    const float inv_n = 1.0f / static_cast<float>(a_.envs * k);
+    const float alpha = static_cast<float>(a_.entropy), beta = static_cast<float>(a_.value);
+    for (int s = 0; s < k; ++s) {
+      for (int j = 0; j < B; ++j) {
+        const float advantage = c.returns(s, j) - c.values(s, j);
+        const A2cStepLoss<float> l = a2c_step_loss<float>(
+            c.net->logits(s).col(j).data(), A, c.actions[static_cast<size_t>(s * B + j)], advantage, c.returns(s, j),
+            c.values(s, j), alpha, beta, inv_n, c.probabilities.col(j).data(), c.dlogits[s].col(j).data(),
+            &c.dvalues[s](0, j));
+        c.policy_loss += l.policy;
+        c.value_loss += l.value;
+        c.entropy += l.entropy;
+      }
+    }
+    std::fill(c.grad.begin(), c.grad.end(), 0.0f);
+    c.net->backward(p, c.grad.data(), k, c.dlogits, c.dvalues);
+    c.backward_seconds += seconds_since(t0);
+  }
+
+  void update() {
+    parallel_for(a_.chunks, options_.threads, [&](int ci, int) { rollout_and_backward(chunks_[static_cast<size_t>(ci)]); });
+    grad_.assign(model_.parameters.size(), 0.0f);
+    for (Chunk& c : chunks_) {
+      for (size_t i = 0; i < grad_.size(); ++i) grad_[i] += c.grad[i];
+      for (const EpisodeStat& e : c.finished) {
+        recent_.push_back(e);
+        if (recent_.size() > 200) recent_.pop_front();
+      }
+      c.finished.clear();
+    }
+    const Clock::time_point t0 = Clock::now();
+    optimizer_.step(model_.parameters.data(), grad_.data());
+    optimizer_seconds_ += seconds_since(t0);
+  }
+
+  CurvePoint training_point(double seconds) const {
+    CurvePoint p;
+    p.stage = "a2c";
+    p.env_steps = model_.env_steps;
+    p.updates = model_.updates;
+    p.seconds = seconds;
+    double ret = 0, success = 0, length = 0;
+    for (const EpisodeStat& e : recent_) ret += e.ret, success += e.success, length += e.length;
+    const double n = std::max<double>(1.0, static_cast<double>(recent_.size()));
+    p.mean_return = ret / n;
+    p.success_rate = 100.0 * success / n;
+    p.mean_length = length / n;
+    return p;
+  }
+
+  std::string summary_line(const CurvePoint& p) const {
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "a2c checkpoint: update %lld, %lld env steps, %.0f s: return %.3f, success %.1f%%, length %.1f "
+                  "(last %zu episodes), val R@30 %.2f%%",
+                  static_cast<long long>(p.updates), static_cast<long long>(p.env_steps), p.seconds, p.mean_return,
+                  p.success_rate, p.mean_length, recent_.size(), p.val_recall);
+    return line;
+  }
+
+  std::string profile_line() const {
+    double env = 0, forward = 0, backward = 0;
+    for (const Chunk& c : chunks_) env += c.env_seconds, forward += c.forward_seconds, backward += c.backward_seconds;
+    const double total = env + forward + backward + optimizer_seconds_;
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "a2c profile (thread-seconds this run): environments (render + detect + features) %.0f%%, "
+                  "forward %.0f%%, returns + backward %.0f%%, optimiser %.0f%%",
+                  100 * env / total, 100 * forward / total, 100 * backward / total, 100 * optimizer_seconds_ / total);
+    return line;
+  }
+
+  // --- Checkpoints ----------------------------------------------------------------------
+
+  static nlohmann::json pose_json(const sim::AgentPose& p) {
+    return {{"x", p.x}, {"z", p.z}, {"yaw_deg", p.yaw_deg}, {"horizon_deg", p.horizon_deg}};
+  }
+
+  void save_checkpoint(double elapsed_seconds) const {
+    FloatArrayFile f;
+    f.header = {{"kind", "a2c"}, {"model", model_.header()}, {"optimizer_steps", optimizer_.steps()},
+                {"elapsed_seconds", elapsed_seconds}};
+    nlohmann::json envs = nlohmann::json::array();
+    for (const Chunk& c : chunks_) {
+      for (size_t j = 0; j < c.slots.size(); ++j) {
+        const EnvSlot& s = c.slots[j];
+        envs.push_back({{"room", s.start.scene.room},
+                        {"seed", s.start.scene.seed},
+                        {"target", std::string(sim::category_name(s.start.scene.target))},
+                        {"start", pose_json(s.start.start)},
+                        {"actions", s.actions},
+                        {"episode_return", s.episode_return},
+                        {"reset", c.reset[j] != 0},
+                        {"episode_rng", s.episode_rng.state()},
+                        {"action_rng", s.action_rng.state()}});
+      }
+    }
+    f.header["envs"] = envs;
+    nlohmann::json recent = nlohmann::json::array();
+    for (const EpisodeStat& e : recent_) recent.push_back({e.ret, e.success, e.length});
+    f.header["recent_episodes"] = recent;
+    nlohmann::json curves = nlohmann::json::array();
+    for (const CurvePoint& p : curves_) {
+      curves.push_back({p.stage, p.env_steps, p.updates, p.seconds, p.mean_return, p.success_rate, p.mean_length,
+                        p.val_recall});
+    }
+    f.header["curves"] = curves;
+    f.arrays.emplace_back("parameters", model_.parameters);
+    f.arrays.emplace_back("optimizer_m", optimizer_.first_moment());
+    f.arrays.emplace_back("optimizer_v", optimizer_.second_moment());
+    for (size_t ci = 0; ci < chunks_.size(); ++ci) {
+      const Chunk& c = chunks_[ci];
+      f.arrays.emplace_back("h" + std::to_string(ci), std::vector<float>(c.h.data(), c.h.data() + c.h.size()));
+      f.arrays.emplace_back("c" + std::to_string(ci), std::vector<float>(c.c.data(), c.c.data() + c.c.size()));
+    }
+    write_float_array_file(checkpoint_path(options_.out), "AOSPCKP1", f);
+  }
+
+  void load_checkpoint() {
+    const std::filesystem::path path = checkpoint_path(options_.out);
+    const std::string source = path.string();
+    const FloatArrayFile f = read_float_array_file(path, "AOSPCKP1");
+    auto fail = [&](const std::string& problem) { throw InputError(source + ": " + problem); };
+    try {
+      if (f.header.at("kind") != "a2c") fail("not an A2C checkpoint (kind '" + f.header.at("kind").dump() + "')");
+      const PlannerModel saved = PlannerModel::from_header(f.header.at("model"), source);
+      if (saved.config_hash != model_.config_hash) {
+        fail("was written with config hash " + saved.config_hash + ", the config now hashes to " + model_.config_hash);
+      }
+      if (saved.detector_model_hash != options_.detector_model_hash) {
+        fail("was written with detector model " + saved.detector_model_hash + ", not " + options_.detector_model_hash);
+      }
+      model_.env_steps = saved.env_steps;
+      model_.updates = saved.updates;
+      model_.pretrain_steps = saved.pretrain_steps;
+      model_.parameters = f.array("parameters", source);
+      if (model_.parameters.size() != grad_size()) fail("parameter count does not match the config's network");
+      optimizer_.first_moment() = f.array("optimizer_m", source);
+      optimizer_.second_moment() = f.array("optimizer_v", source);
+      if (optimizer_.first_moment().size() != grad_size() || optimizer_.second_moment().size() != grad_size()) {
+        fail("optimizer state does not match the network");
+      }
+      optimizer_.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
+      elapsed_before_ = f.header.at("elapsed_seconds").get<double>();
+      const nlohmann::json& envs = f.header.at("envs");
+      if (envs.size() != static_cast<size_t>(a_.envs)) fail("holds " + std::to_string(envs.size()) + " environments, the config " + std::to_string(a_.envs));
+      recent_.clear();
+      for (const auto& e : f.header.at("recent_episodes")) recent_.push_back({e.at(0).get<float>(), e.at(1).get<bool>(), e.at(2).get<int>()});
+      curves_.clear();
+      for (const auto& e : f.header.at("curves")) {
+        curves_.push_back({e.at(0).get<std::string>(), e.at(1).get<std::int64_t>(), e.at(2).get<std::int64_t>(),
+                           e.at(3).get<double>(), e.at(4).get<double>(), e.at(5).get<double>(), e.at(6).get<double>(),
+                           e.at(7).get<double>()});
+      }
+      size_t index = 0;
+      for (size_t ci = 0; ci < chunks_.size(); ++ci) {
+        Chunk& c = chunks_[ci];
+        const std::vector<float>& h = f.array("h" + std::to_string(ci), source);
+        const std::vector<float>& cc = f.array("c" + std::to_string(ci), source);
+        if (h.size() != static_cast<size_t>(c.h.size()) || cc.size() != static_cast<size_t>(c.c.size())) fail("recurrent state has the wrong size");
+        c.h = Eigen::Map<const Eigen::MatrixXf>(h.data(), c.h.rows(), c.h.cols());
+        c.c = Eigen::Map<const Eigen::MatrixXf>(cc.data(), c.c.rows(), c.c.cols());
+        for (size_t j = 0; j < c.slots.size(); ++j, ++index) {
+          const nlohmann::json& e = envs[index];
+          EnvSlot& s = c.slots[j];
+          std::optional<sim::Category> target;
+          for (const sim::Category cat : sim::target_categories()) {
+            if (sim::category_name(cat) == e.at("target").get<std::string>()) target = cat;
+          }
+          if (!target) fail("environment " + std::to_string(index) + ": unknown target");
+          s.start.scene = sim::SceneSpec{e.at("room").get<int>(), e.at("seed").get<std::uint64_t>(), *target};
+          const nlohmann::json& p = e.at("start");
+          s.start.start = sim::AgentPose{p.at("x").get<double>(), p.at("z").get<double>(), p.at("yaw_deg").get<double>(),
+                                         p.at("horizon_deg").get<int>()};
+          s.actions = e.at("actions").get<std::vector<int>>();
+          s.episode_return = e.at("episode_return").get<double>();
+          c.reset[j] = e.at("reset").get<bool>() ? 1 : 0;
+          s.episode_rng = Random(e.at("episode_rng").get<std::uint64_t>());
+          s.action_rng = Random(e.at("action_rng").get<std::uint64_t>());
+        }
+      }
+    } catch (const nlohmann::json::exception& e) {
+      fail(std::string("malformed checkpoint header: ") + e.what());
+    }
+    // Rebuild every environment's episode by replaying its actions (all deterministic).
+    parallel_for(a_.chunks, options_.threads, [&](int ci, int) {
+      for (EnvSlot& s : chunks_[static_cast<size_t>(ci)].slots) {
+        s.env->reset(s.start);
+        for (const int a : s.actions) s.env->step(a);
+      }
+    });
+    log("resumed from " + source + " at update " + std::to_string(model_.updates), false);
+  }
+
+  size_t grad_size() const { return static_cast<size_t>(optimizer_.first_moment().size()); }
+
+  const PlannerConfig& config_;
+  const A2cConfig& a_;
+  NetworkShape shape_;
+  std::shared_ptr<const detect::DetectorModel> detector_;
+  EpisodeSampler sampler_;
+  PlannerTrainingOptions options_;
+  Optimizer optimizer_;
+  PlannerModel model_;
+  std::vector<Chunk> chunks_;
+  std::vector<float> grad_;
+  std::deque<EpisodeStat> recent_;
+  std::vector<CurvePoint> curves_;
+  double elapsed_before_ = 0.0, optimizer_seconds_ = 0.0;
+};
+
+}  // namespace
+
+PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+                               const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                               const PlannerModel* init, const PlannerTrainingOptions& options) {
+  const PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  if (!(start.shape == config.shape())) {
+    throw InputError("--init: the model's network shape differs from the config's (hidden, sizes or stop action)");
+  }
+  A2c a2c(config, std::move(detector), train, options);
+  return a2c.run(start, val);
+}
+
+}  // namespace aos::train

@@ -1,0 +1,425 @@
+// Imitation pretraining of the planner (docs/planner.md, "Pretraining"): behaviour cloning
+// of the A* oracle walking to the Ipopt viewpoints, then DAgger. The expert reads ground
+// truth (it is the teacher); the student sees only its observation features.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "src/benchmark/oracle_teacher.h"
+#include "src/common/error.h"
+#include "train/optimizer.h"
+#include "train/parallel.h"
+#include "train/planner_policy.h"
+#include "train/planner_training.h"
+#include "train/search_environment.h"
+
+namespace aos::train {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// One labelled trajectory: the features the student saw and the expert's action at each
+/// step (-1: no label, e.g. at a goal).
+struct Sequence {
+  int target = 0;
+  std::vector<float> features;  // steps x kEncoderFeatureCount
+  std::vector<int> labels;
+  int length() const { return static_cast<int>(labels.size()); }
+};
+
+void append_step(Sequence& q, const EncodedObservation& x, int label) {
+  q.features.insert(q.features.end(), x.data(), x.data() + x.size());
+  q.labels.push_back(label);
+}
+
+/// The expert's own trajectory from the sample's start (its stored oracle actions).
+Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
+  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  Sequence q;
+  q.target = detect::class_index(s.target);
+  for (const sim::Action a : s.oracle_actions) {
+    append_step(q, env.features(), static_cast<int>(a));
+    env.step(static_cast<int>(a));
+  }
+  return q;
+}
+
+/// Fits the policy head (and everything under it) to the labels by cross-entropy, through
+/// the LSTM over whole sequences.
+class SequenceFitter {
+ public:
+  SequenceFitter(const NetworkShape& shape, int batch, int chunks) : shape_(shape), batch_(batch), chunks_(chunks) {
+    AOS_DEMAND(batch % chunks == 0);
+  }
+
+  struct Result {
+    double loss = 0.0, accuracy = 0.0;
+    std::int64_t steps = 0;
+  };
+
+  Result fit(std::vector<float>& params, Optimizer& optimizer, const std::vector<Sequence>& data, int epochs,
+             std::uint64_t seed, int threads, const std::function<void(const std::string&, bool)>& log) {
+    int longest = 1;
+    for (const Sequence& q : data) longest = std::max(longest, q.length());
+    longest = std::min(longest, shape_.max_steps);
+    const int per_chunk = batch_ / chunks_;
+    if (nets_.empty() || nets_.front()->max_steps() < longest) {
+      nets_.clear();
+      for (int c = 0; c < chunks_; ++c) nets_.push_back(std::make_unique<PlannerNetwork<float>>(shape_, per_chunk, longest));
+    }
+    grads_.assign(static_cast<size_t>(chunks_), std::vector<float>(params.size(), 0.0f));
+    dlogits_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf(shape_.actions, per_chunk)));
+    dvalues_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf::Zero(1, per_chunk)));
+    std::vector<double> loss(static_cast<size_t>(chunks_)), correct(static_cast<size_t>(chunks_));
+    std::vector<int> order(data.size());
+    Random rng(seed);
+    Result result;
+    const Clock::time_point start = Clock::now();
+    Clock::time_point last_log = start;
+    const int batches = static_cast<int>((data.size() + static_cast<size_t>(batch_) - 1) / static_cast<size_t>(batch_));
+    for (int epoch = 0; epoch < epochs; ++epoch) {
+      for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+      for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[static_cast<size_t>(rng.index(static_cast<int>(i)))]);
+      double epoch_loss = 0.0, epoch_correct = 0.0, epoch_labels = 0.0;
+      for (int b = 0; b < batches; ++b) {
+        double labels = 0.0;
+        for (int k = 0; k < batch_; ++k) {
+          const size_t i = static_cast<size_t>(b) * batch_ + k;
+          if (i >= order.size()) break;
+          for (const int l : data[static_cast<size_t>(order[i])].labels) labels += l >= 0 ? 1.0 : 0.0;
+        }
+        if (labels == 0.0) continue;
+        parallel_for(chunks_, threads, [&](int c, int) {
+          loss[c] = correct[c] = 0.0;
+          run_chunk(params, data, order, b * batch_ + c * per_chunk, c, 1.0f / static_cast<float>(labels), loss[c],
+                    correct[c]);
+        });
+        std::vector<float>& g = grads_[0];
+        for (int c = 1; c < chunks_; ++c) {
+          for (size_t i = 0; i < g.size(); ++i) g[i] += grads_[static_cast<size_t>(c)][i];
+        }
+        optimizer.step(params.data(), g.data());
+        ++result.steps;
+        for (int c = 0; c < chunks_; ++c) epoch_loss += loss[c], epoch_correct += correct[c];
+        epoch_labels += labels;
+        if (log && seconds_since(last_log) >= 2.0) {
+          last_log = Clock::now();
+          char line[200];
+          std::snprintf(line, sizeof line, "  epoch %d/%d  batch %d/%d  loss %.4f  accuracy %.1f%%", epoch + 1, epochs,
+                        b + 1, batches, epoch_loss / epoch_labels, 100.0 * epoch_correct / epoch_labels);
+          log(line, true);
+        }
+      }
+      result.loss = epoch_loss / std::max(1.0, epoch_labels);
+      result.accuracy = 100.0 * epoch_correct / std::max(1.0, epoch_labels);
+      if (log) {
+        char line[200];
+        std::snprintf(line, sizeof line, "  epoch %d/%d: loss %.4f, accuracy %.1f%% (%.0f s)", epoch + 1, epochs,
+                      result.loss, result.accuracy, seconds_since(start));
+        log(line, false);
+      }
+    }
+    return result;
+  }
+
+ private:
+  void run_chunk(const std::vector<float>& params, const std::vector<Sequence>& data, const std::vector<int>& order,
+                 int first, int c, float scale, double& loss, double& correct) {
+    PlannerNetwork<float>& net = *nets_[static_cast<size_t>(c)];
+    const int B = net.batch(), F = shape_.features, A = shape_.actions;
+    std::vector<const Sequence*> cols(static_cast<size_t>(B), nullptr);
+    int steps = 1;
+    for (int j = 0; j < B; ++j) {
+      const size_t i = static_cast<size_t>(first + j);
+      if (i < order.size()) {
+        cols[static_cast<size_t>(j)] = &data[static_cast<size_t>(order[i])];
+        steps = std::max(steps, std::min(cols[static_cast<size_t>(j)]->length(), net.max_steps()));
+      }
+    }
+    Eigen::MatrixXf x(F, B);
+    std::vector<int> target(static_cast<size_t>(B), 0), time(static_cast<size_t>(B));
+    std::vector<std::uint8_t> reset(static_cast<size_t>(B));
+    Eigen::VectorXf p(A);
+    const float* w = params.data();
+    net.begin_segment_zero();
+    for (int s = 0; s < steps; ++s) {
+      for (int j = 0; j < B; ++j) {
+        const Sequence* q = cols[static_cast<size_t>(j)];
+        if (q != nullptr && s < q->length()) {
+          x.col(j) = Eigen::Map<const Eigen::VectorXf>(q->features.data() + static_cast<size_t>(s) * F, F);
+        } else {
+          x.col(j).setZero();
+        }
+        target[static_cast<size_t>(j)] = q != nullptr ? q->target : 0;
+        time[static_cast<size_t>(j)] = s;
+        reset[static_cast<size_t>(j)] = s == 0 ? 1 : 0;
+      }
+      net.forward_step(w, s, x, target.data(), time.data(), reset.data());
+      Eigen::MatrixXf& d = dlogits_[static_cast<size_t>(c)][static_cast<size_t>(s)];
+      d.setZero();
+      for (int j = 0; j < B; ++j) {
+        const Sequence* q = cols[static_cast<size_t>(j)];
+        if (q == nullptr || s >= q->length() || q->labels[static_cast<size_t>(s)] < 0) continue;
+        const int label = q->labels[static_cast<size_t>(s)];
+        const auto z = net.logits(s).col(j);
+        const float m = z.maxCoeff();
+        p = (z.array() - m).exp();
+        const float sum = p.sum();
+        p /= sum;
+        loss -= std::log(std::max(p[label], 1e-30f));
+        Eigen::Index best = 0;
+        z.maxCoeff(&best);
+        correct += best == label ? 1.0 : 0.0;
+        d.col(j) = scale * p;
+        d(label, j) -= scale;
+      }
+    }
+    std::vector<float>& g = grads_[static_cast<size_t>(c)];
+    std::fill(g.begin(), g.end(), 0.0f);
+    net.backward(w, g.data(), steps, dlogits_[static_cast<size_t>(c)], dvalues_[static_cast<size_t>(c)]);
+  }
+
+  NetworkShape shape_;
+  int batch_, chunks_;
+  std::vector<std::unique_ptr<PlannerNetwork<float>>> nets_;
+  std::vector<std::vector<float>> grads_;
+  std::vector<std::vector<Eigen::MatrixXf>> dlogits_, dvalues_;
+};
+
+struct RolloutResult {
+  Sequence sequence;
+  bool success = false;
+};
+
+/// DAgger: the student walks (sampling its policy) from the sample's start; the teacher
+/// labels every visited pose with its next action.
+RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeacher& teacher,
+                             const benchmark::Sample& s, const PlannerModel& model, int max_steps, std::uint64_t seed) {
+  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  PlannerNetwork<float> net(model.shape, 1, 1);
+  Eigen::MatrixXf h = Eigen::MatrixXf::Zero(model.shape.hidden, 1), c = h;
+  Random rng(seed);
+  RolloutResult r;
+  r.sequence.target = detect::class_index(s.target);
+  const int target = r.sequence.target;
+  for (int t = 0; t < max_steps; ++t) {
+    const std::optional<std::vector<sim::Action>> expert = teacher.shortest(env.pose());
+    const int label = expert && !expert->empty() ? static_cast<int>(expert->front()) : -1;
+    append_step(r.sequence, env.features(), label);
+    if (expert && expert->empty()) break;  // at a goal view
+    const int time = std::min(t, model.shape.max_steps - 1);
+    const std::uint8_t reset = 0;
+    net.begin_segment(h, c);
+    net.forward_step(model.parameters.data(), 0, env.features(), &target, &time, &reset);
+    h = net.h(0);
+    c = net.c(0);
+    const int a = choose_action(net.logits(0).data(), sim::kActionCount, rng.uniform(), false);
+    const SearchStep st = env.step(a);
+    if (st.done) {
+      r.success = st.success;
+      break;
+    }
+  }
+  return r;
+}
+
+void save_pretrain_checkpoint(const std::filesystem::path& out, const PlannerModel& model, const Optimizer& optimizer,
+                              int completed_rounds, const std::vector<Sequence>& data,
+                              const std::vector<CurvePoint>& curves) {
+  FloatArrayFile f;
+  f.header = {{"kind", "pretrain"}, {"model", model.header()}, {"optimizer_steps", optimizer.steps()},
+              {"completed_rounds", completed_rounds}};
+  std::vector<float> features, labels, targets;
+  for (const Sequence& q : data) {
+    features.insert(features.end(), q.features.begin(), q.features.end());
+    for (const int l : q.labels) labels.push_back(static_cast<float>(l));
+    targets.push_back(static_cast<float>(q.target));
+    targets.push_back(static_cast<float>(q.length()));
+  }
+  nlohmann::json c = nlohmann::json::array();
+  for (const CurvePoint& p : curves) {
+    c.push_back({p.stage, p.env_steps, p.updates, p.seconds, p.mean_return, p.success_rate, p.mean_length, p.val_recall});
+  }
+  f.header["curves"] = c;
+  f.arrays.emplace_back("parameters", model.parameters);
+  f.arrays.emplace_back("optimizer_m", optimizer.first_moment());
+  f.arrays.emplace_back("optimizer_v", optimizer.second_moment());
+  f.arrays.emplace_back("sequence_features", std::move(features));
+  f.arrays.emplace_back("sequence_labels", std::move(labels));
+  f.arrays.emplace_back("sequence_target_length", std::move(targets));
+  write_float_array_file(checkpoint_path(out), "AOSPCKP1", f);
+}
+
+}  // namespace
+
+PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
+                              std::shared_ptr<const detect::DetectorModel> detector,
+                              const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                              const PlannerModel* init, const PlannerTrainingOptions& options) {
+  if (config.stop_action) {
+    throw InputError("--pretrain: the expert has no stop action; pretrain with stop_action: false");
+  }
+  auto log = [&](const std::string& line, bool progress) {
+    if (options.log) options.log(line, progress);
+  };
+  const PretrainConfig& pc = config.pretrain;
+  PlannerModel model = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  if (!(model.shape == config.shape())) throw InputError("--init: the model's network shape differs from the config's");
+  model.config_hash = benchmark::hash_hex(config.canonical());
+  model.detector_model_hash = options.detector_model_hash;
+  Optimizer optimizer(pc.optimizer, static_cast<int>(model.parameters.size()));
+  std::vector<Sequence> data;
+  std::vector<CurvePoint> curves;
+  int completed_rounds = -1;  // -1: nothing; 0: BC done; r: DAgger round r done
+  const Clock::time_point start = Clock::now();
+  double elapsed_before = 0.0;
+
+  if (options.resume) {
+    const std::filesystem::path path = checkpoint_path(options.out);
+    const FloatArrayFile f = read_float_array_file(path, "AOSPCKP1");
+    const std::string source = path.string();
+    try {
+      if (f.header.at("kind") != "pretrain") throw InputError(source + ": not a pretraining checkpoint");
+      const PlannerModel saved = PlannerModel::from_header(f.header.at("model"), source);
+      if (saved.config_hash != model.config_hash) {
+        throw InputError(source + ": was written with config hash " + saved.config_hash + ", the config now hashes to " +
+                         model.config_hash);
+      }
+      model.pretrain_steps = saved.pretrain_steps;
+      model.stage = saved.stage;
+      model.parameters = f.array("parameters", source);
+      optimizer.first_moment() = f.array("optimizer_m", source);
+      optimizer.second_moment() = f.array("optimizer_v", source);
+      if (model.parameters.size() != optimizer.first_moment().size() ||
+          optimizer.first_moment().size() != optimizer.second_moment().size()) {
+        throw InputError(source + ": parameter and optimizer sizes disagree");
+      }
+      optimizer.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
+      completed_rounds = f.header.at("completed_rounds").get<int>();
+      const std::vector<float>& features = f.array("sequence_features", source);
+      const std::vector<float>& labels = f.array("sequence_labels", source);
+      const std::vector<float>& tl = f.array("sequence_target_length", source);
+      size_t fo = 0, lo = 0;
+      for (size_t i = 0; i + 1 < tl.size(); i += 2) {
+        Sequence q;
+        q.target = static_cast<int>(tl[i]);
+        const size_t n = static_cast<size_t>(tl[i + 1]);
+        if (lo + n > labels.size() || fo + n * kEncoderFeatureCount > features.size()) {
+          throw InputError(source + ": sequence arrays are inconsistent");
+        }
+        q.features.assign(features.begin() + static_cast<long>(fo), features.begin() + static_cast<long>(fo + n * kEncoderFeatureCount));
+        for (size_t k = 0; k < n; ++k) q.labels.push_back(static_cast<int>(labels[lo + k]));
+        fo += n * kEncoderFeatureCount;
+        lo += n;
+        data.push_back(std::move(q));
+      }
+      for (const auto& e : f.header.at("curves")) {
+        curves.push_back({e.at(0).get<std::string>(), e.at(1).get<std::int64_t>(), e.at(2).get<std::int64_t>(),
+                          e.at(3).get<double>(), e.at(4).get<double>(), e.at(5).get<double>(), e.at(6).get<double>(),
+                          e.at(7).get<double>()});
+      }
+      if (!curves.empty()) elapsed_before = curves.back().seconds;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(source + ": malformed checkpoint header: " + e.what());
+    }
+    log("resumed pretraining from " + source + " after " +
+            (completed_rounds <= 0 ? std::string("behaviour cloning") : "DAgger round " + std::to_string(completed_rounds)),
+        false);
+  }
+
+  SequenceFitter fitter(model.shape, pc.batch, std::min(config.a2c.chunks, pc.batch));
+  if (pc.batch % std::min(config.a2c.chunks, pc.batch) != 0) {
+    throw InputError("pretrain.batch must be a multiple of a2c.chunks (" + std::to_string(config.a2c.chunks) + ")");
+  }
+  const std::vector<benchmark::Sample> val_subset = validation_subset(val, config.a2c.val_episodes);
+  auto checkpoint = [&](const std::string& stage, int rounds, double success_rate, double loss, double accuracy) {
+    model.stage = stage;
+    CurvePoint p;
+    p.stage = stage;
+    p.updates = model.pretrain_steps;
+    p.seconds = elapsed_before + seconds_since(start);
+    p.mean_return = loss;        // imitation points: cross-entropy here...
+    p.mean_length = accuracy;    // ...and training accuracy (%) here (docs/formats.md)
+    p.success_rate = success_rate;
+    p.val_recall = val_subset.empty() ? -1.0 : validation_recall(model, detector, val_subset, options.threads);
+    curves.push_back(p);
+    save_pretrain_checkpoint(options.out, model, optimizer, rounds, data, curves);
+    save_planner_model(options.out, model);
+    write_curves(options.out, curves);
+    char line[240];
+    std::snprintf(line, sizeof line, "%s: %zu sequences, loss %.4f, accuracy %.1f%%, val R@30 %.2f%% (%.0f s)",
+                  stage.c_str(), data.size(), loss, accuracy, p.val_recall, p.seconds);
+    log(line, false);
+  };
+
+  if (completed_rounds < 0) {
+    // Behaviour cloning on the expert's own trajectories.
+    log("expert trajectories from " + std::to_string(train.size()) + " train starts", false);
+    std::vector<Sequence> expert(train.size());
+    std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
+    parallel_for(
+        static_cast<int>(train.size()), options.threads,
+        [&](int i, int w) {
+          auto& env = envs[static_cast<size_t>(w)];
+          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false);
+          expert[static_cast<size_t>(i)] = expert_sequence(*env, train[static_cast<size_t>(i)]);
+        },
+        [&](int done, int total) { log("  expert " + std::to_string(done) + "/" + std::to_string(total), true); });
+    for (Sequence& q : expert) {
+      if (q.length() > 0) data.push_back(std::move(q));
+    }
+    const auto r = fitter.fit(model.parameters, optimizer, data, pc.bc_epochs, mix_seed(config.seed, 0xBC), options.threads, log);
+    model.pretrain_steps += r.steps;
+    completed_rounds = 0;
+    checkpoint("bc", 0, -1.0, r.loss, r.accuracy);
+  }
+
+  for (int round = completed_rounds + 1; round <= pc.dagger_rounds; ++round) {
+    // Roll the student out from category-balanced train starts; the teacher labels.
+    std::vector<std::vector<int>> by_category(6);
+    for (size_t i = 0; i < train.size(); ++i) by_category[static_cast<size_t>(detect::class_index(train[i].target))].push_back(static_cast<int>(i));
+    std::vector<int> picks(static_cast<size_t>(pc.dagger_episodes));
+    Random pick_rng(mix_seed(config.seed, 0xDA6 + static_cast<std::uint64_t>(round)));
+    for (size_t i = 0; i < picks.size(); ++i) {
+      const std::vector<int>& pool = by_category[i % 6];
+      if (pool.empty()) throw InputError("training samples: a category has no sample (the planner trains on all six)");
+      picks[i] = pool[static_cast<size_t>(pick_rng.index(static_cast<int>(pool.size())))];
+    }
+    const benchmark::BenchmarkConfig& bench = benchmark;
+    std::vector<RolloutResult> results(picks.size());
+    std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
+    const PlannerModel snapshot = model;
+    parallel_for(
+        static_cast<int>(picks.size()), options.threads,
+        [&](int i, int w) {
+          auto& env = envs[static_cast<size_t>(w)];
+          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false);
+          const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
+          const benchmark::OracleTeacher teacher(bench, s, 60);
+          results[static_cast<size_t>(i)] =
+              dagger_rollout(*env, teacher, s, snapshot, pc.rollout_max_steps,
+                             mix_seed(config.seed, (static_cast<std::uint64_t>(round) << 32) + static_cast<std::uint64_t>(i)));
+        },
+        [&](int done, int total) {
+          log("  DAgger round " + std::to_string(round) + ": roll-out " + std::to_string(done) + "/" + std::to_string(total),
+              true);
+        });
+    double successes = 0;
+    for (RolloutResult& r : results) {
+      successes += r.success ? 1.0 : 0.0;
+      if (r.sequence.length() > 0) data.push_back(std::move(r.sequence));
+    }
+    const double success_rate = 100.0 * successes / std::max<double>(1.0, static_cast<double>(results.size()));
+    log("  DAgger round " + std::to_string(round) + ": student success " + std::to_string(success_rate) + "%", false);
+    const auto r = fitter.fit(model.parameters, optimizer, data, pc.dagger_epochs,
+                              mix_seed(config.seed, 0xDA60 + static_cast<std::uint64_t>(round)), options.threads, log);
+    model.pretrain_steps += r.steps;
+    checkpoint("dagger", round, success_rate, r.loss, r.accuracy);
+  }
+  return model;
+}
+
+}  // namespace aos::train

@@ -1,0 +1,143 @@
+#include "train/planner_config.h"
+
+#include <sstream>
+
+#include "src/common/text_file.h"
+#include "train/config_reader.h"
+#include "train/planner_encoder.h"
+
+namespace aos::train {
+
+NetworkShape PlannerConfig::shape() const {
+  NetworkShape s = network;
+  s.features = kEncoderFeatureCount;
+  s.actions = stop_action ? 9 : 8;
+  s.max_steps = reward.max_steps;
+  return s;
+}
+
+std::string PlannerConfig::canonical() const {
+  std::ostringstream s;
+  s.precision(17);
+  const NetworkShape n = shape();
+  s << "format_version=" << format_version << "\nseed=" << seed << "\nencoder=" << kEncoderVersion << "\n";
+  s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
+    << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions << "\n";
+  s << "reward success_iou=" << reward.success_iou << " cost_weight=" << reward.cost_weight
+    << " step_cost=" << reward.step_cost << " timeout=" << reward.timeout << " wrong_stop=" << reward.wrong_stop
+    << "\n";
+  auto opt = [&](const OptimizerOptions& o) {
+    s << " optimizer " << o.method << " " << o.learning_rate << " " << o.beta1 << " " << o.beta2 << " " << o.epsilon
+      << " " << o.max_gradient_norm;
+  };
+  const A2cConfig& a = a2c;
+  s << "a2c envs=" << a.envs << " chunks=" << a.chunks << " rollout=" << a.rollout << " gamma=" << a.gamma
+    << " entropy=" << a.entropy << " value=" << a.value << " gae=" << a.gae << " gae_lambda=" << a.gae_lambda
+    << " env_steps=" << a.env_steps << " checkpoint_every=" << a.checkpoint_every
+    << " val_episodes=" << a.val_episodes;
+  opt(a.optimizer);
+  const PretrainConfig& p = pretrain;
+  s << "\npretrain bc_epochs=" << p.bc_epochs << " dagger_rounds=" << p.dagger_rounds
+    << " dagger_episodes=" << p.dagger_episodes << " dagger_epochs=" << p.dagger_epochs
+    << " rollout_max_steps=" << p.rollout_max_steps << " batch=" << p.batch;
+  opt(p.optimizer);
+  s << "\n";
+  return s.str();
+}
+
+PlannerConfig parse_planner_config(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  PlannerConfig c;
+  const ConfigReader r(source);
+  if (root.IsNull()) return c;
+  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
+  auto integer = [&](int& out, int lo, int hi) {
+    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); });
+  };
+  auto real = [&](double& out, double lo, double hi) {
+    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); });
+  };
+  auto boolean = [&](bool& out) {
+    return Fn([&](const YAML::Node& n, const std::string& k) { out = r.get<bool>(n, k); });
+  };
+  auto optimizer = [&](OptimizerOptions& o) {
+    return Fn([&](const YAML::Node& n, const std::string& k) {
+      r.map(n, k, {{"method", [&](const YAML::Node& v, const std::string& kk) {
+                      o.method = r.get<std::string>(v, kk);
+                      if (o.method != "adam" && o.method != "rmsprop") r.fail(kk, "expected adam or rmsprop, got '" + o.method + "'");
+                    }},
+                   {"learning_rate", real(o.learning_rate, 1e-9, 1.0)},
+                   {"beta1", real(o.beta1, 0.0, 0.999999)},
+                   {"beta2", real(o.beta2, 0.0, 0.999999)},
+                   {"epsilon", real(o.epsilon, 1e-12, 1.0)},
+                   {"max_gradient_norm", real(o.max_gradient_norm, 0.0, 1e6)}});
+    });
+  };
+  r.map(root, "", {
+      {"format_version", [&](const YAML::Node& n, const std::string& k) {
+         c.format_version = r.integer(n, k, 1, 1000);
+         if (c.format_version != 1) r.fail(k, "this build reads version 1, got " + std::to_string(c.format_version));
+       }},
+      {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
+      {"stop_action", boolean(c.stop_action)},
+      {"network", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"visual", integer(c.network.visual, 1, 4096)},
+                      {"word", integer(c.network.word, 1, 4096)},
+                      {"hidden", integer(c.network.hidden, 1, 4096)},
+                      {"time", integer(c.network.time, 1, 4096)}});
+       }},
+      {"reward", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"success_iou", real(c.reward.success_iou, 0.0, 1.0)},
+                      {"cost_weight", real(c.reward.cost_weight, 0.0, 10.0)},
+                      {"step_cost", real(c.reward.step_cost, -100.0, 100.0)},
+                      {"timeout", real(c.reward.timeout, -100.0, 100.0)},
+                      {"wrong_stop", real(c.reward.wrong_stop, -100.0, 100.0)},
+                      {"max_steps", integer(c.reward.max_steps, 2, 10000)}});
+       }},
+      {"a2c", [&](const YAML::Node& n, const std::string& k) {
+         A2cConfig& a = c.a2c;
+         r.map(n, k, {{"envs", integer(a.envs, 1, 4096)},
+                      {"chunks", integer(a.chunks, 1, 4096)},
+                      {"rollout", integer(a.rollout, 1, 10000)},
+                      {"gamma", real(a.gamma, 0.0, 1.0)},
+                      {"entropy", real(a.entropy, 0.0, 100.0)},
+                      {"value", real(a.value, 0.0, 100.0)},
+                      {"gae", boolean(a.gae)},
+                      {"gae_lambda", real(a.gae_lambda, 0.0, 1.0)},
+                      {"env_steps", [&](const YAML::Node& v, const std::string& kk) {
+                         const long long s = r.get<long long>(v, kk);
+                         if (s < 0 || s > 100'000'000'000LL) r.fail(kk, "must be in 0..1e11, got " + std::to_string(s));
+                         a.env_steps = s;
+                       }},
+                      {"optimizer", optimizer(a.optimizer)},
+                      {"checkpoint_every", integer(a.checkpoint_every, 1, 100000000)},
+                      {"val_episodes", integer(a.val_episodes, 0, 100000)}});
+       }},
+      {"pretrain", [&](const YAML::Node& n, const std::string& k) {
+         PretrainConfig& p = c.pretrain;
+         r.map(n, k, {{"bc_epochs", integer(p.bc_epochs, 0, 100000)},
+                      {"dagger_rounds", integer(p.dagger_rounds, 0, 1000)},
+                      {"dagger_episodes", integer(p.dagger_episodes, 1, 10000000)},
+                      {"dagger_epochs", integer(p.dagger_epochs, 0, 100000)},
+                      {"rollout_max_steps", integer(p.rollout_max_steps, 1, 10000)},
+                      {"batch", integer(p.batch, 1, 4096)},
+                      {"optimizer", optimizer(p.optimizer)}});
+       }},
+  });
+  if (c.a2c.chunks > c.a2c.envs) r.fail("a2c.chunks", "must be <= a2c.envs (" + std::to_string(c.a2c.envs) + ")");
+  if (c.a2c.envs % c.a2c.chunks != 0) {
+    r.fail("a2c.chunks", "must divide a2c.envs (" + std::to_string(c.a2c.envs) + "), got " + std::to_string(c.a2c.chunks));
+  }
+  return c;
+}
+
+PlannerConfig load_planner_config(const std::filesystem::path& path) {
+  return parse_planner_config(read_text_file(path), path.string());
+}
+
+}  // namespace aos::train

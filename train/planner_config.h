@@ -1,0 +1,72 @@
+#pragma once
+// What aos_train_planner trains and how (configs/planner.yaml; docs/planner.md). Every
+// field maps onto one YAML key; unknown keys and bad values are an InputError naming the
+// file and the key. Defaults are the paper's values where it gives them.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "train/optimizer.h"
+#include "train/planner_network.h"
+
+namespace aos::train {
+
+/// Paper Eq. (1)-(2): R_a = IoU / 0.5 + 0.5 when the learned detector's box has IoU > 0.25
+/// (the episode ends), 0 otherwise, -1 when T_max is reached; r = R_a + lambda * R_c.
+struct RewardConfig {
+  double success_iou = 0.25;
+  double cost_weight = 1e-3;  ///< lambda (0: ASR).
+  double step_cost = -1.0;    ///< R_c.
+  double timeout = -1.0;      ///< R_a at T_max without success.
+  int max_steps = 100;        ///< T_max.
+  /// Only with the stop action (NC-CSASR): R_a of a stop whose box has IoU <= 0.25.
+  double wrong_stop = -1.0;
+};
+
+struct A2cConfig {
+  int envs = 16;              ///< N parallel environments.
+  int chunks = 2;             ///< Environment groups run as one task (fixes the bytes).
+  int rollout = 20;           ///< k of the k-step returns.
+  double gamma = 0.99;
+  double entropy = 0.01;      ///< alpha.
+  double value = 0.5;         ///< beta.
+  bool gae = false;           ///< Generalised advantage estimation instead of k-step returns.
+  double gae_lambda = 0.95;
+  std::int64_t env_steps = 1'000'000;  ///< Budget.
+  OptimizerOptions optimizer = {"adam", 2.5e-4, 0.9, 0.999, 1e-8, 0.5};
+  int checkpoint_every = 50;  ///< Updates between checkpoints (and validation points).
+  int val_episodes = 96;      ///< Val samples scored at every checkpoint (0: none).
+};
+
+/// Behaviour cloning of the A* oracle walking to the Ipopt viewpoints, then DAgger.
+struct PretrainConfig {
+  int bc_epochs = 6;             ///< Epochs over the expert trajectories.
+  int dagger_rounds = 3;
+  int dagger_episodes = 480;     ///< Learner roll-outs per round (train samples).
+  int dagger_epochs = 3;         ///< Epochs over the aggregate after each round.
+  int rollout_max_steps = 40;    ///< Longest DAgger roll-out.
+  int batch = 32;                ///< Sequences per gradient step.
+  OptimizerOptions optimizer = {"adam", 1e-3, 0.9, 0.999, 1e-8, 1.0};
+};
+
+struct PlannerConfig {
+  int format_version = 1;
+  std::uint64_t seed = 20211020;
+  NetworkShape network;  ///< features is set from the encoder.
+  bool stop_action = false;  ///< NC-CSASR: a 9th action "Stop" instead of the controller.
+  RewardConfig reward;
+  A2cConfig a2c;
+  PretrainConfig pretrain;
+
+  /// The network's shape with the encoder's feature count and the action count.
+  NetworkShape shape() const;
+  /// One line per field, for the config hash.
+  std::string canonical() const;
+};
+
+/// @throws InputError "PATH: key 'a.b': problem".
+PlannerConfig load_planner_config(const std::filesystem::path& path);
+PlannerConfig parse_planner_config(const std::string& text, const std::string& source);
+
+}  // namespace aos::train

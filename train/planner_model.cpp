@@ -1,0 +1,190 @@
+#include "train/planner_model.h"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+#include "train/planner_encoder.h"
+
+namespace aos::train {
+
+static_assert(std::endian::native == std::endian::little, "the planner files are little-endian");
+
+namespace {
+
+std::uint64_t fnv1a(const char* data, size_t n) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+
+}  // namespace
+
+const std::vector<float>& FloatArrayFile::array(const std::string& name, const std::string& source) const {
+  for (const auto& [n, values] : arrays) {
+    if (n == name) return values;
+  }
+  throw InputError(source + ": no array '" + name + "'");
+}
+
+void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f) {
+  AOS_DEMAND(magic.size() == 8);
+  nlohmann::json header = f.header;
+  header["arrays"] = nlohmann::json::array();
+  for (const auto& [name, values] : f.arrays) header["arrays"].push_back({{"name", name}, {"count", values.size()}});
+  const std::string text = header.dump();
+  std::string out = magic;
+  put_u64(out, text.size());
+  out += text;
+  for (const auto& [name, values] : f.arrays) {
+    out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+  }
+  put_u64(out, fnv1a(out.data(), out.size()));
+  write_file_atomically(path, out);
+}
+
+FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic) {
+  const std::string source = path.string();
+  const std::string bytes = read_text_file(path);
+  auto fail = [&](const std::string& problem) -> void { throw InputError(source + ": " + problem); };
+  if (bytes.size() < 8 + 8 + 8) fail("too short to be a planner file (" + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.compare(0, 8, magic) != 0) {
+    fail("not a " + std::string(magic == "AOSPLNR1" ? "planner model" : "planner checkpoint") +
+         " (it does not start with '" + magic + "')");
+  }
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (fnv1a(bytes.data(), bytes.size() - 8) != stored) fail("checksum mismatch: the file is truncated or corrupted");
+  std::uint64_t header_length = 0;
+  std::memcpy(&header_length, bytes.data() + 8, 8);
+  if (header_length > bytes.size() - 24) fail("header length " + std::to_string(header_length) + " exceeds the file");
+  FloatArrayFile f;
+  try {
+    f.header = nlohmann::json::parse(bytes.substr(16, header_length));
+  } catch (const nlohmann::json::exception& e) {
+    fail(std::string("header is not valid JSON: ") + e.what());
+  }
+  if (!f.header.is_object() || !f.header.contains("arrays") || !f.header["arrays"].is_array()) {
+    fail("header has no 'arrays' list");
+  }
+  size_t offset = 16 + header_length;
+  const size_t end = bytes.size() - 8;
+  for (const auto& a : f.header["arrays"]) {
+    if (!a.is_object() || !a.contains("name") || !a["name"].is_string() || !a.contains("count") ||
+        !a["count"].is_number_unsigned()) {
+      fail("header 'arrays': each entry needs a string 'name' and an unsigned 'count'");
+    }
+    const std::uint64_t count = a["count"].get<std::uint64_t>();
+    if (count > (end - offset) / sizeof(float)) fail("array '" + a["name"].get<std::string>() + "' exceeds the file");
+    std::vector<float> values(count);
+    std::memcpy(values.data(), bytes.data() + offset, count * sizeof(float));
+    offset += count * sizeof(float);
+    for (const float v : values) {
+      if (!std::isfinite(v)) fail("array '" + a["name"].get<std::string>() + "' holds a non-finite value");
+    }
+    f.arrays.emplace_back(a["name"].get<std::string>(), std::move(values));
+  }
+  if (offset != end) fail(std::to_string(end - offset) + " bytes after the last array");
+  f.header.erase("arrays");
+  return f;
+}
+
+nlohmann::json PlannerModel::header() const {
+  return {{"format_version", kPlannerModelFormat},
+          {"encoder_version", encoder_version},
+          {"network",
+           {{"features", shape.features}, {"visual", shape.visual}, {"word", shape.word}, {"targets", shape.targets},
+            {"hidden", shape.hidden}, {"time", shape.time}, {"max_steps", shape.max_steps}, {"actions", shape.actions}}},
+          {"stop_action", stop_action},
+          {"config_hash", config_hash},
+          {"detector_model_hash", detector_model_hash},
+          {"stage", stage},
+          {"env_steps", env_steps},
+          {"updates", updates},
+          {"pretrain_steps", pretrain_steps}};
+}
+
+PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::string& source) {
+  auto fail = [&](const std::string& field, const std::string& problem) {
+    throw InputError(source + ": field '" + field + "': " + problem);
+  };
+  auto integer = [&](const nlohmann::json& obj, const std::string& field, const std::string& path, long long lo,
+                     long long hi) -> long long {
+    if (!obj.contains(field) || !obj[field].is_number_integer()) fail(path, "missing or not an integer");
+    const long long v = obj[field].get<long long>();
+    if (v < lo || v > hi) fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+    return v;
+  };
+  auto text = [&](const std::string& field) -> std::string {
+    if (!h.contains(field) || !h[field].is_string()) fail(field, "missing or not a string");
+    return h[field].get<std::string>();
+  };
+  PlannerModel m;
+  const long long version = integer(h, "format_version", "format_version", 0, 1000000);
+  if (version != kPlannerModelFormat) {
+    fail("format_version", "this build reads version " + std::to_string(kPlannerModelFormat) + ", got " + std::to_string(version));
+  }
+  m.encoder_version = static_cast<int>(integer(h, "encoder_version", "encoder_version", 0, 1000000));
+  if (m.encoder_version != kEncoderVersion) {
+    fail("encoder_version", "this build's observation features are version " + std::to_string(kEncoderVersion) +
+                                ", got " + std::to_string(m.encoder_version));
+  }
+  if (!h.contains("network") || !h["network"].is_object()) fail("network", "missing or not an object");
+  const nlohmann::json& n = h["network"];
+  auto dim = [&](const char* f, long long hi) { return static_cast<int>(integer(n, f, std::string("network.") + f, 1, hi)); };
+  m.shape.features = dim("features", 100000);
+  m.shape.visual = dim("visual", 4096);
+  m.shape.word = dim("word", 4096);
+  m.shape.targets = dim("targets", 64);
+  m.shape.hidden = dim("hidden", 4096);
+  m.shape.time = dim("time", 4096);
+  m.shape.max_steps = dim("max_steps", 10000);
+  m.shape.actions = dim("actions", 9);
+  if (m.shape.features != kEncoderFeatureCount) {
+    fail("network.features", "must be " + std::to_string(kEncoderFeatureCount) + ", got " + std::to_string(m.shape.features));
+  }
+  if (m.shape.targets != 6) fail("network.targets", "must be 6, got " + std::to_string(m.shape.targets));
+  if (m.shape.actions != 8 && m.shape.actions != 9) fail("network.actions", "must be 8 or 9, got " + std::to_string(m.shape.actions));
+  if (!h.contains("stop_action") || !h["stop_action"].is_boolean()) fail("stop_action", "missing or not a boolean");
+  m.stop_action = h["stop_action"].get<bool>();
+  if (m.stop_action != (m.shape.actions == 9)) fail("stop_action", "disagrees with network.actions");
+  m.config_hash = text("config_hash");
+  m.detector_model_hash = text("detector_model_hash");
+  m.stage = text("stage");
+  m.env_steps = integer(h, "env_steps", "env_steps", 0, 1LL << 62);
+  m.updates = integer(h, "updates", "updates", 0, 1LL << 62);
+  m.pretrain_steps = integer(h, "pretrain_steps", "pretrain_steps", 0, 1LL << 62);
+  return m;
+}
+
+void save_planner_model(const std::filesystem::path& path, const PlannerModel& model) {
+  FloatArrayFile f;
+  f.header = model.header();
+  f.arrays.emplace_back("parameters", model.parameters);
+  write_float_array_file(path, "AOSPLNR1", f);
+}
+
+PlannerModel load_planner_model(const std::filesystem::path& path) {
+  const FloatArrayFile f = read_float_array_file(path, "AOSPLNR1");
+  PlannerModel m = PlannerModel::from_header(f.header, path.string());
+  m.parameters = f.array("parameters", path.string());
+  const PlannerNetwork<float> probe_shape(m.shape, 1, 1);
+  if (static_cast<int>(m.parameters.size()) != probe_shape.parameter_count()) {
+    throw InputError(path.string() + ": array 'parameters': " + std::to_string(m.parameters.size()) +
+                     " values, the network's shape needs " + std::to_string(probe_shape.parameter_count()));
+  }
+  return m;
+}
+
+std::string file_hash(const std::filesystem::path& path) { return benchmark::hash_hex(read_text_file(path)); }
+
+}  // namespace aos::train

@@ -1,0 +1,64 @@
+#pragma once
+// The planner's files (docs/formats.md, "Planner model" and "Planner checkpoint"): a small
+// container of a JSON header and named float32 arrays, closed by a checksum.
+//
+//   8 bytes   magic: "AOSPLNR1" (model) or "AOSPCKP1" (checkpoint)
+//   u64       header length n, then n bytes of JSON; header["arrays"] lists the arrays as
+//             [{"name", "count"}] in file order
+//   per array count float32 values
+//   u64       FNV-1a 64 of every byte before it
+// Integers and floats are little-endian. Written atomically (temp + rename).
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "train/planner_network.h"
+
+namespace aos::train {
+
+inline constexpr int kPlannerModelFormat = 1;
+
+struct FloatArrayFile {
+  nlohmann::json header;  ///< Without "arrays" (added on write, removed on read).
+  std::vector<std::pair<std::string, std::vector<float>>> arrays;
+
+  const std::vector<float>& array(const std::string& name, const std::string& source) const;
+};
+
+/// @throws InputError naming the path when it cannot be written.
+void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f);
+/// @throws InputError "PATH: problem" for a missing file, a wrong magic, a truncated or
+/// corrupted file (checksum), or a malformed header.
+FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic);
+
+/// A trained planner: its shape, provenance and parameters.
+struct PlannerModel {
+  NetworkShape shape;
+  int encoder_version = 0;
+  bool stop_action = false;
+  std::string config_hash;          ///< Of the training config (PlannerConfig::canonical).
+  std::string detector_model_hash;  ///< Of the detector model file's bytes it trained with.
+  std::string stage;                ///< "init", "bc", "dagger", "a2c".
+  std::int64_t env_steps = 0;       ///< A2C environment steps.
+  std::int64_t updates = 0;         ///< A2C updates.
+  std::int64_t pretrain_steps = 0;  ///< Imitation gradient steps.
+  std::vector<float> parameters;
+
+  nlohmann::json header() const;
+  /// @throws InputError "SOURCE: field 'x': problem".
+  static PlannerModel from_header(const nlohmann::json& header, const std::string& source);
+};
+
+void save_planner_model(const std::filesystem::path& path, const PlannerModel& model);
+/// Checks the format version, the encoder version and that the parameter count matches
+/// the shape. @throws InputError "PATH: problem".
+PlannerModel load_planner_model(const std::filesystem::path& path);
+
+/// FNV-1a 64 of a file's bytes, as 16 hex digits. @throws InputError if unreadable.
+std::string file_hash(const std::filesystem::path& path);
+
+}  // namespace aos::train

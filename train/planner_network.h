@@ -1,0 +1,105 @@
+#pragma once
+// The cross-modal action planner's network (paper Fig. 3; docs/planner.md, "Network"):
+//
+//   observation features --FC + ReLU--> visual (512)
+//   target index --Embedding + ReLU--> word (512)
+//   [visual; word] --LSTM--> h (hidden)
+//   time step --Embedding + ReLU--> time (32)
+//   [h; time] --Linear--> policy logits (8 actions, 9 with the stop action)
+//   [h; time] --Linear--> value
+//
+// One object runs a segment of up to `max_steps` time steps over `batch` columns (one per
+// environment or sequence) and keeps what backpropagation through time needs. Caches are
+// allocated once by the constructor; forward and backward allocate nothing. The
+// parameters are an external flat array (see parameter_count and the layers' offsets).
+
+#include <cstdint>
+#include <vector>
+
+#include "train/nn_layers.h"
+
+namespace aos::train {
+
+struct NetworkShape {
+  int features = 0;     ///< The encoder's output size.
+  int visual = 512;     ///< FC after the visual features (the paper's 512).
+  int word = 512;       ///< Target embedding (the paper's 512).
+  int targets = 6;      ///< Target vocabulary.
+  int hidden = 256;     ///< LSTM state (the paper does not give it).
+  int time = 32;        ///< Time-step embedding (the paper's 32).
+  int max_steps = 100;  ///< Time vocabulary: steps 0..max_steps-1 (T_max).
+  int actions = 8;      ///< 9 with the stop action (NC-CSASR).
+
+  bool operator==(const NetworkShape&) const = default;
+};
+
+template <typename T>
+class PlannerNetwork {
+ public:
+  using Matrix = nn::Matrix<T>;
+
+  PlannerNetwork(const NetworkShape& shape, int batch, int max_steps);
+
+  const NetworkShape& shape() const { return shape_; }
+  int batch() const { return batch_; }
+  int max_steps() const { return max_segment_; }
+  int parameter_count() const { return parameter_count_; }
+
+  /// Writes initial parameters (Glorot-uniform linear layers, small policy head, forget
+  /// bias 1) for `seed`; the same seed gives the same values.
+  void initialise(T* params, std::uint64_t seed) const;
+
+  /// Starts a segment from the recurrent state (h, c), each hidden x batch.
+  void begin_segment(const nn::In<T>& h0, const nn::In<T>& c0);
+  /// Starts a segment from zero state.
+  void begin_segment_zero();
+
+  /// Step s (0, 1, ... in order) of the segment. features: F x batch; target, time: one
+  /// index per column; reset[j] != 0 starts a new episode in column j (its state is
+  /// zeroed). Returns the logits (actions x batch) and the values (1 x batch), valid until
+  /// the next segment.
+  void forward_step(const T* params, int s, const nn::In<T>& features, const int* target, const int* time,
+                    const std::uint8_t* reset);
+  const Matrix& logits(int s) const { return steps_[s].logits; }
+  const Matrix& values(int s) const { return steps_[s].value; }
+  /// The recurrent state after step s.
+  const Matrix& h(int s) const { return steps_[s].lstm.h; }
+  const Matrix& c(int s) const { return steps_[s].lstm.c; }
+
+  /// Backpropagation through steps [0, steps) of the segment: dlogits[s] (actions x batch)
+  /// and dvalues[s] (1 x batch) are the loss gradients of step s's outputs. Parameter
+  /// gradients are added to `grads`. No gradient flows into the segment's initial state.
+  void backward(const T* params, T* grads, int steps, const std::vector<Matrix>& dlogits,
+                const std::vector<Matrix>& dvalues);
+
+  // Layers (public for the per-layer tests and the model file's documentation).
+  nn::Linear<T> visual_fc;
+  nn::Embedding<T> word_embedding;
+  nn::Lstm<T> lstm;
+  nn::Embedding<T> time_embedding;
+  nn::Linear<T> policy_head;
+  nn::Linear<T> value_head;
+
+ private:
+  struct Step {
+    nn::LstmCache<T> lstm;   // lstm.x = [visual; word], both after ReLU
+    Matrix features;         // F x B
+    Matrix time;             // time x B, after ReLU
+    Matrix z;                // [h; time]
+    Matrix logits, value;
+    std::vector<int> target, time_index;
+    std::vector<std::uint8_t> reset;
+  };
+  NetworkShape shape_;
+  int batch_ = 0, max_segment_ = 0, parameter_count_ = 0;
+  Matrix h0_, c0_;
+  std::vector<Step> steps_;
+  // Backward scratch.
+  nn::LstmScratch<T> lstm_scratch_;
+  Matrix dz_, dz_value_, dh_, dc_, dh_prev_, dc_prev_, dx_, dtime_;
+};
+
+extern template class PlannerNetwork<float>;
+extern template class PlannerNetwork<double>;
+
+}  // namespace aos::train

@@ -1,0 +1,87 @@
+#include "train/planner_policy.h"
+
+#include <cmath>
+
+#include "src/common/error.h"
+
+namespace aos::train {
+
+int choose_action(const float* logits, int n, double u, bool greedy) {
+  AOS_DEMAND(n >= 1);
+  int best = 0;
+  for (int a = 1; a < n; ++a) {
+    if (logits[a] > logits[best]) best = a;
+  }
+  if (greedy) return best;
+  double total = 0.0;
+  double p[16];
+  AOS_DEMAND(n <= 16);
+  for (int a = 0; a < n; ++a) total += (p[a] = std::exp(static_cast<double>(logits[a] - logits[best])));
+  double target = u * total;
+  for (int a = 0; a < n; ++a) {
+    if (target < p[a]) return a;
+    target -= p[a];
+  }
+  return n - 1;
+}
+
+PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner,
+                             std::shared_ptr<const detect::DetectorModel> detector, bool greedy)
+    : planner_(std::move(planner)), detector_(std::move(detector)), greedy_(greedy),
+      network_(planner_->shape, 1, 1) {
+  AOS_DEMAND(static_cast<int>(planner_->parameters.size()) == network_.parameter_count());
+  h_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
+  c_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
+}
+
+void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
+  rng_ = Random(mix_seed(seed, 0x91A4));
+  h_.setZero();
+  c_.setZero();
+  memory_ = AgentMemory{};
+  decided_t_ = -1;
+}
+
+int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t) {
+  if (decided_t_ == t) return decided_action_;
+  if (t == 1) {
+    memory_.start = o.pose;
+  } else {
+    // Every action that succeeds changes the pose, so an unchanged pose means the last
+    // action was refused (what the training environment reads off the step result).
+    memory_.last_refused = o.pose.x == last_pose_.x && o.pose.z == last_pose_.z &&
+                           o.pose.yaw_deg == last_pose_.yaw_deg && o.pose.horizon_deg == last_pose_.horizon_deg;
+  }
+  last_pose_ = o.pose;
+  detector_.analyse(o);
+  const std::optional<detect::Detection> detection = detector_.detect_in_analysed(target);
+  encode_observation(o, detector_, detection, target, memory_, features_);
+  const int target_index = detect::class_index(target);
+  const int time = std::min(t - 1, planner_->shape.max_steps - 1);
+  const std::uint8_t reset = 0;
+  network_.begin_segment(h_, c_);
+  network_.forward_step(planner_->parameters.data(), 0, features_, &target_index, &time, &reset);
+  h_ = network_.h(0);
+  c_ = network_.c(0);
+  decided_t_ = t;
+  decided_action_ = choose_action(network_.logits(0).data(), planner_->shape.actions, rng_.uniform(), greedy_);
+  return decided_action_;
+}
+
+bool PlannerPolicy::stop(const sim::Observation& o, sim::Category target, int t) {
+  if (!planner_->stop_action) return false;
+  return decide(o, target, t) == sim::kActionCount;
+}
+
+sim::Action PlannerPolicy::act(const sim::Observation& o, sim::Category target, int t) {
+  int a = decide(o, target, t);
+  // A Stop the runner did not act on (it asks stop() first) cannot be taken: the policy's
+  // best moving action instead.
+  if (a == sim::kActionCount) {
+    a = choose_action(network_.logits(0).data(), sim::kActionCount, 0.0, true);
+  }
+  memory_.last_action = a;
+  return static_cast<sim::Action>(a);
+}
+
+}  // namespace aos::train

@@ -1,0 +1,48 @@
+#pragma once
+// The learned planner at inference: a benchmark::Policy over a trained PlannerModel
+// (docs/planner.md). Per step it runs the learned detector's analysis of the frame, the
+// observation features, one LSTM step and draws the action from the policy (a_t ~ pi, as
+// the paper's Algorithm 1) or takes its most likely action (greedy). Agent-side only.
+
+#include <memory>
+#include <optional>
+
+#include "src/benchmark/runner.h"
+#include "src/common/random.h"
+#include "src/detect/detector.h"
+#include "train/planner_encoder.h"
+#include "train/planner_model.h"
+
+namespace aos::train {
+
+/// The index drawn from softmax(logits[0..n)) with u in [0, 1), or the largest logit
+/// (lowest index on ties) when `greedy`.
+int choose_action(const float* logits, int n, double u, bool greedy);
+
+class PlannerPolicy final : public benchmark::Policy {
+ public:
+  PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<const detect::DetectorModel> detector,
+                bool greedy = false);
+
+  std::string name() const override { return "learned"; }
+  void begin_episode(const std::string& sample_id, std::uint64_t seed) override;
+  sim::Action act(const sim::Observation& o, sim::Category target, int t) override;
+  /// With a stop action (NC-CSASR): decides step t and reports whether it is Stop.
+  bool stop(const sim::Observation& o, sim::Category target, int t) override;
+
+ private:
+  int decide(const sim::Observation& o, sim::Category target, int t);
+
+  std::shared_ptr<const PlannerModel> planner_;
+  detect::ObjectDetector detector_;
+  bool greedy_ = false;
+  PlannerNetwork<float> network_;
+  Eigen::MatrixXf h_, c_;
+  EncodedObservation features_;
+  AgentMemory memory_;
+  sim::AgentPose last_pose_;
+  Random rng_{0};
+  int decided_t_ = -1, decided_action_ = 0;
+};
+
+}  // namespace aos::train

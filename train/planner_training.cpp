@@ -1,0 +1,142 @@
+#include "train/planner_training.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "src/benchmark/evaluation.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "train/planner_policy.h"
+
+namespace aos::train {
+
+std::filesystem::path checkpoint_path(const std::filesystem::path& out) {
+  return std::filesystem::path(out.string() + ".ckpt");
+}
+
+namespace {
+std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix) {
+  std::filesystem::path p = out;
+  p.replace_filename(out.stem().string() + suffix);
+  return p;
+}
+}  // namespace
+
+std::filesystem::path curves_csv_path(const std::filesystem::path& out) { return beside(out, "_curves.csv"); }
+std::filesystem::path curves_png_path(const std::filesystem::path& out) { return beside(out, "_curves.png"); }
+
+PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
+  PlannerModel m;
+  m.shape = config.shape();
+  m.encoder_version = kEncoderVersion;
+  m.stop_action = config.stop_action;
+  m.config_hash = benchmark::hash_hex(config.canonical());
+  m.detector_model_hash = detector_model_hash;
+  m.stage = "init";
+  const PlannerNetwork<float> net(m.shape, 1, 1);
+  m.parameters.assign(static_cast<size_t>(net.parameter_count()), 0.0f);
+  net.initialise(m.parameters.data(), config.seed);
+  return m;
+}
+
+std::vector<benchmark::Sample> validation_subset(const std::vector<benchmark::Sample>& val, int count) {
+  std::vector<benchmark::Sample> out;
+  if (count <= 0 || val.empty()) return out;
+  const size_t n = std::min(val.size(), static_cast<size_t>(count));
+  for (size_t i = 0; i < n; ++i) out.push_back(val[i * val.size() / n]);
+  return out;
+}
+
+double validation_recall(const PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+                         const std::vector<benchmark::Sample>& val, int threads) {
+  benchmark::EvaluationOptions options;
+  options.policy = "learned";
+  options.detector = "learned";
+  options.stop = model.stop_action ? "policy" : "learned";
+  options.threads = threads;
+  options.make_learned = [detector] {
+    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(detector);
+    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop)};
+  };
+  auto shared = std::make_shared<const PlannerModel>(model);
+  options.make_policy = [shared, detector] { return std::make_unique<PlannerPolicy>(shared, detector); };
+  const std::vector<benchmark::EpisodeRecord> records = benchmark::run_samples(val, options);
+  return benchmark::compute_metrics(records, 30, "", {0, 1}).recall.value;
+}
+
+void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint>& points) {
+  std::ostringstream csv;
+  csv << "stage,env_steps,updates,seconds,mean_return,success_rate,mean_length,val_recall_30\n";
+  char line[256];
+  for (const CurvePoint& p : points) {
+    std::snprintf(line, sizeof line, "%s,%lld,%lld,%.1f,%.6f,%.3f,%.3f,%.3f\n", p.stage.c_str(),
+                  static_cast<long long>(p.env_steps), static_cast<long long>(p.updates), p.seconds, p.mean_return,
+                  p.success_rate, p.mean_length, p.val_recall);
+    csv << line;
+  }
+  write_file_atomically(curves_csv_path(out), csv.str());
+
+  // Three panels against env steps (A2C points) or imitation steps (bc / dagger points,
+  // drawn at x = 0 and labelled): training return, training success %, val R@30 %.
+  const int width = 900, height = 300, margin = 50;
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::vector<const CurvePoint*> a2c;
+  for (const CurvePoint& p : points) {
+    if (p.stage == "a2c") a2c.push_back(&p);
+  }
+  const double x_max = a2c.empty() ? 1.0 : std::max<double>(1.0, static_cast<double>(a2c.back()->env_steps));
+  struct Panel {
+    const char* title;
+    double lo, hi;
+    double (*value)(const CurvePoint&);
+  };
+  const Panel panels[3] = {
+      {"train return (last 200 episodes)", -1.5, 1.5, [](const CurvePoint& p) { return p.mean_return; }},
+      {"train success %", 0.0, 100.0, [](const CurvePoint& p) { return p.success_rate; }},
+      {"val R@30 %", 0.0, 100.0, [](const CurvePoint& p) { return p.val_recall; }},
+  };
+  const int panel_w = width / 3;
+  for (int k = 0; k < 3; ++k) {
+    const Panel& panel = panels[k];
+    const int x0 = k * panel_w + margin, x1 = (k + 1) * panel_w - 10, y0 = margin - 20, y1 = height - margin;
+    cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y1), cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, panel.title, cv::Point(x0, y0 - 6), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0));
+    auto at = [&](double x, double y) {
+      const double fx = std::clamp(x / x_max, 0.0, 1.0), fy = std::clamp((y - panel.lo) / (panel.hi - panel.lo), 0.0, 1.0);
+      return cv::Point(x0 + static_cast<int>(fx * (x1 - x0)), y1 - static_cast<int>(fy * (y1 - y0)));
+    };
+    char label[64];
+    std::snprintf(label, sizeof label, "%.4g", panel.hi);
+    cv::putText(img, label, cv::Point(x0 - 40, y0 + 10), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0));
+    std::snprintf(label, sizeof label, "%.4g", panel.lo);
+    cv::putText(img, label, cv::Point(x0 - 40, y1), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0));
+    std::snprintf(label, sizeof label, "%.3g env steps", x_max);
+    cv::putText(img, label, cv::Point(x1 - 110, y1 + 16), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0));
+    cv::Point last(-1, -1);
+    for (const CurvePoint* p : a2c) {
+      const double v = panel.value(*p);
+      if (k == 2 && v < 0) continue;
+      const cv::Point q = at(static_cast<double>(p->env_steps), v);
+      cv::circle(img, q, 2, cv::Scalar(180, 90, 30), cv::FILLED);
+      if (last.x >= 0) cv::line(img, last, q, cv::Scalar(180, 90, 30), 1);
+      last = q;
+    }
+    if (k == 2) {  // imitation points: val R@30 before A2C, at x = 0 in red
+      for (const CurvePoint& p : points) {
+        if (p.stage != "a2c" && p.val_recall >= 0) cv::circle(img, at(0, p.val_recall), 4, cv::Scalar(0, 0, 200), cv::FILLED);
+      }
+    }
+  }
+  cv::putText(img, "blue: A2C checkpoints; red: imitation (BC, DAgger rounds)", cv::Point(margin, height - 12),
+              cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 160));
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw InputError(curves_png_path(out).string() + ": cannot encode PNG");
+  write_file_atomically(curves_png_path(out), std::string(png.begin(), png.end()));
+}
+
+}  // namespace aos::train

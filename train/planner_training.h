@@ -1,0 +1,79 @@
+#pragma once
+// Training the planner (docs/planner.md): imitation of the Ipopt-viewpoint expert
+// (behaviour cloning, then DAgger) and A2C with the cost-sensitive active search reward.
+//
+// Both write atomically, next to the model file `out`:
+//   <out>               the model (docs/formats.md, "Planner model")
+//   <out>.ckpt          the checkpoint --resume continues from
+//   <stem>_curves.csv   learning curve points (one per checkpoint), and <stem>_curves.png
+// Determinism: the same config, seed, inputs and `chunks` give the same bytes whatever the
+// thread count (work is split into the config's fixed chunks; their gradients are summed in
+// chunk order).
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/sample.h"
+#include "src/detect/detector_model.h"
+#include "train/planner_config.h"
+#include "train/planner_model.h"
+
+namespace aos::train {
+
+struct PlannerTrainingOptions {
+  std::filesystem::path out;  ///< The model file; the checkpoint and curves go beside it.
+  int threads = 2;
+  bool resume = false;        ///< Continue from <out>.ckpt.
+  std::string detector_model_hash;
+  /// One progress line (about every 2 s) or a summary line; printed by the tool.
+  std::function<void(const std::string&, bool progress)> log;
+  /// Tests: stop (without the final model) after this many A2C updates; < 0: never.
+  std::int64_t stop_after_updates = -1;
+};
+
+std::filesystem::path checkpoint_path(const std::filesystem::path& out);
+std::filesystem::path curves_csv_path(const std::filesystem::path& out);
+std::filesystem::path curves_png_path(const std::filesystem::path& out);
+
+/// Behaviour cloning on the expert's trajectories from every train sample's start, then
+/// DAgger rounds. `init` (optional) gives the starting weights. Returns the model (also
+/// written to `out`).
+PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
+                              std::shared_ptr<const detect::DetectorModel> detector,
+                              const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                              const PlannerModel* init, const PlannerTrainingOptions& options);
+
+/// A2C from `init` (fresh weights without one) for the config's env-step budget.
+PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+                               const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                               const PlannerModel* init, const PlannerTrainingOptions& options);
+
+/// A fresh model of the config's shape (initialised weights, stage "init").
+PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
+
+/// R@30 (in %) of the planner on `val` with the learned detector and stop controller
+/// (or the policy's stop action), 2 threads by default.
+double validation_recall(const PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+                         const std::vector<benchmark::Sample>& val, int threads);
+
+/// Every k-th val sample, `count` in all (spread over rooms and categories).
+std::vector<benchmark::Sample> validation_subset(const std::vector<benchmark::Sample>& val, int count);
+
+struct CurvePoint {
+  std::string stage;  ///< "bc", "dagger", "a2c".
+  std::int64_t env_steps = 0, updates = 0;
+  double seconds = 0.0;
+  double mean_return = 0.0, success_rate = 0.0, mean_length = 0.0;  ///< Training episodes.
+  double val_recall = -1.0;  ///< R@30 on the validation subset (%), -1 when not measured.
+};
+
+/// CSV (one header line, a line per point) and a PNG of return, success and val R@30
+/// against env steps.
+void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint>& points);
+
+}  // namespace aos::train

@@ -1,0 +1,102 @@
+#include "train/search_environment.h"
+
+#include "geometry/box_iou.h"
+#include "src/common/error.h"
+
+namespace aos::train {
+
+SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward,
+                                     bool stop_action)
+    : reward_(reward), stop_action_(stop_action), detector_(std::move(detector)) {}
+
+void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
+  // A refused action leaves the frame as it was: its analysis and detection stand, only
+  // the agent's memory (last action, refused) changes the features.
+  if (!same_frame) {
+    detector_.analyse(o);
+    detection_ = detector_.detect_in_analysed(target_);
+    // Ground truth for the reward only; the fast IoU agrees with the exact one to 1e-9.
+    iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
+  }
+  encode_observation(o, detector_, detection_, target_, memory_, features_);
+}
+
+void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene) {
+  if (scene == nullptr) scene = std::make_shared<const sim::Scene>(sim::generate_scene(start.scene));
+  AOS_DEMAND(scene->spec.room == start.scene.room && scene->spec.seed == start.scene.seed &&
+             scene->spec.target == start.scene.target);
+  const sim::Observation o = env_.reset(std::move(scene), start.start);
+  target_ = start.scene.target;
+  target_box_ = sim::EnvGroundTruth::target(env_).box;
+  memory_ = AgentMemory{env_.pose(), -1, false};
+  t_ = 0;
+  observe(o, false);
+}
+
+SearchStep SearchEnvironment::step(int action) {
+  AOS_DEMAND(action >= 0 && action < (stop_action_ ? 9 : 8));
+  SearchStep out;
+  ++t_;
+  out.reward = static_cast<float>(reward_.cost_weight * reward_.step_cost);
+  const double found_reward = iou_ / 0.5 + 0.5;
+  if (action == sim::kActionCount) {  // Stop
+    out.done = true;
+    out.success = iou_ > reward_.success_iou;
+    out.reward += static_cast<float>(out.success ? found_reward : reward_.wrong_stop);
+    return out;
+  }
+  const sim::StepResult r = env_.step(static_cast<sim::Action>(action));
+  memory_.last_action = action;
+  memory_.last_refused = !r.success;
+  out.refused = !r.success;
+  observe(r.observation, !r.success);
+  if (!stop_action_ && iou_ > reward_.success_iou) {
+    out.done = true;
+    out.success = true;
+    out.reward += static_cast<float>(iou_ / 0.5 + 0.5);
+  } else if (t_ >= reward_.max_steps) {
+    out.done = true;
+    out.reward += static_cast<float>(reward_.timeout);
+  }
+  return out;
+}
+
+EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_samples)
+    : samples_(train_samples), by_category_(6) {
+  for (size_t i = 0; i < samples_.size(); ++i) {
+    by_category_[static_cast<size_t>(detect::class_index(samples_[i].target))].push_back(static_cast<int>(i));
+  }
+  for (size_t c = 0; c < by_category_.size(); ++c) {
+    if (by_category_[c].empty()) {
+      throw InputError("training samples: no sample of category " +
+                       std::string(sim::category_name(sim::target_categories()[c])) +
+                       " (the planner trains on all six)");
+    }
+  }
+}
+
+std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> EpisodeSampler::draw(std::uint64_t seed) const {
+  Random rng(mix_seed(seed, 0xE915));
+  const std::vector<int>& pool = by_category_[static_cast<size_t>(rng.index(6))];
+  const benchmark::Sample& s = samples_[static_cast<size_t>(pool[static_cast<size_t>(rng.index(static_cast<int>(pool.size())))])];
+  EpisodeStart start;
+  start.scene = sim::SceneSpec{s.room, s.seed, s.target};
+  auto scene = std::make_shared<const sim::Scene>(sim::generate_scene(start.scene));
+  const geometry::FreeSpace free_space(scene->room, sim::AgentOptions{}.body);
+  start.start = sim::default_start_pose(*scene, free_space, rng.next());
+  return {start, std::move(scene)};
+}
+
+EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng,
+                                    double success_iou) {
+  EpisodeStart start;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    auto [s, scene] = sampler.draw(rng.next());
+    env.reset(s, std::move(scene));
+    start = s;
+    if (env.current_iou() <= success_iou) break;
+  }
+  return start;
+}
+
+}  // namespace aos::train

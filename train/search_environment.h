@@ -1,0 +1,86 @@
+#pragma once
+// One training environment of the planner (docs/planner.md, "Training environment"): the
+// simulator, the learned detector run on every frame, the observation features and the
+// paper's reward (Eq. 1-2). The reward reads ground truth (the target's box) as the paper's
+// training does; the features the planner sees do not.
+
+#include <memory>
+#include <optional>
+
+#include "src/benchmark/sample.h"
+#include "src/common/random.h"
+#include "src/detect/detector.h"
+#include "src/sim/env.h"
+#include "train/planner_config.h"
+#include "train/planner_encoder.h"
+
+namespace aos::train {
+
+struct EpisodeStart {
+  sim::SceneSpec scene;
+  sim::AgentPose start;
+};
+
+struct SearchStep {
+  float reward = 0.0f;
+  bool done = false;
+  bool success = false;  ///< Ended with the detector's box at IoU > success_iou.
+  bool refused = false;  ///< The action was a refused move or look.
+};
+
+class SearchEnvironment {
+ public:
+  /// `stop_action`: action 8 is "Stop" (NC-CSASR); otherwise a detection at IoU >
+  /// success_iou ends the episode by itself.
+  SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action);
+
+  /// Starts an episode (a scene built beforehand may be passed to save its generation).
+  void reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene = nullptr);
+  SearchStep step(int action);
+
+  /// The current observation's features (valid until the next reset or step).
+  const EncodedObservation& features() const { return features_; }
+  sim::Category target() const { return target_; }
+  int steps_taken() const { return t_; }
+  /// Exact IoU of the current detection with the truth (0 without one).
+  double current_iou() const { return iou_; }
+  const sim::AgentPose& pose() const { return env_.pose(); }
+  const sim::Env& env() const { return env_; }
+  bool stop_action() const { return stop_action_; }
+
+ private:
+  void observe(const sim::Observation& o, bool same_frame);
+
+  RewardConfig reward_;
+  bool stop_action_ = false;
+  sim::Env env_;
+  detect::ObjectDetector detector_;
+  sim::Category target_ = sim::Category::kBox;
+  geometry::OrientedBox target_box_;
+  AgentMemory memory_;
+  EncodedObservation features_;
+  std::optional<detect::Detection> detection_;
+  double iou_ = 0.0;
+  int t_ = 0;
+};
+
+/// Draws training episodes: a category uniformly, a train sample of it uniformly (its room
+/// and scene), and a fresh free start pose (yaw a multiple of 45 deg, horizon 0 or 30 deg)
+/// from `seed`.
+class EpisodeSampler {
+ public:
+  explicit EpisodeSampler(const std::vector<benchmark::Sample>& train_samples);
+  /// Deterministic in `seed`. Returns the start and its scene.
+  std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> draw(std::uint64_t seed) const;
+
+ private:
+  const std::vector<benchmark::Sample>& samples_;
+  std::vector<std::vector<int>> by_category_;
+};
+
+/// Resets `env` to episodes drawn from `rng` until one starts without the detector already
+/// succeeding (at most 20 draws), so that every episode needs search. Returns the start.
+EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng,
+                                    double success_iou);
+
+}  // namespace aos::train
