@@ -51,6 +51,16 @@ target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warn
 target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(planner_cli_tests aos_train_planner_cli_test.cpp)
+target_link_libraries(planner_cli_tests PRIVATE GTest::gtest_main aos_warnings)
+target_include_directories(planner_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(planner_cli_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                     AOS_TRAIN_PLANNER_BINARY="$<TARGET_FILE:aos_train_planner>"
+                                                     AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"
+                                                     AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>")
+add_dependencies(planner_cli_tests aos_train_planner aos_make_benchmark aos_eval)
+gtest_discover_tests(planner_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).
 find_package(benchmark REQUIRED)
 add_executable(iou_bench bench/iou_bench.cpp)

@@ -280,7 +280,7 @@ class A2c {
   std::string profile_line() const {
     double env = 0, forward = 0, backward = 0;
     for (const Chunk& c : chunks_) env += c.env_seconds, forward += c.forward_seconds, backward += c.backward_seconds;
-    const double total = env + forward + backward + optimizer_seconds_;
+    const double total = std::max(1e-9, env + forward + backward + optimizer_seconds_);
     char line[320];
     std::snprintf(line, sizeof line,
                   "a2c profile (thread-seconds this run): environments (render + detect + features) %.0f%%, "

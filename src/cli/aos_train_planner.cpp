@@ -18,6 +18,8 @@
 
 namespace {
 
+bool g_progress_line_open = false;  // a "\r" progress line is on stderr and needs a newline
+
 std::vector<aos::benchmark::Sample> split_of(const std::vector<aos::benchmark::Sample>& all, const std::string& split,
                                             const std::string& source) {
   std::vector<aos::benchmark::Sample> out;
@@ -95,8 +97,10 @@ int main(int argc, char** argv) {
     options.log = [](const std::string& line, bool progress) {
       if (progress) {
         std::fprintf(stderr, "\r%s   ", line.c_str());
+        g_progress_line_open = true;
       } else {
-        std::fprintf(stderr, "\r");
+        if (g_progress_line_open) std::fprintf(stderr, "\n");
+        g_progress_line_open = false;
         std::printf("%s\n", line.c_str());
         std::fflush(stdout);
       }
@@ -131,10 +135,10 @@ int main(int argc, char** argv) {
                 static_cast<long long>(model.pretrain_steps), aos::train::curves_csv_path(out).string().c_str());
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << "\naos_train_planner: " << e.what() << "\n";
+    std::cerr << (g_progress_line_open ? "\n" : "") << "aos_train_planner: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "\naos_train_planner: " << e.what() << "\n";
+    std::cerr << (g_progress_line_open ? "\n" : "") << "aos_train_planner: " << e.what() << "\n";
     return 1;
   }
 }

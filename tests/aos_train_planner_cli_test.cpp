@@ -1,0 +1,167 @@
+// aos_train_planner end to end on a tiny benchmark: pretraining, A2C from its weights,
+// the same bytes on 1 and 2 threads, a run killed with SIGKILL and resumed giving the
+// uninterrupted run's bytes, aos_eval --policy learned, and every bad input as one line
+// with exit code 2.
+#include <signal.h>
+
+#include <chrono>
+#include <thread>
+
+#include "tests/cli_test_support.h"
+
+namespace aos::testing_support {
+namespace {
+
+const std::string kDetector = std::string(AOS_SOURCE_DIR) + "/models/detector.json";
+
+// A small network and budget: 12 A2C updates of 4 environments x 5 steps.
+const char* kTinyConfig =
+    "network: {visual: 16, word: 8, hidden: 12, time: 4}\n"
+    "a2c: {envs: 4, chunks: 2, rollout: 5, env_steps: 240, checkpoint_every: 3, val_episodes: 2}\n"
+    "pretrain: {bc_epochs: 1, dagger_rounds: 1, dagger_episodes: 6, dagger_epochs: 1, rollout_max_steps: 8, batch: 4}\n";
+
+class TrainPlannerCli : public CliTest {
+ protected:
+  TrainPlannerCli() : CliTest(AOS_TRAIN_PLANNER_BINARY) {}
+
+  static void SetUpTestSuite() {
+    fs::create_directories(bench_dir());
+    std::ofstream(bench_dir() / "bench.yaml")
+        << "splits:\n  train: {rooms: [1, 2], samples: 12, fixed_start: false, max_oracle_length: 60}\n"
+           "  val: {rooms: [21, 25], samples: 4}\n  test: {rooms: [26, 30], samples: 4}\n";
+    const Outcome o = run_captured(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " +
+                                       (bench_dir() / "bench.yaml").string() + " --out " + (bench_dir() / "b").string(),
+                                   bench_dir());
+    ASSERT_EQ(o.code, 0) << o.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(bench_dir()); }
+  static fs::path bench_dir() { return fs::temp_directory_path() / ("aos_planner_bench_" + std::to_string(::getpid())); }
+
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+  std::string common() const {
+    return "--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
+           path("tiny.yaml");
+  }
+  Outcome eval(const std::string& args) { return run_captured(std::string(AOS_EVAL_BINARY) + " " + args, dir); }
+};
+
+TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
+  write("tiny.yaml", kTinyConfig);
+  Outcome o = run(common() + " --pretrain --out " + path("pre.bin") + " --benchmark-config " +
+                  (bench_dir() / "bench.yaml").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("bc: 12 sequences"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("dagger: "), std::string::npos) << o.out;
+  for (const char* f : {"pre.bin", "pre.bin.ckpt", "pre_curves.csv", "pre_curves.png"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+
+  // A2C from the pretrained weights: the same bytes on 2 and 1 threads.
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("a.bin") + " --threads 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("a2c checkpoint: update 12, 240 env steps"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("a2c profile"), std::string::npos) << o.out;
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("b.bin") + " --threads 1");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(slurp(dir / "a.bin"), slurp(dir / "b.bin"));
+  const std::string curves = slurp(dir / "a_curves.csv");
+  EXPECT_EQ(curves.rfind("stage,env_steps,updates,seconds,mean_return,success_rate,mean_length,val_recall_30\n", 0), 0u);
+  EXPECT_NE(curves.find("\na2c,240,12,"), std::string::npos) << curves;
+
+  // Stopped after 5 updates (checkpoint at 3), resumed: the uninterrupted run's bytes.
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --stop-after-updates 5");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_FALSE(fs::exists(dir / "s.bin"));
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --resume");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("resumed from " + path("s.bin.ckpt") + " at update 3"), std::string::npos) << o.out;
+  EXPECT_EQ(slurp(dir / "a.bin"), slurp(dir / "s.bin"));
+
+  // A real run killed with SIGKILL once its first checkpoint exists, then resumed.
+  write("long.yaml",
+        "network: {visual: 16, word: 8, hidden: 12, time: 4}\n"
+        "a2c: {envs: 4, chunks: 2, rollout: 5, env_steps: 1200, checkpoint_every: 3, val_episodes: 2}\n"
+        "pretrain: {bc_epochs: 1, dagger_rounds: 1, dagger_episodes: 6, dagger_epochs: 1, rollout_max_steps: 8, "
+        "batch: 4}\n");
+  const std::string long_common = "--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector +
+                                  " --config " + path("long.yaml") + " --init " + path("pre.bin");
+  o = run(long_common + " --out " + path("full.bin"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string cmd = std::string(AOS_TRAIN_PLANNER_BINARY) + " " + long_common + " --out " + path("k.bin") +
+                          " >/dev/null 2>&1 & echo $! > " + path("pid");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir / "k.bin.ckpt") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const pid_t pid = std::stoi(slurp(dir / "pid"));
+  ASSERT_TRUE(fs::exists(dir / "k.bin.ckpt"));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0) << "the run ended before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_FALSE(fs::exists(dir / "k.bin"));  // no final model from a killed run
+  o = run(long_common + " --out " + path("k.bin") + " --resume");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("resumed from"), std::string::npos) << o.out;
+  EXPECT_EQ(slurp(dir / "full.bin"), slurp(dir / "k.bin"));
+
+  // The trained planner in Algorithm 1 (learned detector, stop and planner).
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + kDetector + " --planner-model " + path("a.bin") + " --out " + path("r.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("policy learned, detector learned, stop learned (learned agent: no ground truth)"),
+            std::string::npos) << o.out;
+  // The planner's features come from its own detector: another detector file is refused.
+  write("other_detector.json", slurp(kDetector) + "\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + path("other_detector.json") + " --planner-model " + path("a.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("aos_eval: " + path("a.bin") + ": field 'detector_model_hash': "), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1);
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop policy "
+           "--detector-model " + kDetector + " --planner-model " + path("a.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop policy: " + path("a.bin") + " has no stop action (trained with stop_action: false)\n");
+  // A truncated model.
+  const std::string model = slurp(dir / "a.bin");
+  write("cut.bin", model.substr(0, model.size() - 100));
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop learned "
+           "--detector-model " + kDetector + " --planner-model " + path("cut.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("cut.bin") + ": checksum mismatch: the file is truncated or corrupted\n");
+}
+
+TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
+  write("tiny.yaml", kTinyConfig);
+  write("bad.yaml", "a2c: {rollout: 0}\n");
+  Outcome o = run("--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
+                  path("bad.yaml"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: " + path("bad.yaml") + ": key 'a2c.rollout': must be in 1..10000, got 0\n");
+  o = run(common() + " --out " + path("none.bin") + " --resume");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: " + path("none.bin.ckpt") + ": cannot open for reading\n");
+  // The shipped benchmark config is not the one the tiny benchmark was made with.
+  o = run(common() + " --pretrain --out " + path("p.bin") + " --benchmark-config " + AOS_SOURCE_DIR +
+          "/configs/benchmark.yaml");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("manifest.json: field 'config_hash': "), std::string::npos) << o.err;
+  write("nc.yaml", std::string(kTinyConfig) + "stop_action: true\n");
+  o = run("--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
+          path("nc.yaml") + " --pretrain --out " + path("p.bin") + " --benchmark-config " +
+          (bench_dir() / "bench.yaml").string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: --pretrain: the expert has no stop action; pretrain with stop_action: false\n");
+  // --init with another network shape.
+  write("big.yaml", "network: {visual: 16, word: 8, hidden: 20, time: 4}\na2c: {envs: 4, chunks: 2, env_steps: 20}\n");
+  o = run("--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
+          path("big.yaml") + " --out " + path("init.bin") + " --env-steps 0");
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = run(common() + " --init " + path("init.bin") + " --out " + path("x.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: --init: the model's network shape differs from the config's (hidden, sizes or "
+                   "stop action)\n");
+  o = run(common() + " --threads 0");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: --threads: must be >= 1, got 0\n");
+}
+
+}  // namespace
+}  // namespace aos::testing_support
