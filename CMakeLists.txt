@@ -23,6 +23,13 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+# Eigen's matrix products take their packing workspace from the stack up to this size and
+# from the heap above it. The planner's batched LSTM products need about 2.1 MB (1024 x
+# 1024 weights, 8 columns), so with the default 128 KB every network step would allocate.
+# 4 MB keeps them on the stack (threads here have 8 MB stacks). One value for every
+# target, so that Eigen's templates are the same in every translation unit.
+add_compile_definitions(EIGEN_STACK_ALLOCATION_LIMIT=4194304)
+
 # Warnings for our own targets only (never global flags).
 add_library(aos_warnings INTERFACE)
 target_compile_options(aos_warnings INTERFACE -Wall -Wextra -Wpedantic)

@@ -23,8 +23,9 @@ a2c:
   value: 0.5              # beta
   gae: false
   gae_lambda: 0.95
-  env_steps: 1000000
+  env_steps: 600000
   checkpoint_every: 50
+  value_warmup_updates: 25  # updates that fit the value head only (policy held)
   val_episodes: 96
   optimizer: {method: adam, learning_rate: 0.00025, beta1: 0.9, beta2: 0.999, epsilon: 1.0e-8, max_gradient_norm: 0.5}
 pretrain:

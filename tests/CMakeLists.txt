@@ -51,6 +51,14 @@ target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warn
 target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)
 
+# Compiles the network itself with Eigen's run-time allocation check (a binary of its own:
+# it replaces operator new and Eigen's assertion macro).
+add_executable(planner_alloc_tests planner_alloc_test.cpp ${PROJECT_SOURCE_DIR}/train/planner_network.cpp)
+target_link_libraries(planner_alloc_tests PRIVATE aos_common Eigen3::Eigen GTest::gtest_main aos_warnings)
+target_include_directories(planner_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(planner_alloc_tests PRIVATE -include ${PROJECT_SOURCE_DIR}/tests/eigen_no_malloc.h)
+gtest_discover_tests(planner_alloc_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(planner_cli_tests aos_train_planner_cli_test.cpp)
 target_link_libraries(planner_cli_tests PRIVATE GTest::gtest_main aos_warnings)
 target_include_directories(planner_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -83,6 +91,10 @@ gtest_discover_tests(detect_tests DISCOVERY_TIMEOUT 60)
 add_executable(detect_bench bench/detect_bench.cpp)
 target_link_libraries(detect_bench PRIVATE aos_detect benchmark::benchmark aos_warnings)
 set_target_properties(detect_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(planner_bench bench/planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE aos_train benchmark::benchmark aos_warnings)
+target_compile_definitions(planner_bench PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(planner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 add_executable(fit_bench bench/fit_bench.cpp)
 target_link_libraries(fit_bench PRIVATE aos_solvers benchmark::benchmark aos_warnings)
 set_target_properties(fit_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -247,6 +247,12 @@ class A2c {
       }
       c.finished.clear();
     }
+    if (model_.updates < a_.value_warmup_updates) {  // the critic learns first: value head only
+      const nn::Linear<float>& v = chunks_.front().net->value_head;
+      for (size_t i = 0; i < grad_.size(); ++i) {
+        if (static_cast<int>(i) < v.offset || static_cast<int>(i) >= v.offset + v.parameter_count()) grad_[i] = 0.0f;
+      }
+    }
     const Clock::time_point t0 = Clock::now();
     optimizer_.step(model_.parameters.data(), grad_.data());
     optimizer_seconds_ += seconds_since(t0);

@@ -34,6 +34,7 @@ std::string PlannerConfig::canonical() const {
   s << "a2c envs=" << a.envs << " chunks=" << a.chunks << " rollout=" << a.rollout << " gamma=" << a.gamma
     << " entropy=" << a.entropy << " value=" << a.value << " gae=" << a.gae << " gae_lambda=" << a.gae_lambda
     << " env_steps=" << a.env_steps << " checkpoint_every=" << a.checkpoint_every
+    << " value_warmup_updates=" << a.value_warmup_updates
     << " val_episodes=" << a.val_episodes;
   opt(a.optimizer);
   const PretrainConfig& p = pretrain;
@@ -116,6 +117,7 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                        }},
                       {"optimizer", optimizer(a.optimizer)},
                       {"checkpoint_every", integer(a.checkpoint_every, 1, 100000000)},
+                      {"value_warmup_updates", integer(a.value_warmup_updates, 0, 100000000)},
                       {"val_episodes", integer(a.val_episodes, 0, 100000)}});
        }},
       {"pretrain", [&](const YAML::Node& n, const std::string& k) {

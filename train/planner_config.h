@@ -33,9 +33,12 @@ struct A2cConfig {
   double value = 0.5;         ///< beta.
   bool gae = false;           ///< Generalised advantage estimation instead of k-step returns.
   double gae_lambda = 0.95;
-  std::int64_t env_steps = 1'000'000;  ///< Budget.
+  std::int64_t env_steps = 600'000;  ///< Budget.
   OptimizerOptions optimizer = {"adam", 2.5e-4, 0.9, 0.999, 1e-8, 0.5};
   int checkpoint_every = 50;  ///< Updates between checkpoints (and validation points).
+  /// First updates that fit the value head only (the policy gradient is held at zero), so
+  /// that a pretrained policy is not steered by an untrained critic.
+  int value_warmup_updates = 25;
   int val_episodes = 96;      ///< Val samples scored at every checkpoint (0: none).
 };
 

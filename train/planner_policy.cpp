@@ -27,8 +27,11 @@ int choose_action(const float* logits, int n, double u, bool greedy) {
 
 PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner,
                              std::shared_ptr<const detect::DetectorModel> detector, bool greedy)
-    : planner_(std::move(planner)), detector_(std::move(detector)), greedy_(greedy),
-      network_(planner_->shape, 1, 1) {
+    : PlannerPolicy(std::move(planner), std::make_shared<detect::ObjectDetector>(std::move(detector)), greedy) {}
+
+PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
+                             bool greedy)
+    : planner_(std::move(planner)), detector_(std::move(shared)), greedy_(greedy), network_(planner_->shape, 1, 1) {
   AOS_DEMAND(static_cast<int>(planner_->parameters.size()) == network_.parameter_count());
   h_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
   c_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
@@ -40,6 +43,7 @@ void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
   c_.setZero();
   memory_ = AgentMemory{};
   decided_t_ = -1;
+  detector_->forget();
 }
 
 int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t) {
@@ -53,9 +57,9 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
                            o.pose.yaw_deg == last_pose_.yaw_deg && o.pose.horizon_deg == last_pose_.horizon_deg;
   }
   last_pose_ = o.pose;
-  detector_.analyse(o);
-  const std::optional<detect::Detection> detection = detector_.detect_in_analysed(target);
-  encode_observation(o, detector_, detection, target, memory_, features_);
+  detector_->analyse_once(o);
+  const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
+  encode_observation(o, *detector_, detection, target, memory_, features_);
   const int target_index = detect::class_index(target);
   const int time = std::min(t - 1, planner_->shape.max_steps - 1);
   const std::uint8_t reset = 0;

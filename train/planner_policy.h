@@ -23,6 +23,10 @@ class PlannerPolicy final : public benchmark::Policy {
  public:
   PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<const detect::DetectorModel> detector,
                 bool greedy = false);
+  /// Sharing the frame analysis with the runner's learned detector (made with the same
+  /// object by make_learned_detector_and_stop): each frame is analysed once.
+  PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
+                bool greedy = false);
 
   std::string name() const override { return "learned"; }
   void begin_episode(const std::string& sample_id, std::uint64_t seed) override;
@@ -34,7 +38,7 @@ class PlannerPolicy final : public benchmark::Policy {
   int decide(const sim::Observation& o, sim::Category target, int t);
 
   std::shared_ptr<const PlannerModel> planner_;
-  detect::ObjectDetector detector_;
+  std::shared_ptr<detect::ObjectDetector> detector_;
   bool greedy_ = false;
   PlannerNetwork<float> network_;
   Eigen::MatrixXf h_, c_;

@@ -59,12 +59,14 @@ double validation_recall(const PlannerModel& model, std::shared_ptr<const detect
   options.detector = "learned";
   options.stop = model.stop_action ? "policy" : "learned";
   options.threads = threads;
-  options.make_learned = [detector] {
-    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(detector);
-    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop)};
+  auto planner = std::make_shared<const PlannerModel>(model);
+  options.make_learned = [detector, planner] {
+    auto shared = std::make_shared<detect::ObjectDetector>(detector);
+    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(detector, shared);
+    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
+                                 std::make_unique<PlannerPolicy>(planner, shared)};
   };
-  auto shared = std::make_shared<const PlannerModel>(model);
-  options.make_policy = [shared, detector] { return std::make_unique<PlannerPolicy>(shared, detector); };
+  options.make_policy = [planner, detector] { return std::make_unique<PlannerPolicy>(planner, detector); };
   const std::vector<benchmark::EpisodeRecord> records = benchmark::run_samples(val, options);
   return benchmark::compute_metrics(records, 30, "", {0, 1}).recall.value;
 }

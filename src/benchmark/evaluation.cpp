@@ -91,7 +91,8 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
                                            : options.stop == "policy" ? make_never_stop()
                                                                       : make_gt_stop(env);
     std::unique_ptr<Policy> policy = options.policy == "oracle"    ? std::unique_ptr<Policy>(new OraclePolicy(samples))
-                                     : options.policy == "learned" ? options.make_policy()
+                                     : options.policy == "learned" ? (parts.policy ? std::move(parts.policy)
+                                                                                   : options.make_policy())
                                                                    : make_random_policy();
     for (size_t i; (i = next++) < samples.size();) {
       try {

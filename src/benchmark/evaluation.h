@@ -17,6 +17,9 @@ namespace aos::benchmark {
 struct AgentParts {
   std::unique_ptr<Detector> detector;
   std::unique_ptr<StopController> stop;
+  /// Optional: the learned planner built with them (sharing their frame analysis), used
+  /// for policy "learned" instead of make_policy.
+  std::unique_ptr<Policy> policy;
 };
 
 struct EvaluationOptions {

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
       model = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_model));
       options.make_learned = [model] {
         aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model);
-        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop)};
+        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
       };
     }
     if (options.policy == "learned") {
@@ -69,6 +69,13 @@ int main(int argc, char** argv) {
       const bool greedy = planner_actions == "greedy";
       options.make_policy = [planner, model, greedy] {
         return std::make_unique<aos::train::PlannerPolicy>(planner, model, greedy);
+      };
+      // Detector, controller and planner share one frame analysis per step.
+      options.make_learned = [planner, model, greedy] {
+        auto shared = std::make_shared<aos::detect::ObjectDetector>(model);
+        aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model, shared);
+        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
+                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, greedy)};
       };
     }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());

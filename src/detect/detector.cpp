@@ -104,21 +104,38 @@ std::optional<Detection> ObjectDetector::detect(const sim::Observation& o, sim::
   return detect_in_analysed(target);
 }
 
+void ObjectDetector::analyse_once(const sim::Observation& o) {
+  const Eigen::Matrix4d X = o.X_WC.matrix();
+  if (analysed_ && o.rgb.data() == analysed_rgb_ && o.depth.data() == analysed_depth_ && X == analysed_X_WC_) return;
+  analyse(o);
+  analysed_ = true;
+  analysed_rgb_ = o.rgb.data();
+  analysed_depth_ = o.depth.data();
+  analysed_X_WC_ = X;
+}
+
 namespace {
 
 class LearnedDetector final : public benchmark::Detector {
  public:
-  explicit LearnedDetector(std::shared_ptr<const DetectorModel> model) : detector_(std::move(model)) {}
+  explicit LearnedDetector(std::shared_ptr<ObjectDetector> detector, bool shared)
+      : detector_(std::move(detector)), shared_(shared) {}
   std::string name() const override { return "learned"; }
   std::optional<geometry::OrientedBox> detect(const sim::Observation& o, sim::Category target) override {
-    last_ = detector_.detect(o, target);
+    if (shared_) {
+      detector_->analyse_once(o);
+    } else {
+      detector_->analyse(o);
+    }
+    last_ = detector_->detect_in_analysed(target);
     if (!last_) return std::nullopt;
     return last_->box;
   }
   const std::optional<Detection>& last() const { return last_; }
 
  private:
-  ObjectDetector detector_;
+  std::shared_ptr<ObjectDetector> detector_;
+  bool shared_ = false;
   std::optional<Detection> last_;
 };
 
@@ -140,8 +157,11 @@ class LearnedStop final : public benchmark::StopController {
 
 }  // namespace
 
-LearnedAgentParts make_learned_detector_and_stop(std::shared_ptr<const DetectorModel> model) {
-  auto detector = std::make_unique<LearnedDetector>(std::move(model));
+LearnedAgentParts make_learned_detector_and_stop(std::shared_ptr<const DetectorModel> model,
+                                                 std::shared_ptr<ObjectDetector> shared) {
+  const bool is_shared = shared != nullptr;
+  if (!shared) shared = std::make_shared<ObjectDetector>(std::move(model));
+  auto detector = std::make_unique<LearnedDetector>(std::move(shared), is_shared);
   auto stop = std::make_unique<LearnedStop>(*detector);
   LearnedAgentParts parts;
   parts.detector = std::move(detector);

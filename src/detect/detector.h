@@ -40,6 +40,13 @@ class ObjectDetector {
   /// analyse + detect_in_analysed.
   std::optional<Detection> detect(const sim::Observation& o, sim::Category target);
 
+  /// For one detector shared by several parts of an agent within an episode (the runner's
+  /// detector and the planner see the same frame): analyses `o` unless it is the frame
+  /// analysed last (same buffers, same camera pose) since the last forget().
+  void analyse_once(const sim::Observation& o);
+  /// Forgets the last frame (call at every episode start: a new scene reuses the buffers).
+  void forget() { analysed_ = false; }
+
   // For fitting and evaluation: the analysed frame's intermediate results.
   const ProposalGenerator& proposals() const { return generator_; }
   const std::vector<RegionFeatures>& features() const { return features_; }
@@ -65,15 +72,22 @@ class ObjectDetector {
   std::vector<Eigen::Vector3f> points_;
   Eigen::VectorXf x_, y_, hidden_;                     // classifier
   Eigen::VectorXf controller_x_, controller_hidden_;  // controller
+  // analyse_once's key of the last analysed frame.
+  bool analysed_ = false;
+  const std::uint8_t* analysed_rgb_ = nullptr;
+  const float* analysed_depth_ = nullptr;
+  Eigen::Matrix4d analysed_X_WC_ = Eigen::Matrix4d::Zero();
 };
 
 /// The runner's Detector and StopController backed by one learned model. The stop
 /// controller scores the detector's last detection, so the two must be used together
-/// (the runner calls detect, then confidence, with the same observation).
+/// (the runner calls detect, then confidence, with the same observation). With `shared`,
+/// the detector analyses through that object's analyse_once (see there).
 struct LearnedAgentParts {
   std::unique_ptr<benchmark::Detector> detector;
   std::unique_ptr<benchmark::StopController> stop;
 };
-LearnedAgentParts make_learned_detector_and_stop(std::shared_ptr<const DetectorModel> model);
+LearnedAgentParts make_learned_detector_and_stop(std::shared_ptr<const DetectorModel> model,
+                                                 std::shared_ptr<ObjectDetector> shared = nullptr);
 
 }  // namespace aos::detect

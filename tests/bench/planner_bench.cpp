@@ -1,0 +1,107 @@
+// Planner speed on one core, at the default sizes (configs/planner.yaml):
+//  - one batched network step of a chunk (8 environments), as in an A2C rollout;
+//  - forward + backward of a whole A2C segment of a chunk (21 forward steps with the
+//    bootstrap, 20 backward), per environment step;
+//  - one inference step (batch 1), as aos_eval --policy learned takes per action;
+//  - a training environment step (act, render, detect, features, reward) with the
+//    shipped detector (AOS_DETECTOR_MODEL, default models/detector.json from the source
+//    folder), random actions.
+// Together these give the A2C throughput budget: env steps/s ~ threads / (env step +
+// network share per env step).
+#include <cstdlib>
+#include <memory>
+
+#include <benchmark/benchmark.h>
+
+#include "src/benchmark/sample.h"
+#include "src/common/random.h"
+#include "train/planner_config.h"
+#include "train/planner_network.h"
+#include "train/search_environment.h"
+
+namespace {
+
+using aos::train::NetworkShape;
+using aos::train::PlannerNetwork;
+
+NetworkShape shape() { return aos::train::PlannerConfig{}.shape(); }
+
+struct Inputs {
+  Eigen::MatrixXf x, h, c;
+  std::vector<int> target, time;
+  std::vector<std::uint8_t> reset;
+  explicit Inputs(int batch)
+      : x(Eigen::MatrixXf::Random(shape().features, batch)), h(Eigen::MatrixXf::Zero(shape().hidden, batch)),
+        c(h), target(static_cast<size_t>(batch), 1), time(static_cast<size_t>(batch), 3),
+        reset(static_cast<size_t>(batch), 0) {}
+};
+
+void BM_NetworkStepBatch8(benchmark::State& state) {
+  PlannerNetwork<float> net(shape(), 8, 1);
+  std::vector<float> p(static_cast<size_t>(net.parameter_count()));
+  net.initialise(p.data(), 1);
+  Inputs in(8);
+  for (auto _ : state) {
+    net.begin_segment(in.h, in.c);
+    net.forward_step(p.data(), 0, in.x, in.target.data(), in.time.data(), in.reset.data());
+    benchmark::DoNotOptimize(net.logits(0).data());
+  }
+  state.counters["per_env_us"] = benchmark::Counter(8, benchmark::Counter::kIsIterationInvariantRate |
+                                                           benchmark::Counter::kInvert);
+}
+
+void BM_SegmentForwardBackwardPerEnvStep(benchmark::State& state) {
+  const int batch = 8, k = 20;
+  PlannerNetwork<float> net(shape(), batch, k + 1);
+  std::vector<float> p(static_cast<size_t>(net.parameter_count())), g(p.size());
+  net.initialise(p.data(), 1);
+  Inputs in(batch);
+  std::vector<Eigen::MatrixXf> dl(k, Eigen::MatrixXf::Random(shape().actions, batch)), dv(k, Eigen::MatrixXf::Random(1, batch));
+  for (auto _ : state) {
+    net.begin_segment(in.h, in.c);
+    for (int s = 0; s <= k; ++s) net.forward_step(p.data(), s, in.x, in.target.data(), in.time.data(), in.reset.data());
+    net.backward(p.data(), g.data(), k, dl, dv);
+    benchmark::DoNotOptimize(g.data());
+  }
+  // Time per environment step of the segment (k x batch of them).
+  state.counters["per_env_step_us"] =
+      benchmark::Counter(k * batch, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_InferenceStep(benchmark::State& state) {
+  PlannerNetwork<float> net(shape(), 1, 1);
+  std::vector<float> p(static_cast<size_t>(net.parameter_count()));
+  net.initialise(p.data(), 1);
+  Inputs in(1);
+  for (auto _ : state) {
+    net.begin_segment(in.h, in.c);
+    net.forward_step(p.data(), 0, in.x, in.target.data(), in.time.data(), in.reset.data());
+    benchmark::DoNotOptimize(net.logits(0).data());
+  }
+}
+
+void BM_TrainingEnvironmentStep(benchmark::State& state) {
+  const char* path = std::getenv("AOS_DETECTOR_MODEL");
+  const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
+  auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
+  aos::benchmark::BenchmarkConfig config;
+  std::vector<aos::benchmark::Sample> samples;
+  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 7));
+  aos::train::EpisodeSampler sampler(samples);
+  aos::train::SearchEnvironment env(detector, aos::train::RewardConfig{}, false);
+  aos::Random rng(5);
+  aos::train::begin_training_episode(env, sampler, rng, 0.25);
+  for (auto _ : state) {
+    const aos::train::SearchStep st = env.step(rng.index(8));
+    if (st.done) aos::train::begin_training_episode(env, sampler, rng, 0.25);
+  }
+}
+
+BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SegmentForwardBackwardPerEnvStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InferenceStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrainingEnvironmentStep)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
