@@ -70,6 +70,10 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --stop-after-updates 5");
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_FALSE(fs::exists(dir / "s.bin"));
+  // The checkpoint's weights as a model (stage a2c, 3 updates).
+  o = run("--export-checkpoint " + path("s.bin.ckpt") + " --out " + path("s3.bin"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("wrote " + path("s3.bin") + " (stage a2c, 60 env steps"), std::string::npos) << o.out;
   o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --resume");
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.out.find("resumed from " + path("s.bin.ckpt") + " at update 3"), std::string::npos) << o.out;
@@ -158,6 +162,13 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_train_planner: --init: the model's network shape differs from the config's (hidden, sizes or "
                    "stop action)\n");
+  o = run("--export-checkpoint " + path("tiny.yaml") + " --out " + path("e.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: " + path("tiny.yaml") +
+                       ": not a planner checkpoint (it does not start with 'AOSPCKP1')\n");
+  o = run("--out " + path("e.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: --benchmark: required (the folder made by aos_make_benchmark)\n");
   o = run(common() + " --threads 0");
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_train_planner: --threads: must be >= 1, got 0\n");

@@ -30,6 +30,20 @@ std::filesystem::path beside(const std::filesystem::path& out, const std::string
 std::filesystem::path curves_csv_path(const std::filesystem::path& out) { return beside(out, "_curves.csv"); }
 std::filesystem::path curves_png_path(const std::filesystem::path& out) { return beside(out, "_curves.png"); }
 
+PlannerModel checkpoint_model(const std::filesystem::path& checkpoint) {
+  const FloatArrayFile f = read_float_array_file(checkpoint, "AOSPCKP1");
+  const std::string source = checkpoint.string();
+  if (!f.header.contains("model")) throw InputError(source + ": field 'model': missing");
+  PlannerModel m = PlannerModel::from_header(f.header["model"], source);
+  m.parameters = f.array("parameters", source);
+  const PlannerNetwork<float> net(m.shape, 1, 1);
+  if (static_cast<int>(m.parameters.size()) != net.parameter_count()) {
+    throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
+                     " values, the network's shape needs " + std::to_string(net.parameter_count()));
+  }
+  return m;
+}
+
 PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
   PlannerModel m;
   m.shape = config.shape();

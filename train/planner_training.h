@@ -53,6 +53,10 @@ PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<cons
                                const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
                                const PlannerModel* init, const PlannerTrainingOptions& options);
 
+/// The model a checkpoint holds (its weights and header as of that checkpoint), e.g. to
+/// evaluate a run that is still going. @throws InputError for a bad checkpoint file.
+PlannerModel checkpoint_model(const std::filesystem::path& checkpoint);
+
 /// A fresh model of the config's shape (initialised weights, stage "init").
 PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
 

@@ -56,7 +56,10 @@ int main(int argc, char** argv) {
   bool pretrain = false, resume = false;
   long long stop_after = -1, env_steps = -1;
   int limit = -1;
-  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
+  std::string export_checkpoint;
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark");
+  app.add_option("--export-checkpoint", export_checkpoint,
+                 "Write the weights of this checkpoint (of a run still going, say) as the model --out, and stop");
   app.add_option("--config", config_path, "Training config (default configs/planner.yaml)");
   app.add_option("--detector-model", detector_path, "Learned detector (default models/detector.json)");
   app.add_option("--out", out, "Model file to write (default models/planner.bin); checkpoint and curves beside it");
@@ -75,6 +78,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (!export_checkpoint.empty()) {
+      const aos::train::PlannerModel model = aos::train::checkpoint_model(export_checkpoint);
+      aos::train::save_planner_model(out, model);
+      std::printf("wrote %s (stage %s, %lld env steps, %lld imitation steps) from %s\n", out.c_str(), model.stage.c_str(),
+                  static_cast<long long>(model.env_steps), static_cast<long long>(model.pretrain_steps),
+                  export_checkpoint.c_str());
+      return 0;
+    }
+    if (benchmark_dir.empty()) throw aos::InputError("--benchmark: required (the folder made by aos_make_benchmark)");
     if (threads < 1) throw aos::InputError("--threads: must be >= 1, got " + std::to_string(threads));
     aos::train::PlannerConfig config = aos::train::load_planner_config(config_path);
     if (env_steps >= 0) config.a2c.env_steps = env_steps;
