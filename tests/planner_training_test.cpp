@@ -273,6 +273,26 @@ TEST(OracleTeacherTest, ReproducesTheBenchmarksOracleLength) {
   }
 }
 
+TEST(PlannerModelFile, AStopActionCanBeAddedToAPretrainedModel) {
+  const PlannerModel m = initial_planner_model(small_config(), "x");
+  const PlannerModel nc = with_stop_action(m);
+  EXPECT_TRUE(nc.stop_action);
+  EXPECT_EQ(nc.shape.actions, 9);
+  // The eight actions' logits are unchanged; Stop's is the bias.
+  const Eigen::VectorXf x = Eigen::VectorXf::LinSpaced(m.shape.features, -1.0f, 1.0f);
+  const int target = 1, time = 2;
+  const std::uint8_t reset = 1;
+  PlannerNetwork<float> a(m.shape, 1, 1), b(nc.shape, 1, 1);
+  a.begin_segment_zero();
+  b.begin_segment_zero();
+  a.forward_step(m.parameters.data(), 0, x, &target, &time, &reset);
+  b.forward_step(nc.parameters.data(), 0, x, &target, &time, &reset);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(a.logits(0)(k, 0), b.logits(0)(k, 0));
+  EXPECT_EQ(b.logits(0)(8, 0), -2.5f);
+  EXPECT_EQ(a.values(0)(0, 0), b.values(0)(0, 0));
+  EXPECT_EQ(expect_input_error([&] { with_stop_action(nc); }), "--init: the model already has a stop action");
+}
+
 TEST(PlannerPolicyTest, ChooseActionSamplesTheSoftmaxAndGreedyTakesTheArgmax) {
   const float logits[4] = {0.0f, std::log(2.0f), std::log(3.0f), std::log(4.0f)};  // p = 0.1 .. 0.4
   EXPECT_EQ(choose_action(logits, 4, 0.999, true), 3);

@@ -439,7 +439,8 @@ class A2c {
 PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
                                const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
                                const PlannerModel* init, const PlannerTrainingOptions& options) {
-  const PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  if (config.stop_action && !start.stop_action && start.shape.actions == 8) start = with_stop_action(start);
   if (!(start.shape == config.shape())) {
     throw InputError("--init: the model's network shape differs from the config's (hidden, sizes or stop action)");
   }

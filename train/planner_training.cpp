@@ -44,6 +44,32 @@ PlannerModel checkpoint_model(const std::filesystem::path& checkpoint) {
   return m;
 }
 
+PlannerModel with_stop_action(const PlannerModel& model, float stop_bias) {
+  if (model.stop_action || model.shape.actions != 8) throw InputError("--init: the model already has a stop action");
+  PlannerModel out = model;
+  out.stop_action = true;
+  out.shape.actions = 9;
+  const PlannerNetwork<float> from(model.shape, 1, 1), to(out.shape, 1, 1);
+  out.parameters.assign(static_cast<size_t>(to.parameter_count()), 0.0f);
+  // Everything before the policy head has the same layout.
+  std::copy_n(model.parameters.begin(), from.policy_head.offset, out.parameters.begin());
+  const int in = from.policy_head.in;
+  for (int c = 0; c < in; ++c) {  // W, column-major: 8 rows -> 9 rows
+    for (int r = 0; r < 8; ++r) {
+      out.parameters[static_cast<size_t>(to.policy_head.offset + c * 9 + r)] =
+          model.parameters[static_cast<size_t>(from.policy_head.offset + c * 8 + r)];
+    }
+  }
+  for (int r = 0; r < 8; ++r) {
+    out.parameters[static_cast<size_t>(to.policy_head.offset + 9 * in + r)] =
+        model.parameters[static_cast<size_t>(from.policy_head.offset + 8 * in + r)];
+  }
+  out.parameters[static_cast<size_t>(to.policy_head.offset + 9 * in + 8)] = stop_bias;
+  std::copy_n(model.parameters.begin() + from.value_head.offset, from.value_head.parameter_count(),
+              out.parameters.begin() + to.value_head.offset);
+  return out;
+}
+
 PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
   PlannerModel m;
   m.shape = config.shape();

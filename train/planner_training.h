@@ -57,6 +57,12 @@ PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<cons
 /// evaluate a run that is still going. @throws InputError for a bad checkpoint file.
 PlannerModel checkpoint_model(const std::filesystem::path& checkpoint);
 
+/// An 8-action model with a 9th action "Stop" added (NC-CSASR from pretrained weights: the
+/// expert has no stop action). The new policy row has zero weights and bias `stop_bias`
+/// (p(Stop) about 1.5 % at the default -2.5 when the other logits are near zero); every
+/// other parameter is copied.
+PlannerModel with_stop_action(const PlannerModel& model, float stop_bias = -2.5f);
+
 /// A fresh model of the config's shape (initialised weights, stage "init").
 PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
 
