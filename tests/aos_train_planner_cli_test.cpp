@@ -66,6 +66,14 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   EXPECT_EQ(curves.rfind("stage,env_steps,updates,seconds,mean_return,success_rate,mean_length,val_recall_30\n", 0), 0u);
   EXPECT_NE(curves.find("\na2c,240,12,"), std::string::npos) << curves;
 
+  // Two runs' curves in one picture.
+  o = run("--compare-curves pre=" + path("pre_curves.csv") + " a2c=" + path("a_curves.csv") + " --out " + path("cmp.png"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_GT(fs::file_size(dir / "cmp.png"), 1000u);
+  o = run("--compare-curves bad=" + path("tiny.yaml") + " --out " + path("cmp2.png"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: " + path("tiny.yaml") + ":1: not a learning-curve CSV header\n");
+
   // Stopped after 5 updates (checkpoint at 3), resumed: the uninterrupted run's bytes.
   o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --stop-after-updates 5");
   ASSERT_EQ(o.code, 0) << o.err;

@@ -11,6 +11,7 @@
 #include "src/benchmark/evaluation.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+#include "src/common/text_file.h"
 #include "train/planner_policy.h"
 
 namespace aos::train {
@@ -179,6 +180,82 @@ void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) throw InputError(curves_png_path(out).string() + ": cannot encode PNG");
   write_file_atomically(curves_png_path(out), std::string(png.begin(), png.end()));
+}
+
+std::vector<CurvePoint> read_curves(const std::filesystem::path& csv) {
+  const std::string text = read_text_file(csv);
+  std::vector<CurvePoint> points;
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1) {
+      if (line.rfind("stage,env_steps,", 0) != 0) throw InputError(csv.string() + ":1: not a learning-curve CSV header");
+      continue;
+    }
+    if (line.empty()) continue;
+    CurvePoint p;
+    char stage[32] = {0};
+    long long steps = 0, updates = 0;
+    if (std::sscanf(line.c_str(), "%31[^,],%lld,%lld,%lf,%lf,%lf,%lf,%lf", stage, &steps, &updates, &p.seconds,
+                    &p.mean_return, &p.success_rate, &p.mean_length, &p.val_recall) != 8) {
+      throw InputError(csv.string() + ":" + std::to_string(number) + ": expected 8 comma-separated fields");
+    }
+    p.stage = stage, p.env_steps = steps, p.updates = updates;
+    points.push_back(p);
+  }
+  return points;
+}
+
+void write_comparison_plot(const std::filesystem::path& png,
+                           const std::vector<std::pair<std::string, std::vector<CurvePoint>>>& runs) {
+  const int width = 900, height = 340, margin = 50;
+  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  double x_max = 1.0;
+  for (const auto& [label, points] : runs) {
+    for (const CurvePoint& p : points) x_max = std::max(x_max, static_cast<double>(p.env_steps));
+  }
+  const cv::Scalar colours[] = {{180, 90, 30}, {30, 30, 200}, {40, 150, 40}, {150, 40, 150}, {0, 140, 220}};
+  const int panel_w = width / 2;
+  for (int k = 0; k < 2; ++k) {
+    const int x0 = k * panel_w + margin, x1 = (k + 1) * panel_w - 10, y0 = margin - 20, y1 = height - margin - 30;
+    cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y1), cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, k == 0 ? "val R@30 % (validation subset)" : "train success % (last 200 episodes)",
+                cv::Point(x0, y0 - 6), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0));
+    auto at = [&](double x, double y) {
+      return cv::Point(x0 + static_cast<int>(std::clamp(x / x_max, 0.0, 1.0) * (x1 - x0)),
+                       y1 - static_cast<int>(std::clamp(y / 100.0, 0.0, 1.0) * (y1 - y0)));
+    };
+    for (int g = 0; g <= 4; ++g) {
+      cv::line(img, at(0, 25 * g), at(x_max, 25 * g), cv::Scalar(225, 225, 225), 1);
+      cv::putText(img, std::to_string(25 * g), at(0, 25 * g) + cv::Point(-28, 4), cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                  cv::Scalar(0, 0, 0));
+    }
+    char label[64];
+    std::snprintf(label, sizeof label, "%.3g env steps", x_max);
+    cv::putText(img, label, cv::Point(x1 - 110, y1 + 16), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0));
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const cv::Scalar colour = colours[r % 5];
+      cv::Point last(-1, -1);
+      for (const CurvePoint& p : runs[r].second) {
+        const double v = k == 0 ? p.val_recall : p.success_rate;
+        if (v < 0) continue;
+        const cv::Point q = at(static_cast<double>(p.env_steps), v);
+        cv::circle(img, q, p.stage == "a2c" ? 2 : 4, colour, cv::FILLED);
+        if (last.x >= 0 && p.stage == "a2c") cv::line(img, last, q, colour, 1);
+        last = q;
+      }
+    }
+  }
+  int x = margin;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    cv::putText(img, runs[r].first, cv::Point(x, height - 18), cv::FONT_HERSHEY_SIMPLEX, 0.45, colours[r % 5], 1);
+    x += 20 + 9 * static_cast<int>(runs[r].first.size());
+  }
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", img, bytes)) throw InputError(png.string() + ": cannot encode PNG");
+  write_file_atomically(png, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace aos::train

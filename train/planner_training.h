@@ -86,4 +86,12 @@ struct CurvePoint {
 /// against env steps.
 void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint>& points);
 
+/// Reads a curves CSV written by write_curves. @throws InputError "FILE:LINE: problem".
+std::vector<CurvePoint> read_curves(const std::filesystem::path& csv);
+
+/// One PNG comparing runs: val R@30 and training success against A2C env steps, one
+/// colour per run (imitation points drawn at 0 env steps); `runs` are (label, points).
+void write_comparison_plot(const std::filesystem::path& png,
+                           const std::vector<std::pair<std::string, std::vector<CurvePoint>>>& runs);
+
 }  // namespace aos::train

@@ -57,7 +57,10 @@ int main(int argc, char** argv) {
   long long stop_after = -1, env_steps = -1;
   int limit = -1;
   std::string export_checkpoint;
+  std::vector<std::string> compare;
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark");
+  app.add_option("--compare-curves", compare,
+                 "LABEL=CURVES.csv ...: draw these runs' learning curves in one PNG (--out) and stop");
   app.add_option("--export-checkpoint", export_checkpoint,
                  "Write the weights of this checkpoint (of a run still going, say) as the model --out, and stop");
   app.add_option("--config", config_path, "Training config (default configs/planner.yaml)");
@@ -78,6 +81,17 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (!compare.empty()) {
+      std::vector<std::pair<std::string, std::vector<aos::train::CurvePoint>>> runs;
+      for (const std::string& item : compare) {
+        const size_t eq = item.find('=');
+        if (eq == std::string::npos) throw aos::InputError("--compare-curves: expected LABEL=FILE, got '" + item + "'");
+        runs.emplace_back(item.substr(0, eq), aos::train::read_curves(item.substr(eq + 1)));
+      }
+      aos::train::write_comparison_plot(out, runs);
+      std::printf("wrote %s (%zu runs)\n", out.c_str(), runs.size());
+      return 0;
+    }
     if (!export_checkpoint.empty()) {
       const aos::train::PlannerModel model = aos::train::checkpoint_model(export_checkpoint);
       aos::train::save_planner_model(out, model);
