@@ -86,7 +86,7 @@ void BM_TrainingEnvironmentStep(benchmark::State& state) {
   auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
   aos::benchmark::BenchmarkConfig config;
   std::vector<aos::benchmark::Sample> samples;
-  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 7));
+  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
   aos::train::EpisodeSampler sampler(samples);
   aos::train::SearchEnvironment env(detector, aos::train::RewardConfig{}, false);
   aos::Random rng(5);
