@@ -324,12 +324,7 @@ class A2c {
     nlohmann::json recent = nlohmann::json::array();
     for (const EpisodeStat& e : recent_) recent.push_back({e.ret, e.success, e.length});
     f.header["recent_episodes"] = recent;
-    nlohmann::json curves = nlohmann::json::array();
-    for (const CurvePoint& p : curves_) {
-      curves.push_back({p.stage, p.env_steps, p.updates, p.seconds, p.mean_return, p.success_rate, p.mean_length,
-                        p.val_recall});
-    }
-    f.header["curves"] = curves;
+    f.header["curves"] = curves_json(curves_);
     f.arrays.emplace_back("parameters", model_.parameters);
     f.arrays.emplace_back("optimizer_m", optimizer_.first_moment());
     f.arrays.emplace_back("optimizer_v", optimizer_.second_moment());
@@ -371,12 +366,7 @@ class A2c {
       if (envs.size() != static_cast<size_t>(a_.envs)) fail("holds " + std::to_string(envs.size()) + " environments, the config " + std::to_string(a_.envs));
       recent_.clear();
       for (const auto& e : f.header.at("recent_episodes")) recent_.push_back({e.at(0).get<float>(), e.at(1).get<bool>(), e.at(2).get<int>()});
-      curves_.clear();
-      for (const auto& e : f.header.at("curves")) {
-        curves_.push_back({e.at(0).get<std::string>(), e.at(1).get<std::int64_t>(), e.at(2).get<std::int64_t>(),
-                           e.at(3).get<double>(), e.at(4).get<double>(), e.at(5).get<double>(), e.at(6).get<double>(),
-                           e.at(7).get<double>()});
-      }
+      curves_ = curves_from_json(f.header.at("curves"));
       size_t index = 0;
       for (size_t ci = 0; ci < chunks_.size(); ++ci) {
         Chunk& c = chunks_[ci];

@@ -239,11 +239,7 @@ void save_pretrain_checkpoint(const std::filesystem::path& out, const PlannerMod
     targets.push_back(static_cast<float>(q.target));
     targets.push_back(static_cast<float>(q.length()));
   }
-  nlohmann::json c = nlohmann::json::array();
-  for (const CurvePoint& p : curves) {
-    c.push_back({p.stage, p.env_steps, p.updates, p.seconds, p.mean_return, p.success_rate, p.mean_length, p.val_recall});
-  }
-  f.header["curves"] = c;
+  f.header["curves"] = curves_json(curves);
   f.arrays.emplace_back("parameters", model.parameters);
   f.arrays.emplace_back("optimizer_m", optimizer.first_moment());
   f.arrays.emplace_back("optimizer_v", optimizer.second_moment());
@@ -316,11 +312,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
         lo += n;
         data.push_back(std::move(q));
       }
-      for (const auto& e : f.header.at("curves")) {
-        curves.push_back({e.at(0).get<std::string>(), e.at(1).get<std::int64_t>(), e.at(2).get<std::int64_t>(),
-                          e.at(3).get<double>(), e.at(4).get<double>(), e.at(5).get<double>(), e.at(6).get<double>(),
-                          e.at(7).get<double>()});
-      }
+      curves = curves_from_json(f.header.at("curves"));
       if (!curves.empty()) elapsed_before = curves.back().seconds;
     } catch (const nlohmann::json::exception& e) {
       throw InputError(source + ": malformed checkpoint header: " + e.what());

@@ -112,6 +112,24 @@ double validation_recall(const PlannerModel& model, std::shared_ptr<const detect
   return benchmark::compute_metrics(records, 30, "", {0, 1}).recall.value;
 }
 
+nlohmann::json curves_json(const std::vector<CurvePoint>& points) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const CurvePoint& p : points) {
+    j.push_back({p.stage, p.env_steps, p.updates, p.seconds, p.mean_return, p.success_rate, p.mean_length, p.val_recall});
+  }
+  return j;
+}
+
+std::vector<CurvePoint> curves_from_json(const nlohmann::json& j) {
+  std::vector<CurvePoint> points;
+  for (const auto& e : j) {
+    points.push_back({e.at(0).get<std::string>(), e.at(1).get<std::int64_t>(), e.at(2).get<std::int64_t>(),
+                      e.at(3).get<double>(), e.at(4).get<double>(), e.at(5).get<double>(), e.at(6).get<double>(),
+                      e.at(7).get<double>()});
+  }
+  return points;
+}
+
 void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint>& points) {
   std::ostringstream csv;
   csv << "stage,env_steps,updates,seconds,mean_return,success_rate,mean_length,val_recall_30\n";

@@ -82,6 +82,11 @@ struct CurvePoint {
   double val_recall = -1.0;  ///< R@30 on the validation subset (%), -1 when not measured.
 };
 
+/// The points as the checkpoints store them ([stage, env_steps, updates, seconds,
+/// mean_return, success_rate, mean_length, val_recall] per point), and back.
+nlohmann::json curves_json(const std::vector<CurvePoint>& points);
+std::vector<CurvePoint> curves_from_json(const nlohmann::json& j);
+
 /// CSV (one header line, a line per point) and a PNG of return, success and val R@30
 /// against env steps.
 void write_curves(const std::filesystem::path& out, const std::vector<CurvePoint>& points);
