@@ -62,7 +62,7 @@ class A2c {
   A2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
       const std::vector<benchmark::Sample>& train, const PlannerTrainingOptions& options)
       : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)), sampler_(train),
-        options_(options), optimizer_(config.a2c.optimizer, PlannerNetwork<float>(shape_, 1, 1).parameter_count()) {
+        options_(options), optimizer_(config.a2c.optimizer, planner_parameter_count(shape_)) {
     const int B = a_.envs / a_.chunks;
     chunks_.resize(static_cast<size_t>(a_.chunks));
     for (int ci = 0; ci < a_.chunks; ++ci) {

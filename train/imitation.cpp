@@ -322,10 +322,11 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
         false);
   }
 
-  SequenceFitter fitter(model.shape, pc.batch, std::min(config.a2c.chunks, pc.batch));
-  if (pc.batch % std::min(config.a2c.chunks, pc.batch) != 0) {
+  const int fit_chunks = std::min(config.a2c.chunks, pc.batch);
+  if (pc.batch % fit_chunks != 0) {  // before the fitter, which demands it
     throw InputError("pretrain.batch must be a multiple of a2c.chunks (" + std::to_string(config.a2c.chunks) + ")");
   }
+  SequenceFitter fitter(model.shape, pc.batch, fit_chunks);
   const std::vector<benchmark::Sample> val_subset = validation_subset(val, config.a2c.val_episodes);
   auto checkpoint = [&](const std::string& stage, int rounds, double success_rate, double loss, double accuracy) {
     model.stage = stage;

@@ -173,16 +173,20 @@ void save_planner_model(const std::filesystem::path& path, const PlannerModel& m
   write_float_array_file(path, "AOSPLNR1", f);
 }
 
-PlannerModel load_planner_model(const std::filesystem::path& path) {
-  const FloatArrayFile f = read_float_array_file(path, "AOSPLNR1");
-  PlannerModel m = PlannerModel::from_header(f.header, path.string());
-  m.parameters = f.array("parameters", path.string());
-  const PlannerNetwork<float> probe_shape(m.shape, 1, 1);
-  if (static_cast<int>(m.parameters.size()) != probe_shape.parameter_count()) {
-    throw InputError(path.string() + ": array 'parameters': " + std::to_string(m.parameters.size()) +
-                     " values, the network's shape needs " + std::to_string(probe_shape.parameter_count()));
+PlannerModel planner_model_from(const FloatArrayFile& f, const nlohmann::json& header, const std::string& source) {
+  PlannerModel m = PlannerModel::from_header(header, source);
+  m.parameters = f.array("parameters", source);
+  const int needed = planner_parameter_count(m.shape);
+  if (static_cast<int>(m.parameters.size()) != needed) {
+    throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
+                     " values, the network's shape needs " + std::to_string(needed));
   }
   return m;
+}
+
+PlannerModel load_planner_model(const std::filesystem::path& path) {
+  const FloatArrayFile f = read_float_array_file(path, "AOSPLNR1");
+  return planner_model_from(f, f.header, path.string());
 }
 
 std::string file_hash(const std::filesystem::path& path) { return benchmark::hash_hex(read_text_file(path)); }

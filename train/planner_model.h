@@ -53,6 +53,11 @@ struct PlannerModel {
   static PlannerModel from_header(const nlohmann::json& header, const std::string& source);
 };
 
+/// Reads the model of a container whose header is a model header (a model file) or holds
+/// one under "model" (a checkpoint), with its "parameters" array, checked against the
+/// shape. @throws InputError "PATH: problem".
+PlannerModel planner_model_from(const FloatArrayFile& f, const nlohmann::json& header, const std::string& source);
+
 void save_planner_model(const std::filesystem::path& path, const PlannerModel& model);
 /// Checks the format version, the encoder version and that the parameter count matches
 /// the shape. @throws InputError "PATH: problem".

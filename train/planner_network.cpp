@@ -26,6 +26,7 @@ PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_
   value_head = {shape.hidden + shape.time, 1, offset};
   offset += value_head.parameter_count();
   parameter_count_ = offset;
+  AOS_DEMAND(parameter_count_ == planner_parameter_count(shape));
 
   const int H = shape.hidden, B = batch, X = shape.visual + shape.word;
   h0_ = Matrix::Zero(H, B);

@@ -33,6 +33,13 @@ struct NetworkShape {
   bool operator==(const NetworkShape&) const = default;
 };
 
+/// The number of parameters of a network of this shape (the layers' sum, in the order
+/// the constructor lays them out).
+inline int planner_parameter_count(const NetworkShape& s) {
+  return (s.features * s.visual + s.visual) + s.targets * s.word + 4 * s.hidden * (s.visual + s.word + s.hidden + 1) +
+         s.max_steps * s.time + (s.hidden + s.time + 1) * s.actions + (s.hidden + s.time + 1);
+}
+
 template <typename T>
 class PlannerNetwork {
  public:

@@ -35,14 +35,7 @@ PlannerModel checkpoint_model(const std::filesystem::path& checkpoint) {
   const FloatArrayFile f = read_float_array_file(checkpoint, "AOSPCKP1");
   const std::string source = checkpoint.string();
   if (!f.header.contains("model")) throw InputError(source + ": field 'model': missing");
-  PlannerModel m = PlannerModel::from_header(f.header["model"], source);
-  m.parameters = f.array("parameters", source);
-  const PlannerNetwork<float> net(m.shape, 1, 1);
-  if (static_cast<int>(m.parameters.size()) != net.parameter_count()) {
-    throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
-                     " values, the network's shape needs " + std::to_string(net.parameter_count()));
-  }
-  return m;
+  return planner_model_from(f, f.header["model"], source);
 }
 
 PlannerModel with_stop_action(const PlannerModel& model, float stop_bias) {

@@ -8,6 +8,8 @@
 #include <iostream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
@@ -36,10 +38,12 @@ void check_manifest(const std::filesystem::path& dir, const aos::benchmark::Benc
   const std::filesystem::path manifest = dir / "manifest.json";
   const std::string text = aos::read_text_file(manifest);
   const std::string hash = aos::benchmark::hash_hex(config.canonical());
-  const std::string key = "\"config_hash\": \"";
-  const size_t at = text.find(key);
-  if (at == std::string::npos) throw aos::InputError(manifest.string() + ": field 'config_hash': missing");
-  const std::string stored = text.substr(at + key.size(), 16);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw aos::InputError(manifest.string() + ": not valid JSON");
+  if (!j.is_object() || !j.contains("config_hash") || !j["config_hash"].is_string()) {
+    throw aos::InputError(manifest.string() + ": field 'config_hash': missing");
+  }
+  const std::string stored = j["config_hash"].get<std::string>();
   if (stored != hash) {
     throw aos::InputError(manifest.string() + ": field 'config_hash': " + stored + ", but " + config_path +
                           " hashes to " + hash + " (the expert must use the benchmark's own config)");
