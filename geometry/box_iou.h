@@ -12,8 +12,9 @@
 //  - box_iou_fast: double precision for hot paths. Yaw-only pairs: footprint clip times
 //    height overlap. Otherwise each face polygon is the other box's cross-section by the
 //    face plane clipped to the face square, heights taken from a corner of A (three faces
-//    drop out); a 1e-12 relative coplanarity tolerance. Agrees with exact to 1e-9 and
-//    always returns an IoU in [0, 1].
+//    drop out); a 1e-12 relative coplanarity tolerance; in the smaller box's frame; pairs
+//    with faces within ~1e-6 of coplanar but not shared go to the exact method. Agrees
+//    with exact to 1e-9 and always returns an IoU in [0, 1] (docs/reliability.md).
 
 #include "geometry/oriented_box.h"
 

@@ -77,13 +77,21 @@ double general_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
   double c[3];
   internal::normalised_frame(a, b, m, c);
   double volume3 = 0.0;
-  if (!internal::section_volume3(m, c, volume3)) {
-    // Rounding on a near-coplanar face gave a vertex split no plane makes: clip the
-    // face squares by slabs instead, which needs no table.
-    internal::IouScratch<double> scratch;
-    double det_abs = 0.0;
-    internal::intersection_volume3<double, internal::DoubleTolerance>(m, c, scratch, det_abs);
-    volume3 = scratch.volume3;
+  switch (internal::section_volume3(m, c, volume3)) {
+    case internal::SectionStatus::kDone: break;
+    case internal::SectionStatus::kInvalidSplit: {
+      // Rounding on a near-coplanar face gave a vertex split no plane makes: clip the
+      // face squares by slabs instead, which needs no table.
+      internal::IouScratch<double> scratch;
+      double det_abs = 0.0;
+      internal::intersection_volume3<double, internal::DoubleTolerance>(m, c, scratch, det_abs);
+      volume3 = scratch.volume3;
+      break;
+    }
+    case internal::SectionStatus::kNearCoplanar:
+      // Faces within about 1e-6 of coplanar but not on each other (nearly identical
+      // boxes): no double kernel keeps 1e-9 here, so this rare case is computed exactly.
+      return box_iou_exact(a, b).intersection_volume;
   }
   // Normalised volumes: A is 8, the intersection volume3 / 3.
   return std::clamp(volume3 / 24.0, 0.0, 1.0) * a.volume();
@@ -94,9 +102,12 @@ double general_intersection_volume(const OrientedBox& a, const OrientedBox& b) {
 IouResult box_iou_fast(const OrientedBox& a, const OrientedBox& b) {
   const double volume_a = a.volume();
   const double volume_b = b.volume();
-  const double raw = is_yaw_only(a.rotation) && is_yaw_only(b.rotation)
-                         ? yaw_intersection_volume(a, b)
-                         : general_intersection_volume(a, b);
+  // The general kernel works in the frame of its first box, where the other's vertices
+  // carry the rounding; the smaller box's frame keeps that error small against the
+  // intersection (it matters for sizes apart by many orders of magnitude).
+  const double raw = is_yaw_only(a.rotation) && is_yaw_only(b.rotation) ? yaw_intersection_volume(a, b)
+                     : volume_b < volume_a                                ? general_intersection_volume(b, a)
+                                                                          : general_intersection_volume(a, b);
   const double intersection = std::clamp(raw, 0.0, std::min(volume_a, volume_b));
   IouResult result;
   result.intersection_volume = intersection;

@@ -366,5 +366,32 @@ TEST(BoxIouFast, NeverLeavesTheUnitIntervalOnNearDegeneratePairs) {
   }
 }
 
+// Found by tests/bench/iou_adversarial: B turned by 1e-11 .. 1e-7 rad against A leaves
+// faces nearly coplanar but not shared, where the double cross-sections are
+// ill-conditioned (errors up to 3.5e-5 before such pairs went to the exact method).
+TEST(BoxIouFast, NearlyCoplanarTurnedFacesAgreeWithExact) {
+  const OrientedBox a = box_from_quaternion({0.1, -0.2, 0.3}, {1.3, 0.7, 1.9}, {0.9, 0.2, -0.3, 0.25});
+  for (const double angle : {1e-11, 1e-10, 1e-9, 1e-8, 1e-7}) {
+    OrientedBox b = a;
+    b.rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, 0.5, 0.8).normalized()).toRotationMatrix() * a.rotation;
+    b.center += Eigen::Vector3d(1.0, -2.0, 0.5) * angle;
+    EXPECT_NEAR(box_iou_fast(a, b).iou, box_iou_exact(a, b).iou, 1e-9) << "angle " << angle;
+  }
+}
+
+// Also from the adversarial run: a 1.1 um sheet against a 1.4 m box, IoU ~7e-8, off by
+// 9e-9 when computed in the sheet's frame; the smaller box's frame keeps it to 1e-9.
+TEST(BoxIouFast, SizesManyOrdersApartAgreeWithExact) {
+  const OrientedBox sheet = box_from_quaternion({0, 0, 0}, {0.0019634069796059016, 1458.3547812554095, 1.1002804613195837e-06},
+                                                {0.74273616560878508, 0, -0.66958419059649199, 0});
+  const OrientedBox block =
+      box_from_quaternion({-0.00022075280344012468, 411.43999345998122, -2.5527826418233803e-07},
+                          {6.4292091699487725e-05, 0.0065789066531597518, 1.4306498837218415},
+                          {0.55011212279780319, 0.56760575430105442, -0.096252680388004885, 0.60492626125284898});
+  const double exact = box_iou_exact(sheet, block).iou;
+  EXPECT_NEAR(box_iou_fast(sheet, block).iou, exact, 1e-9);
+  EXPECT_NEAR(box_iou_fast(block, sheet).iou, exact, 1e-9);
+}
+
 }  // namespace
 }  // namespace aos::geometry

@@ -102,7 +102,7 @@ double section_volume3_of(const OrientedBox& a, const OrientedBox& b) {
   double m[3][3], c[3];
   normalised_frame(a, b, m, c);
   double volume3 = -1.0;
-  EXPECT_TRUE(section_volume3(m, c, volume3));
+  EXPECT_EQ(section_volume3(m, c, volume3), SectionStatus::kDone);
   return volume3;
 }
 
@@ -135,7 +135,7 @@ TEST(BoxSectionVolume, AgreesWithTheSlabKernelOnRandomAndDegeneratePairs) {
     double m[3][3], c[3];
     normalised_frame(a, b, m, c);
     double volume3 = -1.0;
-    ASSERT_TRUE(section_volume3(m, c, volume3)) << "pair " << i;
+    ASSERT_EQ(section_volume3(m, c, volume3), SectionStatus::kDone) << "pair " << i;
     const double reference = slab_volume3(m, c);
     worst = std::max(worst, std::abs(volume3 - reference));
     ASSERT_NEAR(volume3, reference, 1e-11) << "pair " << i;  // volumes of order 24

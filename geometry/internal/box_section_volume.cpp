@@ -119,11 +119,10 @@ struct FacePolygon {
 
 // Cross-section of the parallelepiped with vertices `p` by the plane coordinate[k] = s,
 // in coordinates (k + 1, k + 2) mod 3; `outside` = vertices with s * p[v][k] > 1.
-// Returns false for a split no plane makes.
-[[gnu::always_inline]] inline bool cross_section(const double (&p)[8][3], int k, double s,
-                                                 unsigned outside, FacePolygon& polygon) {
+[[gnu::always_inline]] inline SectionStatus cross_section(const double (&p)[8][3], int k, double s,
+                                                          unsigned outside, FacePolygon& polygon) {
   const SectionEdges& edges = kSectionTable[outside];
-  if (!edges.valid) return false;
+  if (!edges.valid) return SectionStatus::kInvalidSplit;
   const int i = (k + 1) % 3, j = (k + 2) % 3;
   polygon.start();
   for (int e = 0; e < edges.count; ++e) {
@@ -131,10 +130,11 @@ struct FacePolygon {
     const double* out = p[edges.outside[e]];
     const double d_in = s * in[k] - 1.0;    // <= 0
     const double d_out = s * out[k] - 1.0;  // > 0
+    if (d_out - d_in <= 2.0 * kNearCoplanarBand) return SectionStatus::kNearCoplanar;
     const double t = d_in / (d_in - d_out);
     polygon.add(in[i] + t * (out[i] - in[i]), in[j] + t * (out[j] - in[j]));
   }
-  return true;
+  return SectionStatus::kDone;
 }
 
 // Vertices of B's face (g, side) in coordinates (k + 1, k + 2) mod 3, in cyclic order.
@@ -185,7 +185,7 @@ void normalised_frame(const OrientedBox& a, const OrientedBox& b, double (&m)[3]
   }
 }
 
-bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3) {
+SectionStatus section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3) {
   // B's vertices in A's frame; A = [-1,1]^3.
   double b_in_a[8][3];
   for (int v = 0; v < 8; ++v) {
@@ -197,13 +197,13 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
   const PlaneMasks b_masks = plane_masks(b_in_a);
   if (b_masks.separated()) {
     volume3 = 0.0;
-    return true;
+    return SectionStatus::kDone;
   }
   FacePlanes<double> planes;
   face_planes(m, c, planes);
   if (b_masks.none_beyond()) {  // B inside A: 3 * 8 det
     volume3 = 24.0 * planes.det;
-    return true;
+    return SectionStatus::kDone;
   }
   // A's vertices in B's normalised frame: y_g = (N_g . x - N_g . c) / det.
   const double inv_det = 1.0 / planes.det;
@@ -218,11 +218,11 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
   const PlaneMasks a_masks = plane_masks(a_in_b);
   if (a_masks.separated()) {
     volume3 = 0.0;
-    return true;
+    return SectionStatus::kDone;
   }
   if (a_masks.none_beyond()) {  // A inside B: 3 * 8
     volume3 = 24.0;
-    return true;
+    return SectionStatus::kDone;
   }
 
   SharedPlanes shared;
@@ -238,7 +238,7 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
         if (s == 0) continue;
         if (!shared.same_normal[g][ti]) {
           volume3 = 0.0;
-          return true;
+          return SectionStatus::kDone;
         }
         shared_face[k][s > 0 ? 1 : 0] = 2 * g + ti;
       }
@@ -264,7 +264,9 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
     } else {
       const unsigned outside = side == 1 ? b_masks.above[k] : b_masks.below[k];
       if (outside == 0u) continue;  // B does not reach this plane
-      if (!cross_section(b_in_a, k, s, outside, polygon)) return false;
+      if (const SectionStatus status = cross_section(b_in_a, k, s, outside, polygon); status != SectionStatus::kDone) {
+        return status;
+      }
     }
     sum += 2.0 * area_within_square(polygon, scratch);
   }
@@ -279,12 +281,14 @@ bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volu
       const unsigned outside = side == 1 ? a_masks.above[g] : a_masks.below[g];
       if (outside == 0u) continue;  // A does not reach this plane
       const double t = side == 1 ? 1.0 : -1.0;
-      if (!cross_section(a_in_b, g, t, outside, polygon)) return false;
+      if (const SectionStatus status = cross_section(a_in_b, g, t, outside, polygon); status != SectionStatus::kDone) {
+        return status;
+      }
       sum += area_within_square(polygon, scratch) * (planes.det + t * n_dot_offset);
     }
   }
   volume3 = sum;
-  return true;
+  return SectionStatus::kDone;
 }
 
 }  // namespace aos::geometry::internal

@@ -21,10 +21,21 @@ namespace aos::geometry::internal {
 void normalised_frame(const OrientedBox& a, const OrientedBox& b, double (&m)[3][3],
                       double (&c)[3]);
 
+enum class SectionStatus {
+  kDone,          ///< volume3 is set.
+  kInvalidSplit,  ///< Rounding on a near-coplanar face gave a vertex split no plane makes.
+  kNearCoplanar,  ///< A face plane cuts an edge of the other box whose two ends both lie
+                  ///< within kNearCoplanarBand of it: the crossing point is ill-conditioned
+                  ///< and the two boxes' face terms no longer cancel to 1e-9.
+};
+
+/// Ends of a cut edge closer than this to the cutting plane (in the normalised frame,
+/// where the planes are at +-1) make the cross-section ill-conditioned.
+inline constexpr double kNearCoplanarBand = 1e-6;
+
 /// Input: B = {c + M u : u in [-1,1]^3} in the normalised frame of A = [-1,1]^3, M
-/// invertible (m[row][col]). Sets volume3 = 3 vol(A ∩ B) in that frame and returns true;
-/// returns false, leaving volume3 unset, when rounding on a near-coplanar face produced a
-/// vertex split no plane can make (the caller then uses the slab-clipping kernel).
-bool section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3);
+/// invertible (m[row][col]). On kDone sets volume3 = 3 vol(A ∩ B) in that frame; otherwise
+/// leaves it unset and the caller uses another kernel.
+SectionStatus section_volume3(const double (&m)[3][3], const double (&c)[3], double& volume3);
 
 }  // namespace aos::geometry::internal
