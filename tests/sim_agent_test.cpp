@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/sim/agent.h"
 #include "src/sim/scene.h"
@@ -107,6 +108,34 @@ TEST(Actions, TenThousandRandomStepsInEveryRoomStayFree) {
     }
     EXPECT_GT(moves, 5000) << "room " << room;
   }
+}
+
+// The flag texts of aos_sim (found by tests/fuzz/fuzz_agent_text: a newline in the text
+// made the error two lines).
+TEST(FlagText, PosesAndActionListsParseOrGiveOneLine) {
+  const AgentPose p = parse_pose_text(" 2.5,3 ,1e1,-30", "--start");
+  EXPECT_EQ(p.x, 2.5);
+  EXPECT_EQ(p.z, 3.0);
+  EXPECT_EQ(p.yaw_deg, 10.0);
+  EXPECT_EQ(p.horizon_deg, -30);
+  EXPECT_EQ(parse_action_list("MoveAhead,LookDown", "--actions"),
+            (std::vector<Action>{Action::kMoveAhead, Action::kLookDown}));
+  EXPECT_TRUE(parse_action_list("", "--actions").empty());
+  auto error_of = [](auto&& parse) -> std::string {
+    try {
+      parse();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "<no error>";
+  };
+  for (const char* bad : {"1,2,3", "1,2,3,4,5", "nan,0,0,0", "1,2,inf,0", "1,2,3,0.5", "1,2,3,0x", "1e999,0,0,0"}) {
+    EXPECT_EQ(error_of([&] { parse_pose_text(bad, "--start"); }).rfind("--start: ", 0), 0u) << bad;
+  }
+  const std::string message = error_of([] { parse_action_list("MoveAhead,Move\nAhead\x01", "--actions"); });
+  EXPECT_EQ(message, "--actions: unknown action 'Move\\nAhead\\x01' (MoveAhead, MoveBack, MoveLeft, MoveRight, "
+                     "RotateLeft, RotateRight, LookUp, LookDown)");
+  EXPECT_EQ(one_line(std::string(5000, 'a')).size(), 4096u + 3u);
 }
 
 }  // namespace

@@ -29,6 +29,8 @@ void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<co
 
 }  // namespace
 
+std::uint64_t fnv1a_64(std::string_view bytes) { return fnv1a(bytes.data(), bytes.size()); }
+
 const std::vector<float>& FloatArrayFile::array(const std::string& name, const std::string& source) const {
   for (const auto& [n, values] : arrays) {
     if (n == name) return values;
@@ -53,8 +55,10 @@ void write_float_array_file(const std::filesystem::path& path, const std::string
 }
 
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic) {
-  const std::string source = path.string();
-  const std::string bytes = read_text_file(path);
+  return parse_float_array_file(read_text_file(path), path.string(), magic);
+}
+
+FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string& source, const std::string& magic) {
   auto fail = [&](const std::string& problem) -> void { throw InputError(source + ": " + problem); };
   if (bytes.size() < 8 + 8 + 8) fail("too short to be a planner file (" + std::to_string(bytes.size()) + " bytes)");
   if (bytes.compare(0, 8, magic) != 0) {
@@ -86,7 +90,7 @@ FloatArrayFile read_float_array_file(const std::filesystem::path& path, const st
     const std::uint64_t count = a["count"].get<std::uint64_t>();
     if (count > (end - offset) / sizeof(float)) fail("array '" + a["name"].get<std::string>() + "' exceeds the file");
     std::vector<float> values(count);
-    std::memcpy(values.data(), bytes.data() + offset, count * sizeof(float));
+    if (count > 0) std::memcpy(values.data(), bytes.data() + offset, count * sizeof(float));
     offset += count * sizeof(float);
     for (const float v : values) {
       if (!std::isfinite(v)) fail("array '" + a["name"].get<std::string>() + "' holds a non-finite value");
@@ -185,8 +189,12 @@ PlannerModel planner_model_from(const FloatArrayFile& f, const nlohmann::json& h
 }
 
 PlannerModel load_planner_model(const std::filesystem::path& path) {
-  const FloatArrayFile f = read_float_array_file(path, "AOSPLNR1");
-  return planner_model_from(f, f.header, path.string());
+  return parse_planner_model(read_text_file(path), path.string());
+}
+
+PlannerModel parse_planner_model(std::string_view bytes, const std::string& source) {
+  const FloatArrayFile f = parse_float_array_file(bytes, source, "AOSPLNR1");
+  return planner_model_from(f, f.header, source);
 }
 
 std::string file_hash(const std::filesystem::path& path) { return benchmark::hash_hex(read_text_file(path)); }

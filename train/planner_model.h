@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -34,6 +35,10 @@ void write_float_array_file(const std::filesystem::path& path, const std::string
 /// @throws InputError "PATH: problem" for a missing file, a wrong magic, a truncated or
 /// corrupted file (checksum), or a malformed header.
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic);
+/// The same on a file's bytes; `source` names it in messages.
+FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string& source, const std::string& magic);
+/// FNV-1a 64 of bytes (the containers' checksum).
+std::uint64_t fnv1a_64(std::string_view bytes);
 
 /// A trained planner: its shape, provenance and parameters.
 struct PlannerModel {
@@ -62,6 +67,7 @@ void save_planner_model(const std::filesystem::path& path, const PlannerModel& m
 /// Checks the format version, the encoder version and that the parameter count matches
 /// the shape. @throws InputError "PATH: problem".
 PlannerModel load_planner_model(const std::filesystem::path& path);
+PlannerModel parse_planner_model(std::string_view bytes, const std::string& source);
 
 /// FNV-1a 64 of a file's bytes, as 16 hex digits. @throws InputError if unreadable.
 std::string file_hash(const std::filesystem::path& path);

@@ -278,4 +278,28 @@ std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sampl
   return j.dump(1) + "\n";
 }
 
+Manifest parse_manifest(const std::string& text, const std::string& source) {
+  const Json j = Json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw InputError(source + ": not valid JSON");
+  if (!j.is_object()) throw InputError(source + ": not a JSON object");
+  Manifest m;
+  auto field = [&](const char* key) -> const Json& {
+    if (!j.contains(key)) throw InputError(source + ": field '" + key + "': missing");
+    return j[key];
+  };
+  const Json& version = field("format_version");
+  if (!version.is_number_integer()) throw InputError(source + ": field 'format_version': not an integer");
+  if (version.get<std::int64_t>() != 1) {
+    throw InputError(source + ": field 'format_version': " + version.dump() + " (this build reads version 1)");
+  }
+  m.format_version = 1;
+  const Json& hash = field("config_hash");
+  if (!hash.is_string()) throw InputError(source + ": field 'config_hash': not a string");
+  m.config_hash = hash.get<std::string>();
+  const Json& count = field("samples");
+  if (!count.is_number_unsigned()) throw InputError(source + ": field 'samples': not a count");
+  m.samples = count.get<std::int64_t>();
+  return m;
+}
+
 }  // namespace aos::benchmark

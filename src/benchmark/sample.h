@@ -71,4 +71,13 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
 /// manifest.json: counts per split, category and difficulty, config hash, format version.
 std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sample>& samples);
 
+/// What a reader needs of manifest.json (the rest is for people).
+struct Manifest {
+  int format_version = 0;
+  std::string config_hash;  ///< hash_hex of the generating config's canonical text.
+  std::int64_t samples = 0;
+};
+/// @throws InputError "SOURCE: field 'x': problem" (or "SOURCE: not valid JSON").
+Manifest parse_manifest(const std::string& text, const std::string& source);
+
 }  // namespace aos::benchmark

@@ -85,6 +85,9 @@ int main(int argc, char** argv) {
       if (s.split == split) samples.push_back(s);
     }
     if (samples.empty()) throw aos::InputError(benchmark_dir + "/samples.jsonl: no samples in split '" + split + "'");
+    // Before the run: an output that cannot be written fails now, not after it.
+    if (!report.empty()) aos::check_output_writable(report);
+    if (!episodes.empty()) aos::check_output_writable(episodes);
     const auto t0 = std::chrono::steady_clock::now();
     const auto records = aos::benchmark::run_samples(samples, options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

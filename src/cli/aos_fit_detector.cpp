@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
     aos::train::DetectorFitOptions options;
     options.threads = threads;
     options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
+    aos::check_output_writable(out);  // before the fit, not after it
     options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
     const auto t0 = std::chrono::steady_clock::now();
     aos::detect::DetectorModel model = aos::train::fit_detector(train, config, options);

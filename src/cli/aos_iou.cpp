@@ -53,6 +53,7 @@ int run(const Flags& flags) {
   const BoxCsvFormat format =
       flags.format == "corners" ? BoxCsvFormat::kCorners : BoxCsvFormat::kBoxes;
   const BoxPairTable table = read_box_pairs_csv(flags.pairs, format);
+  if (!flags.out.empty()) aos::check_output_writable(flags.out);
   std::vector<IouResult> results;
   results.reserve(table.rows.size());
   double worst = 0.0;

@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
                    rate > 0 ? (total - done) / rate : 0.0);
       if (done == total) std::fprintf(stderr, "\n");
     };
+    aos::create_output_folder(out);  // before the long run: a bad --out fails at once
     const auto samples = aos::benchmark::generate_samples(config, options);
-    std::filesystem::create_directories(out);
     std::string lines;
     for (const auto& s : samples) lines += aos::benchmark::sample_json_line(s) + "\n";
     aos::write_file_atomically(std::filesystem::path(out) / "samples.jsonl", lines);

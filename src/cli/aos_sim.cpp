@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,46 +31,6 @@ struct Flags {
   bool bench = false;
   int steps = 20000;
 };
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, sep)) parts.push_back(item);
-  return parts;
-}
-
-AgentPose parse_start(const std::string& text) {
-  const auto parts = split(text, ',');
-  if (parts.size() != 4) throw InputError("--start: expected \"x,z,yaw_deg,horizon_deg\", got '" + text + "'");
-  AgentPose pose;
-  try {
-    size_t used = 0;
-    pose.x = std::stod(parts[0], &used);
-    pose.z = std::stod(parts[1]);
-    pose.yaw_deg = std::stod(parts[2]);
-    const double h = std::stod(parts[3]);
-    pose.horizon_deg = static_cast<int>(h);
-    if (h != pose.horizon_deg) throw std::invalid_argument("horizon");
-  } catch (const std::exception&) {
-    throw InputError("--start: expected four numbers \"x,z,yaw_deg,horizon_deg\", got '" + text + "'");
-  }
-  return pose;
-}
-
-std::vector<Action> parse_actions(const std::string& text) {
-  std::vector<Action> actions;
-  if (text.empty()) return actions;
-  for (const std::string& name : split(text, ',')) {
-    const auto a = action_from_name(name);
-    if (!a) {
-      throw InputError("--actions: unknown action '" + name +
-                       "' (MoveAhead, MoveBack, MoveLeft, MoveRight, RotateLeft, RotateRight, LookUp, LookDown)");
-    }
-    actions.push_back(*a);
-  }
-  return actions;
-}
 
 EnvOptions env_options(const Flags& flags) {
   if (flags.width < 8 || flags.height < 8 || flags.width > 4096 || flags.height > 4096) {
@@ -134,7 +93,7 @@ int run_walk(Flags flags) {
   if (flags.room < 1 || flags.room > kRoomCount) {
     throw InputError("--room: must be in 1..30, got " + std::to_string(flags.room));
   }
-  const std::vector<Action> actions = parse_actions(flags.actions);
+  const std::vector<Action> actions = parse_action_list(flags.actions, "--actions");
   const EnvOptions options = env_options(flags);
   auto built = std::make_shared<const Scene>(generate_scene(SceneSpec{flags.room, flags.seed, *target}));
   std::optional<AgentPose> start;
@@ -145,12 +104,12 @@ int run_walk(Flags flags) {
     if (!best) throw InputError("--start target: no free pose sees the target");
     start = best->pose;
   } else if (!flags.start.empty()) {
-    start = parse_start(flags.start);
+    start = parse_pose_text(flags.start, "--start");
   }
   Env env(options);
   Observation o = env.reset(built, start);
   const std::filesystem::path dir(flags.out);
-  std::filesystem::create_directories(dir);
+  aos::create_output_folder(dir);
   const double camera_height = env.options().agent.camera_height_m;
   std::vector<AgentPose> path = {o.pose};
   std::string poses = pose_json_line(0, "Start", o.pose, camera_height, false, false) + "\n";

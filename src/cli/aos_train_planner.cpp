@@ -12,6 +12,7 @@
 
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
+#include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
 #include "src/detect/detector_model.h"
@@ -36,14 +37,8 @@ std::vector<aos::benchmark::Sample> split_of(const std::vector<aos::benchmark::S
 void check_manifest(const std::filesystem::path& dir, const aos::benchmark::BenchmarkConfig& config,
                     const std::string& config_path) {
   const std::filesystem::path manifest = dir / "manifest.json";
-  const std::string text = aos::read_text_file(manifest);
   const std::string hash = aos::benchmark::hash_hex(config.canonical());
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded()) throw aos::InputError(manifest.string() + ": not valid JSON");
-  if (!j.is_object() || !j.contains("config_hash") || !j["config_hash"].is_string()) {
-    throw aos::InputError(manifest.string() + ": field 'config_hash': missing");
-  }
-  const std::string stored = j["config_hash"].get<std::string>();
+  const std::string stored = aos::benchmark::parse_manifest(aos::read_text_file(manifest), manifest.string()).config_hash;
   if (stored != hash) {
     throw aos::InputError(manifest.string() + ": field 'config_hash': " + stored + ", but " + config_path +
                           " hashes to " + hash + " (the expert must use the benchmark's own config)");
@@ -120,6 +115,7 @@ int main(int argc, char** argv) {
     const auto val = split_of(all, "val", samples_path.string());
     aos::train::PlannerTrainingOptions options;
     options.out = out;
+    aos::check_output_writable(out);  // before training, not after it
     options.threads = threads;
     options.resume = resume;
     options.detector_model_hash = aos::train::file_hash(detector_path);

@@ -1,5 +1,6 @@
 #include "src/common/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,6 +12,19 @@
 
 namespace aos {
 
+namespace {
+
+// Best effort: makes the rename itself durable (a crash of the machine, not only of the
+// process, then keeps either the old or the new file).
+void sync_folder(const std::filesystem::path& folder) {
+  const int fd = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
   const std::filesystem::path temp =
       path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
@@ -18,21 +32,43 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   if (file == nullptr) {
     throw InputError(path.string() + ": cannot write: " + std::strerror(errno));
   }
+  errno = 0;
   const size_t written = std::fwrite(contents.data(), 1, contents.size(), file);
-  const bool ok = written == contents.size() && std::fflush(file) == 0 &&
-                  ::fsync(::fileno(file)) == 0;
-  const int saved_errno = errno;
-  std::fclose(file);
+  bool ok = written == contents.size() && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  int saved_errno = errno;
+  if (std::fclose(file) != 0 && ok) ok = false, saved_errno = errno;
+  std::error_code ignored;
   if (!ok) {
-    std::filesystem::remove(temp);
-    throw InputError(path.string() + ": cannot write: " + std::strerror(saved_errno));
+    std::filesystem::remove(temp, ignored);
+    throw InputError(path.string() + ": cannot write: " +
+                     (saved_errno != 0 ? std::strerror(saved_errno) : "short write"));
   }
   std::error_code error;
   std::filesystem::rename(temp, path, error);
   if (error) {
-    std::filesystem::remove(temp);
+    std::filesystem::remove(temp, ignored);
     throw InputError(path.string() + ": cannot rename temporary file: " + error.message());
   }
+  sync_folder(path.parent_path());
+}
+
+void check_output_writable(const std::filesystem::path& path) {
+  const std::filesystem::path temp =
+      path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  std::FILE* file = std::fopen(temp.c_str(), "wb");
+  if (file == nullptr) throw InputError(path.string() + ": cannot write: " + std::strerror(errno));
+  std::fclose(file);
+  std::error_code ignored;
+  std::filesystem::remove(temp, ignored);
+  if (std::filesystem::is_directory(path, ignored)) throw InputError(path.string() + ": cannot write: is a folder");
+}
+
+void create_output_folder(const std::filesystem::path& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw InputError(dir.string() + ": cannot create folder: " + error.message());
+  if (!std::filesystem::is_directory(dir, error)) throw InputError(dir.string() + ": cannot create folder: not a folder");
+  check_output_writable(dir / ".aos_write_probe");
 }
 
 }  // namespace aos

@@ -7,13 +7,20 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace aos {
 
-/// Thrown for bad user input. The message is complete and fit to print as is.
+/// `text` fit for one line of a message: control characters written as \n, \t, \xHH and
+/// anything past `max_chars` cut to "...". Messages echo what the user wrote, and that
+/// may hold newlines or binary bytes.
+std::string one_line(std::string_view text, size_t max_chars = 4096);
+
+/// Thrown for bad user input. The message is complete and fit to print as is: always one
+/// line (one_line is applied to it), so that a tool's error is exactly one line.
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& message) : std::runtime_error(message) {}
+  explicit InputError(const std::string& message) : std::runtime_error(one_line(message)) {}
 };
 
 /// Formats a double with 17 significant digits ("nan", "inf", "-inf" for non-finite

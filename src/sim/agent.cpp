@@ -1,9 +1,12 @@
 #include "src/sim/agent.h"
 
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 
 #include "geometry/camera.h"
+#include "src/common/error.h"
 
 namespace aos::sim {
 
@@ -26,6 +29,65 @@ std::optional<Action> action_from_name(std::string_view name) {
     if (kNames[i] == name) return static_cast<Action>(i);
   }
   return std::nullopt;
+}
+
+namespace {
+
+std::vector<std::string_view> split_commas(std::string_view text) {
+  std::vector<std::string_view> parts;
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = text.find(',', begin);
+    parts.push_back(text.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+    if (comma == std::string_view::npos) return parts;
+    begin = comma + 1;
+  }
+}
+
+// A whole finite decimal number (leading/trailing blanks allowed), or nullopt.
+std::optional<double> finite_number(std::string_view text) {
+  const std::string s(text);
+  const char* begin = s.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  if (end == begin || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  while (*end == ' ' || *end == '\t') ++end;
+  if (*end != '\0') return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
+AgentPose parse_pose_text(std::string_view text, const std::string& flag) {
+  const auto parts = split_commas(text);
+  std::string shown = "'";
+  shown.append(text.substr(0, 200)).append(text.size() > 200 ? "...'" : "'");
+  if (parts.size() != 4) throw InputError(flag + ": expected \"x,z,yaw_deg,horizon_deg\", got " + shown);
+  std::optional<double> v[4];
+  for (int i = 0; i < 4; ++i) {
+    v[i] = finite_number(parts[static_cast<size_t>(i)]);
+    if (!v[i]) throw InputError(flag + ": expected four finite numbers \"x,z,yaw_deg,horizon_deg\", got " + shown);
+  }
+  const double h = *v[3];
+  if (h != std::round(h) || std::abs(h) > 360.0) {
+    throw InputError(flag + ": horizon_deg must be a whole number of degrees, got " + shown);
+  }
+  return AgentPose{*v[0], *v[1], *v[2], static_cast<int>(h)};
+}
+
+std::vector<Action> parse_action_list(std::string_view text, const std::string& flag) {
+  std::vector<Action> actions;
+  if (text.empty()) return actions;
+  for (const std::string_view name : split_commas(text)) {
+    const auto a = action_from_name(name);
+    if (!a) {
+      throw InputError(flag + ": unknown action '" + std::string(name.substr(0, 60)) +
+                       "' (MoveAhead, MoveBack, MoveLeft, MoveRight, RotateLeft, RotateRight, LookUp, LookDown)");
+    }
+    actions.push_back(*a);
+  }
+  return actions;
 }
 
 ActionOutcome apply_action(const AgentPose& pose, Action action, const geometry::FreeSpace& free_space,

@@ -8,7 +8,9 @@
 // (-cos yaw, sin yaw) (the camera's +x axis).
 
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -29,6 +31,12 @@ struct AgentPose {
   double yaw_deg = 0.0;     ///< In [0, 360).
   int horizon_deg = 0;      ///< -30, 0, 30 or 60.
 };
+
+/// The text forms of aos_sim's flags (docs/formats.md): a pose "x,z,yaw_deg,horizon_deg"
+/// (finite numbers, an integer horizon) and a comma-separated action list (may be empty).
+/// `flag` names the source in the message. @throws InputError "FLAG: problem".
+AgentPose parse_pose_text(std::string_view text, const std::string& flag);
+std::vector<Action> parse_action_list(std::string_view text, const std::string& flag);
 
 struct AgentOptions {
   double step_m = 0.25;            ///< MoveAhead/Back/Left/Right.
