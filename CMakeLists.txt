@@ -13,6 +13,33 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(AOS_BUILD_TESTS "Build the GoogleTest suite and the benchmarks" ON)
+option(AOS_BUILD_FUZZERS "Build the libFuzzer harnesses (clang only; scripts/run-fuzz)" OFF)
+option(AOS_BUILD_PYTHON "Build the Python package aos (pybind11; docs/python.md)" ON)
+
+if(AOS_BUILD_PYTHON)
+  # The static libraries end up in a shared module.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Debian's interpreter (the one python3-numpy and python3-pytest belong to), not
+  # whatever python3 comes first on PATH, unless the user names one.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+endif()
+
+if(AOS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AOS_BUILD_FUZZERS needs clang++ (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every translation unit gets coverage instrumentation and both sanitizers, so that the
+  # readers' own branches guide the fuzzer; only the harnesses link libFuzzer's main.
+  # EIGEN_MALLOC_ALREADY_ALIGNED: as in scripts/run-sanitizers (Eigen and Ceres agree).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g1 -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -47,7 +74,13 @@ add_subdirectory(src/detect)
 add_subdirectory(train)
 add_subdirectory(src/cli)
 
+if(AOS_BUILD_PYTHON)
+  add_subdirectory(src/python)
+endif()
 if(AOS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(AOS_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

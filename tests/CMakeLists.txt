@@ -46,6 +46,18 @@ target_compile_definitions(cli_tests PRIVATE AOS_IOU_BINARY="$<TARGET_FILE:aos_i
 add_dependencies(cli_tests aos_iou aos_sim aos_make_benchmark aos_eval aos_fit_detector)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
+# Kills real child processes and points them at unwritable outputs (docs/reliability.md).
+add_executable(fault_tests faults_cli_test.cpp)
+target_link_libraries(fault_tests PRIVATE GTest::gtest_main aos_warnings)
+target_include_directories(fault_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(fault_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               AOS_IOU_BINARY="$<TARGET_FILE:aos_iou>"
+                                               AOS_SIM_BINARY="$<TARGET_FILE:aos_sim>"
+                                               AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"
+                                               AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>")
+add_dependencies(fault_tests aos_iou aos_sim aos_make_benchmark aos_eval)
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 add_executable(planner_tests planner_network_test.cpp planner_training_test.cpp)
 target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
 target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -77,6 +89,12 @@ set_target_properties(iou_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 add_executable(geometry_bench bench/geometry_bench.cpp)
 target_link_libraries(geometry_bench PRIVATE aos_geometry benchmark::benchmark aos_warnings)
 set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+# Adversarial IoU: ctest runs 200,000 pairs; the 10-million pass is run by hand
+# (build/bench/iou_adversarial, docs/reliability.md).
+add_executable(iou_adversarial bench/iou_adversarial.cpp)
+target_link_libraries(iou_adversarial PRIVATE aos_geometry aos_warnings)
+set_target_properties(iou_adversarial PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_test(NAME IouAdversarial.ShortPass COMMAND iou_adversarial --pairs 200000 --exact-every 200)
 add_executable(sim_bench bench/sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE aos_simulator benchmark::benchmark aos_warnings)
 set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
@@ -107,3 +125,16 @@ gtest_discover_tests(detector_training_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIM
 add_executable(detect_alloc_tests detect_alloc_test.cpp)
 target_link_libraries(detect_alloc_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
 gtest_discover_tests(detect_alloc_tests DISCOVERY_TIMEOUT 60)
+
+# The Python package's pytest suites (docs/python.md), one ctest entry per file.
+if(AOS_BUILD_PYTHON)
+  foreach(suite test_env test_iou_metrics)
+    add_test(NAME Python.${suite}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${suite}.py)
+    set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AOS_BIN_DIR=${PROJECT_BINARY_DIR}/bin;AOS_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+  # cmake --install into a scratch prefix, then import from there (no PYTHONPATH to the build).
+  add_test(NAME Python.InstallsAndImports
+           COMMAND sh -c "prefix=$(mktemp -d) && ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix $prefix >/dev/null && cd / && PYTHONPATH=$prefix/${AOS_PYTHON_INSTALL_DIR} ${Python3_EXECUTABLE} -c 'import aos, sys; assert aos.__file__.startswith(sys.argv[1]), aos.__file__; assert aos.iou([0,0,0,1,1,1,0], [0.5,0,0,1,1,1,0]) == 1/3' $prefix; status=$?; rm -rf $prefix; exit $status")
+endif()

@@ -1,0 +1,249 @@
+"""AOS from Python: the simulator as a Gymnasium-style environment, the benchmark's
+samples, the exact 3D IoU, the paper's metrics and the shipped learned agent.
+
+See docs/python.md. The heavy lifting is C++ (aos._core); frames are NumPy views of the
+simulator's own buffers, and the GIL is released while a scene is built or a frame rendered.
+"""
+
+import os
+
+import numpy as np
+
+from . import _core
+from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners
+
+__all__ = ["ACTIONS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample", "box_corners",
+           "iou", "metrics", "spaces"]
+
+SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
+
+
+def iou(box_a, box_b, method="exact"):
+    """IoU of two boxes, or of N pairs (one box against many broadcasts).
+
+    A box is 7 floats (cx, cy, cz, sx, sy, sz, yaw: metres, radians about +y), 10 floats
+    (centre, size, quaternion w, x, y, z) or 8 x 3 corners in pytorch3d's order; a batch
+    stacks them: (N, 7), (N, 10) or (N, 8, 3). method: "exact" (the default, every value
+    the exact IoU rounded once) or "fast" (double precision, 1e-9 of exact). Returns a
+    float for one pair, else an (N,) array.
+    """
+    return _core.iou(box_a, box_b, method)
+
+
+def metrics(episodes, budgets=(10, 30)):
+    """The paper's metrics of an episode log, as `aos_iou --episodes` computes them.
+
+    episodes: a path to a log written by `aos_eval --episodes`, or its text. Every IoU is
+    rescored exactly first. Returns {T: {"all"|"easy"|"moderate"|"hard": {"episodes",
+    "R", "MIoU", "MEL", "SPL", "stop_error_rate", and "<name>_ci" 95% intervals}}} with
+    R, MIoU, SPL and the stop error rate in percent.
+    """
+    if isinstance(episodes, (str, os.PathLike)) and os.path.exists(episodes):
+        path = os.fspath(episodes)
+        with open(path) as f:
+            return _core.metrics_of_log(f.read(), path, list(budgets))
+    if isinstance(episodes, os.PathLike) or (isinstance(episodes, str) and "\n" not in episodes and
+                                              not episodes.lstrip().startswith("{")):
+        raise FileNotFoundError(f"{os.fspath(episodes)}: cannot open for reading")
+    return _core.metrics_of_log(episodes, "episodes", list(budgets))
+
+
+class _Box:
+    """A plain stand-in for gymnasium.spaces.Box when gymnasium is not installed."""
+
+    def __init__(self, low, high, shape, dtype):
+        self.low, self.high, self.shape, self.dtype = low, high, tuple(shape), np.dtype(dtype)
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return x.shape == self.shape and x.dtype == self.dtype and bool(np.all(x >= self.low) and np.all(x <= self.high))
+
+    def __repr__(self):
+        return f"Box({self.low}, {self.high}, {self.shape}, {self.dtype})"
+
+
+class _Discrete:
+    def __init__(self, n):
+        self.n = n
+
+    def contains(self, x):
+        return isinstance(x, (int, np.integer)) and 0 <= int(x) < self.n
+
+    def sample(self, rng=None):
+        return int((rng or np.random.default_rng()).integers(self.n))
+
+    def __repr__(self):
+        return f"Discrete({self.n})"
+
+
+class _Dict(dict):
+    def contains(self, x):
+        return isinstance(x, dict) and all(k in x and (not hasattr(s, "contains") or s.contains(x[k]))
+                                           for k, s in self.items())
+
+
+class _Text:
+    def __init__(self, values):
+        self.values = tuple(values)
+
+    def contains(self, x):
+        return x in self.values
+
+    def __repr__(self):
+        return f"Text({self.values})"
+
+
+def spaces(width=300, height=300):
+    """(action_space, observation_space) in Gymnasium's terms: gymnasium.spaces objects
+    when gymnasium is installed, plain objects with the same fields and contains() if not."""
+    try:
+        import gymnasium.spaces as gs
+        box, discrete, dict_space = gs.Box, gs.Discrete, gs.Dict
+        text = lambda values: gs.Text(max_length=max(len(v) for v in values))  # noqa: E731
+    except ImportError:
+        box, discrete, dict_space, text = _Box, _Discrete, _Dict, _Text
+    inf = np.inf
+    observation = dict_space({
+        "rgb": box(0, 255, (height, width, 3), np.uint8),
+        "depth": box(0.0, inf, (height, width), np.float32),
+        "pose": box(-inf, inf, (4,), np.float64),
+        "intrinsics": box(-inf, inf, (3, 3), np.float64),
+        "camera_pose": box(-inf, inf, (4, 4), np.float64),
+        "target": text(TARGETS),
+    })
+    return discrete(len(ACTIONS)), observation
+
+
+class Env:
+    """The simulator with Gymnasium's reset/step contract (docs/python.md).
+
+    Env(width=300, height=300, hfov_deg=90, detector=None, ground_truth=False, copy=False,
+        max_steps=100, cost_weight=1e-3, benchmark=None)
+
+    - reset(room=, seed=, target=, start=None) or reset(sample=Sample or id) -> (obs, info)
+    - step(action) -> (obs, reward, terminated, truncated, info); action an index 0..7 or a
+      name ("MoveAhead", ...).
+    obs: {"rgb" (H, W, 3) uint8, "depth" (H, W) float32 metres (0 = nothing), "pose"
+    [x, z, yaw_deg, horizon_deg], "intrinsics" 3 x 3 K, "camera_pose" 4 x 4 X_WC, "target"}.
+    With copy=False (the default) rgb and depth are views of the simulator's buffers: valid
+    until the next step() or reset() of this Env, which overwrite them; copy=True returns
+    copies. info: "collided" (a refused move), "failed" (a refused look), "success" (the
+    action was done), "step"; with ground_truth=True also "instance" (H, W) uint16 ids and
+    "target_box" (7 floats), for training labels only.
+
+    Reward (paper Eq. 1-2) needs a prediction: with detector= (a callable obs -> box or
+    None, or an aos.Detector) each step scores the detector's box on the new frame:
+    r = cost_weight * (-1) + (IoU / 0.5 + 0.5 if IoU > 0.25, ending the episode), and -1
+    more when max_steps is reached (truncated). Without a detector r is the step cost alone
+    and terminated stays False; env.reward(box) scores any box at the current step.
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, width=300, height=300, hfov_deg=90.0, detector=None, ground_truth=False, copy=False,
+                 max_steps=100, cost_weight=1e-3, benchmark=None):
+        if max_steps < 1:
+            raise ValueError(f"max_steps: must be >= 1, got {max_steps}")
+        self._sim = _core.Simulator(width, height, hfov_deg)
+        self.width, self.height = width, height
+        self.ground_truth, self.copy = bool(ground_truth), bool(copy)
+        self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
+        if isinstance(detector, Detector):
+            native = detector
+            detector = lambda obs: native.detect(obs)[0]  # noqa: E731
+        if detector is not None and not callable(detector):
+            raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
+        self._detector = detector
+        self._benchmark = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
+        self.action_space, self.observation_space = spaces(width, height)
+        self._t = 0
+
+    # -- Gymnasium API ------------------------------------------------------------------
+    def reset(self, *, room=None, seed=None, target=None, start=None, sample=None, options=None):
+        if options:
+            room, seed, target = options.get("room", room), options.get("seed", seed), options.get("target", target)
+            start, sample = options.get("start", start), options.get("sample", sample)
+        if sample is not None:
+            if isinstance(sample, str):
+                if self._benchmark is None:
+                    raise ValueError("sample: an id needs Env(benchmark=DIR)")
+                sample = self._benchmark.sample(sample)
+            if room is not None or target is not None or start is not None:
+                raise ValueError("reset: give either sample= or room=/seed=/target=/start=, not both")
+            room, seed, target, start = sample.room, sample.seed, sample.target, sample.start
+        if room is None or target is None:
+            raise ValueError("reset: room= and target= are required (or sample=)")
+        seed = 0 if seed is None else seed
+        if isinstance(start, str):
+            start = _core.parse_start(start)
+        elif start is not None and not isinstance(start, AgentPose):
+            x, z, yaw, horizon = start
+            if int(horizon) != horizon:
+                raise ValueError(f"start: horizon_deg must be a whole number of degrees, got {horizon}")
+            start = AgentPose(float(x), float(z), float(yaw), int(horizon))
+        self._sim.reset(int(room), int(seed), str(target), start)
+        self._t = 0
+        return self._observation(), self._info(True, False, False)
+
+    def step(self, action):
+        if self._t >= self.max_steps:
+            raise ValueError(f"step: the episode ended at max_steps = {self.max_steps}; call reset()")
+        index = _core.action_index(action) if isinstance(action, str) else action
+        if not isinstance(index, (int, np.integer)):
+            raise ValueError(f"action: must be an index 0..7 or an action name, got {action!r}")
+        success, collided, failed = self._sim.step(int(index))
+        self._t += 1
+        obs = self._observation()
+        reward, terminated = -self.cost_weight, False
+        if self._detector is not None:
+            box = self._detector(obs)
+            reward, terminated = self._score(box)
+        truncated = not terminated and self._t >= self.max_steps
+        if truncated and self._detector is not None:
+            reward -= 1.0
+        info = self._info(success, collided, failed)
+        return obs, float(reward), bool(terminated), bool(truncated), info
+
+    def reward(self, predicted_box):
+        """Paper Eq. (1)-(2) for a box predicted at the current step (None: nothing found):
+        -cost_weight, plus IoU / 0.5 + 0.5 if IoU > 0.25, plus -1 at max_steps otherwise."""
+        r, found = self._score(predicted_box)
+        if not found and self._t >= self.max_steps:
+            r -= 1.0
+        return r
+
+    def render(self):
+        return np.array(self._sim.rgb())
+
+    def close(self):
+        pass
+
+    # -- helpers ------------------------------------------------------------------------
+    @property
+    def steps(self):
+        return self._t
+
+    def _score(self, box):
+        if box is None:
+            return -self.cost_weight, False
+        value = _core.iou(box, self._sim.target_box_array(), "fast")
+        if value > SUCCESS_IOU:
+            return -self.cost_weight + value / 0.5 + 0.5, True
+        return -self.cost_weight, False
+
+    def _observation(self):
+        rgb, depth = self._sim.rgb(), self._sim.depth()
+        if self.copy:
+            rgb, depth = rgb.copy(), depth.copy()
+        p = self._sim.pose()
+        return {"rgb": rgb, "depth": depth, "pose": np.array([p.x, p.z, p.yaw_deg, float(p.horizon_deg)]),
+                "intrinsics": self._sim.intrinsics(), "camera_pose": self._sim.camera_pose(),
+                "target": self._sim.target()}
+
+    def _info(self, success, collided, failed):
+        info = {"success": bool(success), "collided": bool(collided), "failed": bool(failed), "step": self._t}
+        if self.ground_truth:
+            instance = self._sim.instance()
+            info["instance"] = instance.copy() if self.copy else instance
+            info["target_box"] = self._sim.target_box_array()
+        return info
