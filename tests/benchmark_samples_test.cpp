@@ -46,6 +46,9 @@ TEST(BenchmarkConfig, ErrorsNameTheKey) {
   EXPECT_EQ(config_error("splits: {test: {rooms: [26, 31]}}\n"),
             "bench.yaml: key 'splits.test': rooms must satisfy 1 <= first <= last <= 30, got [26, 31]");
   EXPECT_EQ(config_error("seed: [1\n").rfind("bench.yaml:", 0), 0u);
+  // Found by tests/fuzz/fuzz_configs: a key that is a list threw yaml-cpp's own exception.
+  EXPECT_EQ(config_error("oracle: {[1, 2]: 3}\n"), "bench.yaml: key 'oracle': a key that is not a name (a list or a mapping)");
+  EXPECT_EQ(config_error("? {a: 1}\n: 2\n"), "bench.yaml: key '': a key that is not a name (a list or a mapping)");
 }
 
 TEST(BenchmarkSamples, SubsetIsDeterministicWhateverTheThreadCount) {

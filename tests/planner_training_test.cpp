@@ -134,6 +134,8 @@ TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {envz: 3}\n", "p.yaml"); }),
             "p.yaml: key 'a2c.envz': unknown key");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {[1]: 3}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c': a key that is not a name (a list or a mapping)");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {gamma: 1.5}\n", "p.yaml"); }),
             "p.yaml: key 'a2c.gamma': must be in [0, 1], got 1.5");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {envs: 16, chunks: 3}\n", "p.yaml"); }),

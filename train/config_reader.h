@@ -43,6 +43,7 @@ class ConfigReader {
            const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& on) const {
     if (!node.IsMap()) fail(path.empty() ? "(top level)" : path, "expected a mapping");
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) fail(path.empty() ? "(top level)" : path, "a key that is not a name (a list or a mapping)");
       const std::string key = kv.first.as<std::string>();
       const std::string full = path.empty() ? key : path + "." + key;
       const auto it = on.find(key);

@@ -19,6 +19,9 @@ void for_each_key(const YAML::Node& node, const std::string& path, const std::st
                   const std::set<std::string>& known, F&& on_key) {
   if (!node.IsMap()) throw InputError(source + ": key '" + path + "': expected a mapping");
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) {
+      throw InputError(source + ": key '" + path + "': a key that is not a name (a list or a mapping)");
+    }
     const std::string key = kv.first.as<std::string>();
     const std::string full = path.empty() ? key : path + "." + key;
     if (!known.count(key)) throw InputError(source + ": key '" + full + "': unknown key");
