@@ -21,15 +21,27 @@ void require_finite(double value, const std::string& field) {
   }
 }
 
+// Beyond this the volumes overflow in double (found by fuzz_box_pairs_csv: a corner at
+// 2e160 m made an infinite size).
+void require_within_limit(double value, const std::string& field) {
+  if (!(std::abs(value) <= kMaxBoxCoordinate)) {
+    throw InputError(field + " must be within +-" + format_short(kMaxBoxCoordinate) + " m, got " + format_short(value));
+  }
+}
+
 void check_center_and_size(const Eigen::Vector3d& center, const Eigen::Vector3d& size) {
   static const char* kAxis[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) require_finite(center[i], std::string("center.") + kAxis[i]);
+  for (int i = 0; i < 3; ++i) {
+    require_finite(center[i], std::string("center.") + kAxis[i]);
+    require_within_limit(center[i], std::string("center.") + kAxis[i]);
+  }
   for (int i = 0; i < 3; ++i) {
     const std::string field = std::string("size.") + kAxis[i];
     require_finite(size[i], field);
     if (!(size[i] > 0.0)) {
       throw InputError(field + " must be > 0, got " + format_short(size[i]));
     }
+    require_within_limit(size[i], field);
   }
 }
 
@@ -107,6 +119,7 @@ OrientedBox box_from_corners(const std::array<Eigen::Vector3d, 8>& corners) {
   for (int k = 0; k < 8; ++k) {
     for (int i = 0; i < 3; ++i) {
       require_finite(corners[k][i], "corner " + std::to_string(k));
+      require_within_limit(corners[k][i], "corner " + std::to_string(k));
       largest_coordinate = std::max(largest_coordinate, std::abs(corners[k][i]));
     }
   }
@@ -154,6 +167,8 @@ OrientedBox box_from_corners(const std::array<Eigen::Vector3d, 8>& corners) {
                      " m from the best-fit box (tolerance " + format_short(tolerance) +
                      " m)");
   }
+  check_center_and_size(center, size);
+  check_rotation(rotation);
   return OrientedBox{center, size, rotation};
 }
 

@@ -26,12 +26,16 @@ struct OrientedBox {
   std::array<Eigen::Vector3d, 8> corners() const;
 };
 
+/// Largest |coordinate| and size accepted, metres: the volumes stay finite in double.
+inline constexpr double kMaxBoxCoordinate = 1e9;
+
 /// R_y(yaw) for a yaw in radians.
 Eigen::Matrix3d yaw_rotation(double yaw_rad);
 
 /// A box rotated by `yaw_rad` about +y.
-/// @throws InputError if a value is not finite or a size is <= 0; the message names the
-///         field ("center.x", "size.z", "yaw") and the value.
+/// @throws InputError if a value is not finite, a size is <= 0 or a centre coordinate or
+///         size exceeds kMaxBoxCoordinate; the message names the field ("center.x",
+///         "size.z", "yaw") and the value.
 OrientedBox box_from_yaw(const Eigen::Vector3d& center, const Eigen::Vector3d& size,
                          double yaw_rad);
 

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "geometry/box_iou.h"
 #include "geometry/oriented_box.h"
 #include "src/common/error.h"
 
@@ -117,6 +118,19 @@ TEST(OrientedBox, BadInputMessagesNameFieldAndValue) {
   OrientedBox bad;
   bad.size.x() = -2;
   EXPECT_EQ(error_of([&] { validate_box(bad, "box a"); }), "box a: size.x must be > 0, got -2");
+}
+
+// Found by tests/fuzz/fuzz_box_pairs_csv: a corner at 2e160 m gave an infinite size (its
+// edge lengths overflowed), and the exact IoU then aborted inside GMP.
+TEST(OrientedBox, CoordinatesAndSizesBeyondTheLimitAreRejected) {
+  EXPECT_EQ(error_of([] { box_from_yaw({0, 0, 0}, {1, 1e300, 1}, 0); }), "size.y must be within +-1e+09 m, got 1e+300");
+  EXPECT_EQ(error_of([] { box_from_yaw({0, -2e9, 0}, {1, 1, 1}, 0); }), "center.y must be within +-1e+09 m, got -2e+09");
+  std::array<Eigen::Vector3d, 8> corners = box_from_yaw({0, 0, 0}, {1, 2, 3}, 0.3).corners();
+  corners[4].x() = 1.98e160;
+  EXPECT_EQ(error_of([&] { box_from_corners(corners); }), "corner 4 must be within +-1e+09 m, got 1.98e+160");
+  const OrientedBox far = box_from_yaw({1e9, 0, 0}, {1e9, 1e9, 1e9}, 0.0);  // the limit itself is fine
+  EXPECT_EQ(box_iou_exact(far, far).iou, 1.0);
+  EXPECT_EQ(box_iou_fast(far, far).iou, 1.0);
 }
 
 }  // namespace
