@@ -165,6 +165,16 @@ TEST(BenchmarkSamples, RoundTripAndErrors) {
   std::string bad = line;
   bad.replace(bad.find("\"target\":\""), 10, "\"target\":\"Sofa");
   EXPECT_EQ(error_of(bad).rfind("samples.jsonl:1: unknown target 'Sofa", 0), 0u);
+  // Found by tests/fuzz/fuzz_samples: a float where an integer belongs was converted with
+  // undefined behaviour (6.5e20 to a uint64).
+  std::string big_seed = line;
+  const size_t at = big_seed.find("\"seed\":") + 7;
+  big_seed.replace(at, big_seed.find(',', at) - at, "6.5e20");
+  EXPECT_EQ(error_of(big_seed), "samples.jsonl:1: field 'seed': not an integer");
+  std::string big_room = line;
+  const size_t r = big_room.find("\"room\":") + 7;
+  big_room.replace(r, big_room.find(',', r) - r, "4294967297");
+  EXPECT_EQ(error_of(big_room), "samples.jsonl:1: field 'room': 4294967297 is out of range");
 }
 
 }  // namespace

@@ -56,14 +56,14 @@ std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::s
     EpisodeRecord r;
     r.sample_id = j.at("sample_id").get<std::string>();
     r.difficulty = j.at("difficulty").get<std::string>();
-    r.oracle_length = j.at("oracle_length").get<int>();
+    r.oracle_length = internal::integer_at<int>(j, "oracle_length", where);
     r.target_box = internal::yaw_box_from_json(j.at("target_box"), where + ": target_box");
-    if (!j.at("stop_step").is_null()) r.stop_step = j.at("stop_step").get<int>();
+    if (!j.at("stop_step").is_null()) r.stop_step = internal::integer_at<int>(j, "stop_step", where);
     const auto& actions = j.at("actions");
     int index = 0;
     for (const auto& s : j.at("steps")) {
       StepRecord step;
-      step.t = s.at("t").get<int>();
+      step.t = internal::integer_at<int>(s, "t", where);
       if (!s.at("box").is_null()) {
         step.prediction = internal::yaw_box_from_json(s.at("box"), where + ": step " + std::to_string(step.t) + " box");
       }

@@ -3,8 +3,11 @@
 // (private to src/benchmark). Blank lines are skipped; a line that is not JSON, or a
 // missing or mistyped field, is an InputError "SOURCE:LINE: problem".
 
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -36,6 +39,19 @@ void for_each_json_line(std::string_view text, const std::string& source, Parse&
       throw InputError(where + ": " + e.what());
     }
   }
+}
+
+/// Field `key` of `j` as an integer of type T: a JSON integer within T's range. A float
+/// (2.5, or 6.5e20, whose conversion would be undefined) or an out-of-range integer is an
+/// InputError "WHERE: field 'key': problem" (found by tests/fuzz/fuzz_samples).
+template <typename T>
+T integer_at(const nlohmann::ordered_json& j, const char* key, const std::string& where) {
+  const auto& v = j.at(key);
+  if (!v.is_number_integer()) throw InputError(where + ": field '" + key + "': not an integer");
+  const bool fits = v.is_number_unsigned() ? std::cmp_less_equal(v.get<std::uint64_t>(), std::numeric_limits<T>::max())
+                                           : std::in_range<T>(v.get<std::int64_t>());
+  if (!fits) throw InputError(where + ": field '" + key + "': " + v.dump() + " is out of range");
+  return v.is_number_unsigned() ? static_cast<T>(v.get<std::uint64_t>()) : static_cast<T>(v.get<std::int64_t>());
 }
 
 /// {"center": [x, y, z], "size": [sx, sy, sz], "yaw": radians} (docs/formats.md).

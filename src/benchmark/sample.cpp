@@ -30,12 +30,12 @@ Json pose_json(const sim::AgentPose& p) {
   return Json{{"x", p.x}, {"z", p.z}, {"yaw_deg", p.yaw_deg}, {"horizon_deg", p.horizon_deg}};
 }
 
-sim::AgentPose pose_from(const Json& j) {
+sim::AgentPose pose_from(const Json& j, const std::string& where) {
   sim::AgentPose p;
   p.x = j.at("x").get<double>();
   p.z = j.at("z").get<double>();
   p.yaw_deg = j.at("yaw_deg").get<double>();
-  p.horizon_deg = j.at("horizon_deg").get<int>();
+  p.horizon_deg = internal::integer_at<int>(j, "horizon_deg", where + ": start");
   return p;
 }
 
@@ -88,14 +88,14 @@ std::vector<Sample> parse_samples(const std::string& text, const std::string& so
     Sample s;
     s.id = j.at("id").get<std::string>();
     s.split = j.at("split").get<std::string>();
-    s.room = j.at("room").get<int>();
+    s.room = internal::integer_at<int>(j, "room", where);
     const auto target = sim::target_category(j.at("target").get<std::string>());
     if (!target) throw InputError(where + ": unknown target '" + j.at("target").get<std::string>() + "'");
     s.target = *target;
-    s.seed = j.at("seed").get<std::uint64_t>();
-    s.start = pose_from(j.at("start"));
+    s.seed = internal::integer_at<std::uint64_t>(j, "seed", where);
+    s.start = pose_from(j.at("start"), where);
     s.difficulty = j.at("difficulty").get<std::string>();
-    s.oracle_length = j.at("oracle_length").get<int>();
+    s.oracle_length = internal::integer_at<int>(j, "oracle_length", where);
     for (const auto& a : j.at("oracle_actions")) {
       const auto action = sim::action_from_name(a.get<std::string>());
       if (!action) throw InputError(where + ": unknown action '" + a.get<std::string>() + "'");
