@@ -102,7 +102,13 @@ OrientedBox make_box(const std::vector<double>& v, size_t offset, BoxCsvLayout l
   }
   const Eigen::Vector3d center(v[offset], v[offset + 1], v[offset + 2]);
   const Eigen::Vector3d size(v[offset + 3], v[offset + 4], v[offset + 5]);
-  if (layout == BoxCsvLayout::kYaw) return box_from_yaw(center, size, v[offset + 6]);
+  if (layout == BoxCsvLayout::kYaw) {
+    try {
+      return box_from_yaw(center, size, v[offset + 6]);
+    } catch (const InputError& e) {  // beyond kMaxBoxCoordinate
+      throw InputError(where + ": columns " + names[offset] + ".." + names[offset + 6] + ": " + e.what());
+    }
+  }
   try {
     return box_from_quaternion(center, size,
                                {v[offset + 6], v[offset + 7], v[offset + 8], v[offset + 9]});

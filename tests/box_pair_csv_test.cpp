@@ -71,6 +71,8 @@ TEST(BoxPairCsv, BadInputMessages) {
             "pairs.csv:1: header must be 'ax,ay,az,asx,asy,asz,ayaw,bx,by,bz,bsx,bsy,bsz,byaw' or "
             "'ax,ay,az,asx,asy,asz,aqw,aqx,aqy,aqz,bx,by,bz,bsx,bsy,bsz,bqw,bqx,bqy,bqz'");
   EXPECT_EQ(error_of(h + "0,0,0,1,1,1,0\n"), "pairs.csv:2: expected 14 columns, got 7");
+  EXPECT_EQ(error_of(h + "0,0,0,1,1,1,0,0,0,0,1,1e44,1,0\n"),
+            "pairs.csv:2: columns bx..byaw: size.y must be within +-1e+09 m, got 1e+44");
   EXPECT_EQ(error_of(h + "0,0,0,1,abc,1,0,0,0,0,1,1,1,0\n"),
             "pairs.csv:2: column asy: not a number: 'abc'");
   EXPECT_EQ(error_of(h + "0,0,0,1,1,1,0,0,0,0,1,1,1,\n"), "pairs.csv:2: column byaw: not a number: ''");
