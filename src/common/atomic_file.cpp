@@ -23,11 +23,15 @@ void sync_folder(const std::filesystem::path& folder) {
   ::close(fd);
 }
 
+// NAME.tmp.PID beside the output (docs/formats.md).
+std::filesystem::path temporary_path(const std::filesystem::path& path) {
+  return path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+}
+
 }  // namespace
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
-  const std::filesystem::path temp =
-      path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  const std::filesystem::path temp = temporary_path(path);
   std::FILE* file = std::fopen(temp.c_str(), "wb");
   if (file == nullptr) {
     throw InputError(path.string() + ": cannot write: " + std::strerror(errno));
@@ -53,8 +57,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 }
 
 void check_output_writable(const std::filesystem::path& path) {
-  const std::filesystem::path temp =
-      path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  const std::filesystem::path temp = temporary_path(path);
   std::FILE* file = std::fopen(temp.c_str(), "wb");
   if (file == nullptr) throw InputError(path.string() + ": cannot write: " + std::strerror(errno));
   std::fclose(file);
