@@ -168,8 +168,18 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
   ASSERT_EQ(o.code, 0) << o.err;
   o = run(common() + " --init " + path("init.bin") + " --out " + path("x.bin"));
   EXPECT_EQ(o.code, 2);
-  EXPECT_EQ(o.err, "aos_train_planner: --init: the model's network shape differs from the config's (hidden, sizes or "
-                   "stop action)\n");
+  const std::string shape_error =
+      "aos_train_planner: --init: the model's network shape differs from the config's (encoder, hidden, sizes or "
+      "stop action)\n";
+  EXPECT_EQ(o.err, shape_error);
+  // ... or with the version-1 observation features (72 floats, not 104).
+  write("v1.yaml", std::string(kTinyConfig) + "encoder: 1\n");
+  o = run("--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
+          path("v1.yaml") + " --out " + path("v1.bin") + " --env-steps 0");
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = run(common() + " --init " + path("v1.bin") + " --out " + path("x.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, shape_error);
   o = run("--export-checkpoint " + path("tiny.yaml") + " --out " + path("e.bin"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_train_planner: " + path("tiny.yaml") +

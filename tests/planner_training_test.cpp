@@ -129,6 +129,7 @@ TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
   EXPECT_EQ(shipped.a2c.entropy, 0.01);
   EXPECT_EQ(shipped.a2c.value, 0.5);
   EXPECT_GE(shipped.a2c.envs, 16);
+  EXPECT_EQ(shipped.encoder, kLatestEncoderVersion);
 }
 
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
@@ -146,6 +147,10 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
             "p.yaml: key 'network.hidden': expected a integer");
   EXPECT_NE(expect_input_error([] { parse_planner_config("a2c: [1, 2\n", "p.yaml"); }).find("p.yaml:"), std::string::npos);
   EXPECT_EQ(parse_planner_config("stop_action: true\n", "p.yaml").shape().actions, 9);
+  EXPECT_EQ(parse_planner_config("encoder: 1\n", "p.yaml").shape().features, 72);
+  EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 104);
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 3\n", "p.yaml"); }),
+            "p.yaml: key 'encoder': must be in 1..2, got 3");
 }
 
 benchmark::Sample train_sample(int index) {
@@ -163,10 +168,12 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   {
     sim::Env env;
     const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
-    memory.start = o.pose;
+    memory.begin(o.pose);
     detect::ObjectDetector detector(shipped_detector());
     detector.analyse(o);
-    encode_observation(o, detector, detector.detect_in_analysed(s.target), s.target, memory, direct);
+    const auto detection = detector.detect_in_analysed(s.target);
+    memory.record(o, detection);
+    encode_observation(o, detector, detection, s.target, memory, kLatestEncoderVersion, direct);
     rgb.assign(o.rgb.begin(), o.rgb.end());
     depth.assign(o.depth.begin(), o.depth.end());
     copy = o;
@@ -176,8 +183,21 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   detect::ObjectDetector fresh(shipped_detector());
   fresh.analyse(copy);
   EncodedObservation again;
-  encode_observation(copy, fresh, fresh.detect_in_analysed(s.target), s.target, memory, again);
+  AgentMemory memory_again;
+  memory_again.begin(copy.pose);
+  const auto detection_again = fresh.detect_in_analysed(s.target);
+  memory_again.record(copy, detection_again);
+  encode_observation(copy, fresh, detection_again, s.target, memory_again, kLatestEncoderVersion, again);
   EXPECT_EQ(direct, again);
+  EXPECT_EQ(memory.map, memory_again.map);
+  // Version 1 is the first 72 features of version 2, the rest zero.
+  EncodedObservation v1;
+  encode_observation(copy, fresh, detection_again, s.target, memory_again, 1, v1);
+  EXPECT_EQ(v1.head<72>(), direct.head<72>());
+  EXPECT_EQ(v1.tail<kMaxEncoderFeatureCount - 72>().squaredNorm(), 0.0f);
+  EXPECT_EQ(encoder_feature_count(1), 72);
+  EXPECT_EQ(encoder_feature_count(2), kMaxEncoderFeatureCount);
+  EXPECT_THROW(encoder_feature_count(3), InputError);
   // Layout: one horizon, "no action yet", no displacement, probabilities and depths in range.
   EXPECT_EQ(direct.segment<4>(54).sum(), 1.0f);
   EXPECT_EQ(direct[58 + 8], 1.0f);
@@ -187,6 +207,90 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   EXPECT_LE(direct.head<22>().maxCoeff(), 1.0f);
   EXPECT_GE(direct.segment<24>(30).minCoeff(), 0.0f);
   EXPECT_LE(direct.segment<24>(30).maxCoeff(), 1.0f);
+}
+
+// The map marks what the depth frame shows: cells in front of the camera, nothing behind.
+TEST(SpatialMemory, RecordsTheFloorInViewAndNothingBehind) {
+  const benchmark::Sample s = train_sample(7);
+  sim::Env env;
+  const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  AgentMemory m;
+  m.begin(o.pose);
+  m.record(o, std::nullopt);
+  const double yaw = o.pose.yaw_deg * 3.14159265358979323846 / 180.0;
+  int floor_cells = 0;
+  constexpr int N = AgentMemory::kMapCells;
+  for (int iz = 0; iz < N; ++iz) {
+    for (int ix = 0; ix < N; ++ix) {
+      const std::uint8_t c = m.map[static_cast<size_t>(iz * N + ix)];
+      const double dx = (ix - N / 2) * AgentMemory::kCellM, dz = (iz - N / 2) * AgentMemory::kCellM;
+      const double ahead = std::sin(yaw) * dx + std::cos(yaw) * dz, right = -std::cos(yaw) * dx + std::sin(yaw) * dz;
+      // In front of the camera, up to a cell's half-diagonal.
+      if (c != 0) {
+        EXPECT_GE(ahead, -0.18) << "cell " << ix << "," << iz << " behind the camera (right " << right << ")";
+      }
+      if (c & AgentMemory::kFloor) ++floor_cells;
+    }
+  }
+  EXPECT_GT(floor_cells, 3);
+  EXPECT_EQ(m.cells_visited, 1);
+  EXPECT_EQ(m.visits[static_cast<size_t>(m.cell_of(o.pose.x, o.pose.z))], 1);
+  EXPECT_EQ(m.cell_of(o.pose.x, o.pose.z), (N / 2) * N + N / 2);
+  EXPECT_EQ(m.cell_of(o.pose.x + 0.25, o.pose.z), (N / 2) * N + N / 2 + 1);
+  EXPECT_EQ(m.cell_of(o.pose.x + 100.0, o.pose.z), -1);
+}
+
+// The map features on a hand-made memory: the half-plane ahead of a yaw-0 agent (+z) seen
+// as floor; read facing it and facing away.
+TEST(SpatialMemory, SectorFeaturesOnAKnownMap) {
+  AgentMemory m;
+  m.begin(sim::AgentPose{1.0, 2.0, 0.0, 0});
+  constexpr int N = AgentMemory::kMapCells;
+  for (int iz = N / 2 + 1; iz < N; ++iz) {
+    for (int ix = 0; ix < N; ++ix) m.map[static_cast<size_t>(iz * N + ix)] = AgentMemory::kSeen | AgentMemory::kFloor;
+  }
+  m.visits[static_cast<size_t>(m.cell_of(1.0, 2.0))] = 2;
+  m.cells_visited = 1;
+  m.target_seen = true;
+  m.target_probability = 0.7f;
+  m.target_confidence = 0.4f;
+  m.target_x = 0.0, m.target_z = 3.0;  // 1 m ahead, 1 m to the right (right is -x at yaw 0)
+
+  sim::Env env;  // only for a frame of the right size; the map features read the memory
+  const benchmark::Sample s = train_sample(7);
+  sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  detect::ObjectDetector detector(shipped_detector());
+  detector.analyse(o);
+  o.pose = sim::AgentPose{1.0, 2.0, 0.0, 0};
+  EncodedObservation x;
+  encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
+  for (int ring = 0; ring < 2; ++ring) {
+    EXPECT_EQ(x[72 + 8 * ring + 0], 1.0f);  // ahead: all seen
+    EXPECT_EQ(x[72 + 8 * ring + 1], 1.0f);
+    EXPECT_EQ(x[72 + 8 * ring + 7], 1.0f);
+    EXPECT_EQ(x[72 + 8 * ring + 3], 0.0f);  // behind: nothing
+    EXPECT_EQ(x[72 + 8 * ring + 4], 0.0f);
+    EXPECT_EQ(x[72 + 8 * ring + 5], 0.0f);
+    EXPECT_GT(x[72 + 8 * ring + 2], 0.3f);  // the sides: about half
+    EXPECT_LT(x[72 + 8 * ring + 2], 0.7f);
+  }
+  EXPECT_EQ(x[88 + 0], 1.0f);  // free ahead
+  EXPECT_EQ(x[88 + 4], 0.0f);
+  EXPECT_FLOAT_EQ(x[96], 2.0f / 8.0f);
+  EXPECT_FLOAT_EQ(x[97], 1.0f / 64.0f);
+  EXPECT_EQ(x[98], 1.0f);
+  EXPECT_FLOAT_EQ(x[99], 0.7f);
+  EXPECT_FLOAT_EQ(x[100], 0.4f);
+  EXPECT_NEAR(x[101], std::sqrt(0.5), 1e-6);  // to the right
+  EXPECT_NEAR(x[102], std::sqrt(0.5), 1e-6);  // and ahead
+  EXPECT_NEAR(x[103], std::sqrt(2.0) / 5.0, 1e-6);
+
+  o.pose.yaw_deg = 180.0;  // facing away: the seen half-plane is behind
+  encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
+  EXPECT_EQ(x[72 + 4], 1.0f);
+  EXPECT_EQ(x[72 + 0], 0.0f);
+  EXPECT_NEAR(x[101], -std::sqrt(0.5), 1e-6);  // now to the left
+  EXPECT_NEAR(x[102], -std::sqrt(0.5), 1e-6);  // and behind
 }
 
 TEST(SearchEnvironmentTest, RewardIsThePapersAlongTheOraclePath) {

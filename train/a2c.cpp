@@ -82,7 +82,7 @@ class A2c {
       c.slots.resize(static_cast<size_t>(B));
       for (int j = 0; j < B; ++j) {
         EnvSlot& s = c.slots[static_cast<size_t>(j)];
-        s.env = std::make_unique<SearchEnvironment>(detector_, config.reward, config.stop_action);
+        s.env = std::make_unique<SearchEnvironment>(detector_, config.reward, config.stop_action, config.encoder);
         const std::uint64_t env_seed = mix_seed(config.seed, static_cast<std::uint64_t>(ci * B + j) + 0xA2C0);
         s.episode_rng = Random(mix_seed(env_seed, 1));
         s.action_rng = Random(mix_seed(env_seed, 2));
@@ -432,7 +432,7 @@ PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<cons
   PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
   if (config.stop_action && !start.stop_action && start.shape.actions == 8) start = with_stop_action(start);
   if (!(start.shape == config.shape())) {
-    throw InputError("--init: the model's network shape differs from the config's (hidden, sizes or stop action)");
+    throw InputError("--init: the model's network shape differs from the config's (encoder, hidden, sizes or stop action)");
   }
   A2c a2c(config, std::move(detector), train, options);
   return a2c.run(start, val);

@@ -25,12 +25,12 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 /// step (-1: no label, e.g. at a goal).
 struct Sequence {
   int target = 0;
-  std::vector<float> features;  // steps x kEncoderFeatureCount
+  std::vector<float> features;  // steps x the encoder's feature count
   std::vector<int> labels;
   int length() const { return static_cast<int>(labels.size()); }
 };
 
-void append_step(Sequence& q, const EncodedObservation& x, int label) {
+void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int label) {
   q.features.insert(q.features.end(), x.data(), x.data() + x.size());
   q.labels.push_back(label);
 }
@@ -295,6 +295,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
       }
       optimizer.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
       completed_rounds = f.header.at("completed_rounds").get<int>();
+      const int feature_count = model.shape.features;
       const std::vector<float>& features = f.array("sequence_features", source);
       const std::vector<float>& labels = f.array("sequence_labels", source);
       const std::vector<float>& tl = f.array("sequence_target_length", source);
@@ -303,12 +304,12 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
         Sequence q;
         q.target = static_cast<int>(tl[i]);
         const size_t n = static_cast<size_t>(tl[i + 1]);
-        if (lo + n > labels.size() || fo + n * kEncoderFeatureCount > features.size()) {
+        if (lo + n > labels.size() || fo + n * static_cast<size_t>(feature_count) > features.size()) {
           throw InputError(source + ": sequence arrays are inconsistent");
         }
-        q.features.assign(features.begin() + static_cast<long>(fo), features.begin() + static_cast<long>(fo + n * kEncoderFeatureCount));
+        q.features.assign(features.begin() + static_cast<long>(fo), features.begin() + static_cast<long>(fo + n * static_cast<size_t>(feature_count)));
         for (size_t k = 0; k < n; ++k) q.labels.push_back(static_cast<int>(labels[lo + k]));
-        fo += n * kEncoderFeatureCount;
+        fo += n * static_cast<size_t>(feature_count);
         lo += n;
         data.push_back(std::move(q));
       }
@@ -357,7 +358,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
         static_cast<int>(train.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
-          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false);
+          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
           expert[static_cast<size_t>(i)] = expert_sequence(*env, train[static_cast<size_t>(i)]);
         },
         [&](int done, int total) { log("  expert " + std::to_string(done) + "/" + std::to_string(total), true); });
@@ -389,7 +390,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
         static_cast<int>(picks.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
-          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false);
+          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
           const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
           const benchmark::OracleTeacher teacher(bench, s, 60);
           results[static_cast<size_t>(i)] =

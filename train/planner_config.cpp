@@ -10,7 +10,7 @@ namespace aos::train {
 
 NetworkShape PlannerConfig::shape() const {
   NetworkShape s = network;
-  s.features = kEncoderFeatureCount;
+  s.features = encoder_feature_count(encoder);
   s.actions = stop_action ? 9 : 8;
   s.max_steps = reward.max_steps;
   return s;
@@ -20,7 +20,7 @@ std::string PlannerConfig::canonical() const {
   std::ostringstream s;
   s.precision(17);
   const NetworkShape n = shape();
-  s << "format_version=" << format_version << "\nseed=" << seed << "\nencoder=" << kEncoderVersion << "\n";
+  s << "format_version=" << format_version << "\nseed=" << seed << "\nencoder=" << encoder << "\n";
   s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
     << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions << "\n";
   s << "reward success_iou=" << reward.success_iou << " cost_weight=" << reward.cost_weight
@@ -86,6 +86,7 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
        }},
       {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
       {"stop_action", boolean(c.stop_action)},
+      {"encoder", integer(c.encoder, 1, 2)},
       {"network", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"visual", integer(c.network.visual, 1, 4096)},
                       {"word", integer(c.network.word, 1, 4096)},

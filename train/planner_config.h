@@ -8,6 +8,7 @@
 #include <string>
 
 #include "train/optimizer.h"
+#include "train/planner_encoder.h"
 #include "train/planner_network.h"
 
 namespace aos::train {
@@ -56,6 +57,7 @@ struct PretrainConfig {
 struct PlannerConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
+  int encoder = kLatestEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
   NetworkShape network;  ///< features is set from the encoder.
   bool stop_action = false;  ///< NC-CSASR: a 9th action "Stop" instead of the controller.
   RewardConfig reward;

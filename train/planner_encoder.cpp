@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "src/common/error.h"
 
@@ -16,12 +17,139 @@ constexpr double kPi = 3.14159265358979323846;
 
 float clampf(float v, float lo, float hi) { return std::min(hi, std::max(lo, v)); }
 
+// Spatial memory (version 2).
+constexpr int kSampleStride = 6;         // depth pixels sampled every 6th row and column
+constexpr float kFloorBelowM = 0.03f;    // a point lower than this is floor
+constexpr float kObstacleBelowM = 2.0f;  // ... lower than this (and not floor) an obstacle
+constexpr double kRayStepM = 0.2;        // view rays mark cells every 20 cm
+constexpr int kSectors = 8;
+constexpr int kReachCells = 16;          // 4 m around the agent
+
+// Sector of the direction (right, ahead) in the agent's frame: 0 straight ahead, clockwise.
+int sector_of(double right, double ahead) {
+  const double a = std::atan2(right, ahead) / (kPi / 4.0);
+  return (static_cast<int>(std::floor(a + 0.5)) + kSectors) % kSectors;
+}
+
+void encode_map(const sim::Observation& o, const AgentMemory& m, EncodedObservation& out) {
+  constexpr int N = AgentMemory::kMapCells;
+  const double yaw = o.pose.yaw_deg * kPi / 180.0;
+  const double sy = std::sin(yaw), cy = std::cos(yaw);
+  const int here = m.cell_of(o.pose.x, o.pose.z);
+  const int hx = here >= 0 ? here % N : -1000, hz = here >= 0 ? here / N : -1000;
+  std::array<int, 3 * kSectors> total{}, seen{}, free{};  // [ring 0 | ring 1 | ring 0 free]
+  for (int dz = -kReachCells; dz <= kReachCells; ++dz) {
+    for (int dx = -kReachCells; dx <= kReachCells; ++dx) {
+      const int ix = hx + dx, iz = hz + dz;
+      // Cell centre relative to the agent.
+      const double ox = m.start.x + (ix - N / 2) * AgentMemory::kCellM - o.pose.x;
+      const double oz = m.start.z + (iz - N / 2) * AgentMemory::kCellM - o.pose.z;
+      const double r = std::hypot(ox, oz);
+      if (r < 0.5 || r >= 4.0) continue;
+      const int s = sector_of(-cy * ox + sy * oz, sy * ox + cy * oz);
+      const int ring = r < 2.0 ? 0 : 1;
+      const bool inside = here >= 0 && ix >= 0 && ix < N && iz >= 0 && iz < N;
+      const std::uint8_t c = inside ? m.map[static_cast<size_t>(iz * N + ix)] : 0;
+      ++total[ring * kSectors + s];
+      if (c != 0) ++seen[ring * kSectors + s];
+      if (ring == 0 && (c & AgentMemory::kFloor) && !(c & AgentMemory::kObstacle)) ++free[s];
+    }
+  }
+  for (int s = 0; s < kSectors; ++s) {
+    out[72 + s] = static_cast<float>(seen[s]) / static_cast<float>(std::max(1, total[s]));
+    out[80 + s] = static_cast<float>(seen[kSectors + s]) / static_cast<float>(std::max(1, total[kSectors + s]));
+    out[88 + s] = static_cast<float>(free[s]) / static_cast<float>(std::max(1, total[s]));
+  }
+  out[96] = here >= 0 ? std::min(1.0f, static_cast<float>(m.visits[static_cast<size_t>(here)]) / 8.0f) : 0.0f;
+  out[97] = std::min(1.0f, static_cast<float>(m.cells_visited) / 64.0f);
+  if (m.target_seen) {
+    const double ox = m.target_x - o.pose.x, oz = m.target_z - o.pose.z;
+    const double right = -cy * ox + sy * oz, ahead = sy * ox + cy * oz, r = std::hypot(ox, oz);
+    out[98] = 1.0f;
+    out[99] = m.target_probability;
+    out[100] = m.target_confidence;
+    out[101] = r > 1e-9 ? static_cast<float>(right / r) : 0.0f;
+    out[102] = r > 1e-9 ? static_cast<float>(ahead / r) : 1.0f;
+    out[103] = clampf(static_cast<float>(r / kDepthScale), 0.0f, 2.0f);
+  }
+}
+
 }  // namespace
+
+int encoder_feature_count(int version) {
+  if (version == 1) return 72;
+  if (version == 2) return 104;
+  throw InputError("observation features: this build has encoder versions 1 and 2, got " + std::to_string(version));
+}
+
+void AgentMemory::begin(const sim::AgentPose& pose) {
+  *this = AgentMemory{};
+  start = pose;
+}
+
+int AgentMemory::cell_of(double x, double z) const {
+  // The start position is the centre of cell (N/2, N/2); 0.25 m moves go from centre to centre.
+  const double fx = std::floor((x - start.x) / kCellM + 0.5) + kMapCells / 2;
+  const double fz = std::floor((z - start.z) / kCellM + 0.5) + kMapCells / 2;
+  if (!(fx >= 0 && fx < kMapCells && fz >= 0 && fz < kMapCells)) return -1;
+  return static_cast<int>(fz) * kMapCells + static_cast<int>(fx);
+}
+
+void AgentMemory::record(const sim::Observation& o, const std::optional<detect::Detection>& detection) {
+  const int here = cell_of(o.pose.x, o.pose.z);
+  if (here >= 0) {
+    std::uint8_t& v = visits[static_cast<size_t>(here)];
+    if (v == 0) ++cells_visited;
+    if (v < 255) ++v;
+  }
+  const int W = o.width, H = o.height;
+  AOS_DEMAND(W > 0 && H > 0 && o.depth.size() == static_cast<size_t>(W) * static_cast<size_t>(H));
+  const double f = o.intrinsics.focal_px();
+  const Eigen::Matrix3d R = o.X_WC.linear();
+  const Eigen::Vector3d t = o.X_WC.translation();
+  for (int u = kSampleStride / 2; u < W; u += kSampleStride) {
+    const double a = (u + 0.5 - 0.5 * W) / f;
+    double farthest = 0.0, far_x = 0.0, far_z = 0.0;
+    for (int v = kSampleStride / 2; v < H; v += kSampleStride) {
+      const float depth = o.depth[static_cast<size_t>(v) * static_cast<size_t>(W) + static_cast<size_t>(u)];
+      if (!(depth > 0.0f && depth < INFINITY)) continue;
+      const double b = (v + 0.5 - 0.5 * H) / f;
+      const Eigen::Vector3d p = t + static_cast<double>(depth) * (a * R.col(0) + b * R.col(1) + R.col(2));
+      const int c = cell_of(p.x(), p.z());
+      if (c < 0) continue;
+      std::uint8_t& cell = map[static_cast<size_t>(c)];
+      cell |= kSeen;
+      if (p.y() < kFloorBelowM) {
+        cell |= kFloor;
+      } else if (p.y() < kObstacleBelowM) {
+        cell |= kObstacle;
+      }
+      const double d = std::hypot(p.x() - t.x(), p.z() - t.z());
+      if (d > farthest) farthest = d, far_x = p.x(), far_z = p.z();
+    }
+    // The column's view ray crossed everything up to its farthest point (over low
+    // obstacles too: "seen", not "free").
+    const int steps = static_cast<int>((farthest - AgentMemory::kCellM) / kRayStepM);
+    for (int k = 0; k <= steps; ++k) {
+      const double s = k * kRayStepM / farthest;
+      const int c = cell_of(t.x() + s * (far_x - t.x()), t.z() + s * (far_z - t.z()));
+      if (c >= 0) map[static_cast<size_t>(c)] |= kSeen;
+    }
+  }
+  if (detection && (!target_seen || detection->confidence > target_confidence)) {
+    target_seen = true;
+    target_probability = detection->probability;
+    target_confidence = detection->confidence;
+    target_x = detection->box.center.x();
+    target_z = detection->box.center.z();
+  }
+}
 
 void encode_observation(const sim::Observation& o, const detect::ObjectDetector& detector,
                         const std::optional<detect::Detection>& detection, sim::Category target,
-                        const AgentMemory& memory, EncodedObservation& out) {
+                        const AgentMemory& memory, int version, EncodedObservation& out) {
   out.setZero();
+  AOS_DEMAND(version == 1 || version == 2);
   const int target_class = detect::class_index(target);
   AOS_DEMAND(target_class >= 0 && target_class < 6);
   const int W = o.width, H = o.height;
@@ -87,6 +215,7 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
   const double turn = (o.pose.yaw_deg - memory.start.yaw_deg) * kPi / 180.0;
   out[70] = static_cast<float>(std::sin(turn));
   out[71] = static_cast<float>(std::cos(turn));
+  if (version >= 2) encode_map(o, memory, out);
 }
 
 }  // namespace aos::train

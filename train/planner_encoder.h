@@ -4,7 +4,7 @@
 // itself. Agent-side only: it reads the learned detector's analysis of the current RGB-D
 // frame, the depth image, the agent's own pose and its last action. No ground truth.
 //
-// Layout (kEncoderFeatureCount floats, kEncoderVersion):
+// Layout (encoder_feature_count(version) floats; version 1 is the first 72):
 //   [ 0, 16)  target evidence: max p(target) of the proposals whose image box centre lies
 //             in each cell of a 4 x 4 grid over the image (row-major, top row first)
 //   [16, 22)  max p(class) over all proposals, for each of the six categories
@@ -18,8 +18,20 @@
 //   [67]      the last action was refused (a collision or a look past the limits)
 //   [68, 72)  pose relative to the episode's start: the displacement in the current heading
 //             frame (right, ahead) / 5 m, sin and cos of the yaw change
+// Version 2 adds the spatial memory (AgentMemory's top-down map, built from the depth
+// frames seen so far and the agent's own poses), read around the agent in 8 sectors of
+// 45 deg (sector 0 straight ahead, then clockwise):
+//   [72, 88)  share of the map cells observed (floor, obstacle or crossed by a view ray),
+//             per sector, at 0.5-2 m (8) then 2-4 m (8)
+//   [88, 96)  share of the cells at 0.5-2 m whose floor was seen and no obstacle, per sector
+//   [96]      steps spent in the agent's current map cell / 8 (clamped to 1)
+//   [97]      map cells the agent has stood in / 64 (clamped to 1)
+//   [98, 104) the best target detection seen so far (highest predicted IoU): present,
+//             p(target), predicted IoU, sin and cos of its bearing from the current
+//             heading, range / 5 m (clamped to 2)
 
 #include <array>
+#include <cstdint>
 #include <optional>
 
 #include <Eigen/Core>
@@ -28,22 +40,46 @@
 
 namespace aos::train {
 
-inline constexpr int kEncoderFeatureCount = 72;
-inline constexpr int kEncoderVersion = 1;
+inline constexpr int kLatestEncoderVersion = 2;
+inline constexpr int kMaxEncoderFeatureCount = 104;
 
-/// What the agent remembers of its own motion (reset at every episode start).
+/// Feature count of an encoder version (1: 72, 2: 104). @throws InputError for others.
+int encoder_feature_count(int version);
+
+/// What the agent remembers of its own motion and of what it has seen (reset at every
+/// episode start). The map is a top-down grid anchored at the start position.
 struct AgentMemory {
+  static constexpr int kMapCells = 64;       ///< Cells a side.
+  static constexpr double kCellM = 0.25;     ///< Cell size (the move step).
+  static constexpr std::uint8_t kSeen = 1, kFloor = 2, kObstacle = 4;
+
   sim::AgentPose start;
   int last_action = -1;  ///< -1: none yet.
   bool last_refused = false;
+  std::array<std::uint8_t, kMapCells * kMapCells> map{};     ///< kSeen | kFloor | kObstacle.
+  std::array<std::uint8_t, kMapCells * kMapCells> visits{};  ///< Steps spent in each cell (<= 255).
+  int cells_visited = 0;
+  bool target_seen = false;
+  float target_probability = 0.0f, target_confidence = 0.0f;
+  double target_x = 0.0, target_z = 0.0;  ///< World position of the best detection's centre.
+
+  /// Starts an episode at `pose`: everything forgotten.
+  void begin(const sim::AgentPose& pose);
+  /// Map cell of a world position, -1 outside the map.
+  int cell_of(double x, double z) const;
+  /// Records one time step's frame (once per step; a refused action's unchanged frame is
+  /// recorded again, which only counts the step spent in the cell).
+  void record(const sim::Observation& o, const std::optional<detect::Detection>& detection);
 };
 
-using EncodedObservation = Eigen::Matrix<float, kEncoderFeatureCount, 1>;
+using EncodedObservation = Eigen::Matrix<float, kMaxEncoderFeatureCount, 1>;
 
 /// Encodes the frame `detector` has just analysed (ObjectDetector::analyse) with the
-/// target's detection `detection` (from detect_in_analysed on the same frame).
+/// target's detection `detection` (from detect_in_analysed on the same frame) into the
+/// first encoder_feature_count(version) entries of `out` (the rest are zero). Version 2
+/// reads `memory` after memory.record on this frame.
 void encode_observation(const sim::Observation& o, const detect::ObjectDetector& detector,
                         const std::optional<detect::Detection>& detection, sim::Category target,
-                        const AgentMemory& memory, EncodedObservation& out);
+                        const AgentMemory& memory, int version, EncodedObservation& out);
 
 }  // namespace aos::train

@@ -138,9 +138,9 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
     fail("format_version", "this build reads version " + std::to_string(kPlannerModelFormat) + ", got " + std::to_string(version));
   }
   m.encoder_version = static_cast<int>(integer(h, "encoder_version", "encoder_version", 0, 1000000));
-  if (m.encoder_version != kEncoderVersion) {
-    fail("encoder_version", "this build's observation features are version " + std::to_string(kEncoderVersion) +
-                                ", got " + std::to_string(m.encoder_version));
+  if (m.encoder_version != 1 && m.encoder_version != 2) {
+    fail("encoder_version", "this build's observation features are versions 1 and 2, got " +
+                                std::to_string(m.encoder_version));
   }
   if (!h.contains("network") || !h["network"].is_object()) fail("network", "missing or not an object");
   const nlohmann::json& n = h["network"];
@@ -153,8 +153,10 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
   m.shape.time = dim("time", 4096);
   m.shape.max_steps = dim("max_steps", 10000);
   m.shape.actions = dim("actions", 9);
-  if (m.shape.features != kEncoderFeatureCount) {
-    fail("network.features", "must be " + std::to_string(kEncoderFeatureCount) + ", got " + std::to_string(m.shape.features));
+  if (m.shape.features != encoder_feature_count(m.encoder_version)) {
+    fail("network.features", "must be " + std::to_string(encoder_feature_count(m.encoder_version)) +
+                                 " for encoder version " + std::to_string(m.encoder_version) + ", got " +
+                                 std::to_string(m.shape.features));
   }
   if (m.shape.targets != 6) fail("network.targets", "must be 6, got " + std::to_string(m.shape.targets));
   if (m.shape.actions != 8 && m.shape.actions != 9) fail("network.actions", "must be 8 or 9, got " + std::to_string(m.shape.actions));

@@ -41,7 +41,7 @@ void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
   rng_ = Random(mix_seed(seed, 0x91A4));
   h_.setZero();
   c_.setZero();
-  memory_ = AgentMemory{};
+  memory_.begin(sim::AgentPose{});
   decided_t_ = -1;
   detector_->forget();
 }
@@ -49,7 +49,7 @@ void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
 int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t) {
   if (decided_t_ == t) return decided_action_;
   if (t == 1) {
-    memory_.start = o.pose;
+    memory_.begin(o.pose);
   } else {
     // Every action that succeeds changes the pose, so an unchanged pose means the last
     // action was refused (what the training environment reads off the step result).
@@ -59,12 +59,14 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   last_pose_ = o.pose;
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
-  encode_observation(o, *detector_, detection, target, memory_, features_);
+  const int version = planner_->encoder_version;
+  if (version >= 2) memory_.record(o, detection);
+  encode_observation(o, *detector_, detection, target, memory_, version, features_);
   const int target_index = detect::class_index(target);
   const int time = std::min(t - 1, planner_->shape.max_steps - 1);
   const std::uint8_t reset = 0;
   network_.begin_segment(h_, c_);
-  network_.forward_step(planner_->parameters.data(), 0, features_, &target_index, &time, &reset);
+  network_.forward_step(planner_->parameters.data(), 0, features_.head(planner_->shape.features), &target_index, &time, &reset);
   h_ = network_.h(0);
   c_ = network_.c(0);
   decided_t_ = t;

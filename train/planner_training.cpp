@@ -67,7 +67,7 @@ PlannerModel with_stop_action(const PlannerModel& model, float stop_bias) {
 PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
   PlannerModel m;
   m.shape = config.shape();
-  m.encoder_version = kEncoderVersion;
+  m.encoder_version = config.encoder;
   m.stop_action = config.stop_action;
   m.config_hash = benchmark::hash_hex(config.canonical());
   m.detector_model_hash = detector_model_hash;

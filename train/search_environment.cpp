@@ -6,8 +6,12 @@
 namespace aos::train {
 
 SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward,
-                                     bool stop_action)
-    : reward_(reward), stop_action_(stop_action), detector_(std::move(detector)) {}
+                                     bool stop_action, int encoder_version)
+    : reward_(reward),
+      stop_action_(stop_action),
+      detector_(std::move(detector)),
+      encoder_version_(encoder_version),
+      feature_count_(encoder_feature_count(encoder_version)) {}
 
 void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
   // A refused action leaves the frame as it was: its analysis and detection stand, only
@@ -18,7 +22,8 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     // Ground truth for the reward only; the fast IoU agrees with the exact one to 1e-9.
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
   }
-  encode_observation(o, detector_, detection_, target_, memory_, features_);
+  if (encoder_version_ >= 2) memory_.record(o, detection_);
+  encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
 }
 
 void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene) {
@@ -28,7 +33,7 @@ void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const s
   const sim::Observation o = env_.reset(std::move(scene), start.start);
   target_ = start.scene.target;
   target_box_ = sim::EnvGroundTruth::target(env_).box;
-  memory_ = AgentMemory{env_.pose(), -1, false};
+  memory_.begin(env_.pose());
   t_ = 0;
   observe(o, false);
 }

@@ -31,15 +31,18 @@ struct SearchStep {
 class SearchEnvironment {
  public:
   /// `stop_action`: action 8 is "Stop" (NC-CSASR); otherwise a detection at IoU >
-  /// success_iou ends the episode by itself.
-  SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action);
+  /// success_iou ends the episode by itself. `encoder_version`: the observation features
+  /// (planner_encoder.h).
+  SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action,
+                    int encoder_version = kLatestEncoderVersion);
 
   /// Starts an episode (a scene built beforehand may be passed to save its generation).
   void reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene = nullptr);
   SearchStep step(int action);
 
   /// The current observation's features (valid until the next reset or step).
-  const EncodedObservation& features() const { return features_; }
+  Eigen::Map<const Eigen::VectorXf> features() const { return {features_.data(), feature_count_}; }
+  int feature_count() const { return feature_count_; }
   sim::Category target() const { return target_; }
   int steps_taken() const { return t_; }
   /// Exact IoU of the current detection with the truth (0 without one).
@@ -57,6 +60,8 @@ class SearchEnvironment {
   detect::ObjectDetector detector_;
   sim::Category target_ = sim::Category::kBox;
   geometry::OrientedBox target_box_;
+  int encoder_version_ = kLatestEncoderVersion;
+  int feature_count_ = 0;
   AgentMemory memory_;
   EncodedObservation features_;
   std::optional<detect::Detection> detection_;
