@@ -105,6 +105,7 @@ gtest_discover_tests(detector_fits_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(detect_tests detect_test.cpp)
 target_link_libraries(detect_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
+target_compile_definitions(detect_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(detect_tests DISCOVERY_TIMEOUT 60)
 add_executable(detect_bench bench/detect_bench.cpp)
 target_link_libraries(detect_bench PRIVATE aos_detect benchmark::benchmark aos_warnings)

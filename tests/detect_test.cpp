@@ -105,6 +105,56 @@ TEST(Proposals, TheTargetAtItsBestViewHasAWholeProposalAndTheFloorIsNeverInOne) 
   EXPECT_GE(whole, 5) << "of " << cases;
 }
 
+// FNV-1a over the bytes of every value the detector computes from a frame.
+struct BitHash {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  }
+  template <class T>
+  void value(const T& v) { bytes(&v, sizeof v); }
+};
+
+// The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
+// and must give the bits of the x86-64 baseline. The constant is the baseline's: this
+// test's hash from a build configured with -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (and the same
+// from the clones, checked when it was set). A deliberate change of the detector changes it:
+// regenerate it that way.
+TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "the constant is the Release build's (the sanitizer build is clang -O1)";
+#endif
+#endif
+  auto model = std::make_shared<const DetectorModel>(read_detector_model(std::string(AOS_SOURCE_DIR) + "/models/detector.json"));
+  ObjectDetector detector(model);
+  BitHash hash;
+  for (int k = 0; k < 3; ++k) {
+    const sim::Category c = sim::target_categories()[2 * k];
+    sim::Env env;
+    const sim::SceneSpec spec{4 + 5 * k, 11u + k, c};
+    env.reset(spec);
+    const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
+                          .best_view(sim::EnvGroundTruth::free_space(env));
+    ASSERT_TRUE(best.has_value());
+    for (const sim::Observation& o : {env.reset(spec), env.reset(spec, best->pose)}) {
+      detector.analyse(o);
+      const FramePoints& fp = detector.proposals().points();
+      for (size_t i = 0; i < fp.p_W.size(); ++i) hash.value(fp.p_W[i]), hash.value(fp.n_W[i]), hash.value(fp.valid[i]);
+      for (const int s : detector.proposals().segment_image()) hash.value(s);
+      const auto& proposals = detector.proposals().proposals();
+      for (size_t p = 0; p < proposals.size(); ++p) {
+        hash.value(detector.features()[p]);
+        hash.bytes(detector.probabilities(static_cast<int>(p)), sizeof(float) * kClassCount);
+      }
+      const auto d = detector.detect_in_analysed(c);
+      if (d) hash.value(d->box.center), hash.value(d->box.size), hash.value(d->confidence);
+    }
+  }
+  EXPECT_EQ(hash.h, 0xa16cfe43d4b111f4ull) << "hash 0x" << std::hex << hash.h;
+}
+
 TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {
   auto model = std::make_shared<const DetectorModel>(random_model(3));
   std::vector<std::uint8_t> rgb;

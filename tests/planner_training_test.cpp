@@ -106,6 +106,16 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
   f.header = m.header();
+  f.header["encoder_version"] = 3;
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+            p + ": field 'encoder_version': this build's observation features are versions 1 and 2, got 3");
+  f.header = m.header();
+  f.header["encoder_version"] = m.encoder_version == 2 ? 1 : 2;
+  write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find(": field 'network.features': must be "),
+            std::string::npos);
+  f.header = m.header();
   f.header.erase("stage");
   write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'stage': missing or not a string");

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "src/common/hot_loops.h"
+
 namespace aos::detect {
 
 namespace {
@@ -38,7 +40,7 @@ inline float turn(float ax, float ay, float az, float bx, float by, float bz, fl
 
 // One row of interior normals (pixels with two neighbours on every side); restrict
 // pointers, so that the loop vectorises.
-void interior_normals_row(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
+AOS_HOT_LOOPS void interior_normals_row(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
                           const float* __restrict TU, const float* __restrict TV, const float* __restrict depth,
                           float* __restrict NX, float* __restrict NY, float* __restrict NZ, float* __restrict VF,
                           size_t row, int w, float skip, float tx, float ty, float tz) {
@@ -83,7 +85,7 @@ void interior_normals_row(const float* __restrict X, const float* __restrict Y, 
 
 }  // namespace
 
-void compute_frame_points(const sim::Observation& o, FramePoints& out, const FramePointOptions& options) {
+AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& out, const FramePointOptions& options) {
   const int w = o.width, h = o.height;
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
   if (out.width != w || out.height != h || out.p_W.size() != n) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "src/common/error.h"
+#include "src/common/hot_loops.h"
 
 namespace aos::detect {
 
@@ -14,7 +15,7 @@ struct JoinParameters {
 };
 
 // flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end).
-void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
+AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
                 const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
                 const float* __restrict depth, const std::uint8_t* __restrict candidate, size_t begin, size_t end,
                 size_t stride, const JoinParameters& p, std::uint8_t* __restrict flags) {
@@ -83,7 +84,7 @@ int ProposalGenerator::find(int i) {
   return i;
 }
 
-void ProposalGenerator::run(const sim::Observation& o) {
+AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& o) {
   compute_frame_points(o, points_, FramePointOptions{options_.floor_height_m});
   depth_ = &o.depth;
   const size_t n = points_.p_W.size();
@@ -103,7 +104,7 @@ void ProposalGenerator::run(const sim::Observation& o) {
   group();
 }
 
-void ProposalGenerator::label_segments() {
+AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   const int w = points_.width, h = points_.height;
   const size_t n = points_.p_W.size();
   // Join flags first, in a loop without branches that vectorises: join_left_[i] says pixel
@@ -226,7 +227,7 @@ std::pair<const int*, const int*> ProposalGenerator::segment_pixels(int s) const
   return {pixel_order_.data() + segment_offset_[s], pixel_order_.data() + segment_offset_[s + 1]};
 }
 
-void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
+AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o) {
   const int w = points_.width, h = points_.height;
   const int segments = segment_count();
   if (static_cast<int>(links_.size()) < segments) links_.resize(segments);
