@@ -2,7 +2,7 @@
 format_version: 1
 seed: 20211020
 stop_action: false        # true: NC-CSASR (a 9th action "Stop" instead of the controller)
-encoder: 2                # observation features (docs/planner.md): 1 = this frame only, 2 = + spatial memory
+encoder: 1                # observation features (docs/planner.md): 1 = this frame only, 2 = + spatial memory
 network:
   visual: 512             # FC after the observation features (paper: 512)
   word: 512               # target embedding (paper: 512)

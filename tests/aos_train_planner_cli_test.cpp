@@ -172,12 +172,28 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
       "aos_train_planner: --init: the model's network shape differs from the config's (encoder, hidden, sizes or "
       "stop action)\n";
   EXPECT_EQ(o.err, shape_error);
-  // ... or with the version-1 observation features (72 floats, not 104).
-  write("v1.yaml", std::string(kTinyConfig) + "encoder: 1\n");
+  // ... or with the other observation features: a tiny A2C run with the spatial memory
+  // (version 2, 104 floats) trains, and its model cannot start a version-1 run.
+  write("v2.yaml", std::string(kTinyConfig) + "encoder: 2\n");
   o = run("--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector + " --config " +
-          path("v1.yaml") + " --out " + path("v1.bin") + " --env-steps 0");
+          path("v2.yaml") + " --out " + path("v2.bin"));
   ASSERT_EQ(o.code, 0) << o.err;
-  o = run(common() + " --init " + path("v1.bin") + " --out " + path("x.bin"));
+  EXPECT_NE(slurp(dir / "v2.bin").find("\"encoder_version\":2"), std::string::npos);
+  // It searches in Algorithm 1 (the memory is rebuilt from the frames at inference), here
+  // with the controller's stop threshold raised.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --stop-threshold 0.4 --detector-model " + kDetector + " --planner-model " + path("v2.bin") +
+           " --out " + path("v2.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(slurp(dir / "v2.json").find("\"stop_threshold\": 0.4"), std::string::npos);
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy random --detector learned --stop learned "
+           "--stop-threshold 1.5 --detector-model " + kDetector);
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop-threshold: must be in (0, 1), got 1.500000\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy random --detector gt --stop gt --stop-threshold 0.3");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop-threshold: applies to --stop learned only (the gt stop is IoU > 0.25 by definition)\n");
+  o = run(common() + " --init " + path("v2.bin") + " --out " + path("x.bin"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, shape_error);
   o = run("--export-checkpoint " + path("tiny.yaml") + " --out " + path("e.bin"));

@@ -139,7 +139,7 @@ TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
   EXPECT_EQ(shipped.a2c.entropy, 0.01);
   EXPECT_EQ(shipped.a2c.value, 0.5);
   EXPECT_GE(shipped.a2c.envs, 16);
-  EXPECT_EQ(shipped.encoder, kLatestEncoderVersion);
+  EXPECT_EQ(shipped.encoder, kDefaultEncoderVersion);
 }
 
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
@@ -158,7 +158,8 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_NE(expect_input_error([] { parse_planner_config("a2c: [1, 2\n", "p.yaml"); }).find("p.yaml:"), std::string::npos);
   EXPECT_EQ(parse_planner_config("stop_action: true\n", "p.yaml").shape().actions, 9);
   EXPECT_EQ(parse_planner_config("encoder: 1\n", "p.yaml").shape().features, 72);
-  EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 104);
+  EXPECT_EQ(parse_planner_config("encoder: 2\n", "p.yaml").shape().features, 104);
+  EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 72);
   EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 3\n", "p.yaml"); }),
             "p.yaml: key 'encoder': must be in 1..2, got 3");
 }

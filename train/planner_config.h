@@ -57,7 +57,7 @@ struct PretrainConfig {
 struct PlannerConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
-  int encoder = kLatestEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
+  int encoder = kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
   NetworkShape network;  ///< features is set from the encoder.
   bool stop_action = false;  ///< NC-CSASR: a 9th action "Stop" instead of the controller.
   RewardConfig reward;

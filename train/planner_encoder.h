@@ -41,6 +41,9 @@
 namespace aos::train {
 
 inline constexpr int kLatestEncoderVersion = 2;
+/// What configs/planner.yaml and the shipped planners use: version 2 did not measure
+/// better on val (docs/planner.md, "Observation features").
+inline constexpr int kDefaultEncoderVersion = 1;
 inline constexpr int kMaxEncoderFeatureCount = 104;
 
 /// Feature count of an encoder version (1: 72, 2: 104). @throws InputError for others.

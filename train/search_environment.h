@@ -34,7 +34,7 @@ class SearchEnvironment {
   /// success_iou ends the episode by itself. `encoder_version`: the observation features
   /// (planner_encoder.h).
   SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action,
-                    int encoder_version = kLatestEncoderVersion);
+                    int encoder_version = kDefaultEncoderVersion);
 
   /// Starts an episode (a scene built beforehand may be passed to save its generation).
   void reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene = nullptr);
@@ -60,7 +60,7 @@ class SearchEnvironment {
   detect::ObjectDetector detector_;
   sim::Category target_ = sim::Category::kBox;
   geometry::OrientedBox target_box_;
-  int encoder_version_ = kLatestEncoderVersion;
+  int encoder_version_ = kDefaultEncoderVersion;
   int feature_count_ = 0;
   AgentMemory memory_;
   EncodedObservation features_;

@@ -66,6 +66,13 @@ void check_evaluation_options(const EvaluationOptions& options) {
   if (options.stop == "policy" && options.policy != "learned") {
     throw InputError("--stop policy needs --policy learned with a stop action (NC-CSASR)");
   }
+  const double threshold = options.runner.stop_threshold;
+  if (!(threshold > 0.0 && threshold < 1.0)) {
+    throw InputError("--stop-threshold: must be in (0, 1), got " + std::to_string(threshold));
+  }
+  if (threshold != kSuccessIou && options.stop != "learned") {
+    throw InputError("--stop-threshold: applies to --stop learned only (the gt stop is IoU > 0.25 by definition)");
+  }
   if (options.stop == "learned" && options.detector != "learned") {
     throw InputError("--stop learned needs --detector learned: the controller scores the learned detector's own detections");
   }
@@ -118,6 +125,7 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
   j["policy"] = options.policy;
   j["detector"] = options.detector;
   j["stop"] = options.stop;
+  j["stop_threshold"] = options.runner.stop_threshold;
   j["oracle_diagnostic"] = is_oracle_diagnostic(options.detector) || is_oracle_diagnostic(options.stop) ||
                            is_oracle_diagnostic(options.policy);
   j["episodes"] = records.size();

@@ -23,7 +23,7 @@ EpisodeRecord run_episode(sim::Env& env, const EpisodeSpec& spec, Detector& dete
     step.prediction = detector.detect(o, spec.scene.target);
     step.confidence = stop.confidence(o, step.prediction);
     if (step.prediction) step.iou = geometry::box_iou_exact(*step.prediction, record.target_box).iou;
-    if (step.confidence > kSuccessIou || policy.stop(o, spec.scene.target, t)) {
+    if (step.confidence > options.stop_threshold || policy.stop(o, spec.scene.target, t)) {
       record.steps.push_back(step);
       record.stop_step = t;
       break;

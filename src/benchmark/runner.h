@@ -59,6 +59,9 @@ struct EpisodeSpec {
 
 struct RunnerOptions {
   int max_steps = 30;  ///< T_max for evaluation (the paper's largest T).
+  /// The episode stops when the stop controller's confidence exceeds this (the paper's
+  /// 0.25, the success IoU; aos_eval --stop-threshold changes it for the learned controller).
+  double stop_threshold = kSuccessIou;
 };
 
 /// Runs one episode; the IoU of every step is the exact IoU with the target's box.

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
   app.add_option("--stop", options.stop,
                  "gt (oracle diagnostic), learned (needs --detector learned) or policy (the planner's stop action)");
+  app.add_option("--stop-threshold", options.runner.stop_threshold,
+                 "--stop learned: stop when the controller's predicted IoU exceeds this (default 0.25, the paper's)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
   app.add_option("--planner-actions", planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
