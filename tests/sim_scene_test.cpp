@@ -128,6 +128,33 @@ TEST(Scene, DeterministicInRoomSeedAndTarget) {
                std::equal(a.mesh.positions.begin(), a.mesh.positions.end(), c.mesh.positions.begin()));
 }
 
+// Every object box and mesh vertex of 30 scenes, hashed (FNV-1a over their bytes): the
+// shipped benchmark's samples regenerate their scenes from (room, seed, target), so any
+// change of these bytes invalidates it. The constant is gcc's. clang makes other scenes
+// (it evaluates a call's arguments in the other order, and the generator draws several
+// random numbers in one call's arguments: docs/reliability.md, "Scenes depend on the
+// compiler"), so scripts/run-sanitizers leaves this test out of its clang tree until that
+// is fixed.
+TEST(Scene, SameBytesAsTheShippedBenchmarksScenes) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto bytes = [&](const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  for (int room = 1; room <= 30; ++room) {
+    const Category target = target_categories()[static_cast<size_t>(room % 6)];
+    const Scene s = generate_scene(SceneSpec{room, static_cast<std::uint64_t>(room * 7), target});
+    for (const SceneObject& o : s.objects) {
+      bytes(&o.instance_id, sizeof o.instance_id);
+      bytes(o.box.center.data(), sizeof(double) * 3);
+      bytes(o.box.size.data(), sizeof(double) * 3);
+      bytes(o.box.rotation.data(), sizeof(double) * 9);
+    }
+    bytes(s.mesh.positions.data(), sizeof(Eigen::Vector3f) * s.mesh.positions.size());
+  }
+  EXPECT_EQ(h, 0x952d28232f21d53dull) << "hash 0x" << std::hex << h;
+}
+
 TEST(Scene, RoomsHaveTheSpecifiedShapeAndContents) {
   int l_shaped = 0;
   for (int room = 1; room <= kRoomCount; ++room) {
