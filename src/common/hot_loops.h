@@ -12,16 +12,15 @@
 //
 // Off under the sanitizers (their runtime starts after ifunc resolution) and where the
 // attribute does not exist; AOS_NO_CLONES turns it off by hand.
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(AOS_NO_CLONES) && \
-    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_UNDEFINED__)
-#if defined(__has_feature)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
+#define AOS_SANITIZED_BUILD 1
+#elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
-#define AOS_HOT_LOOPS_OFF 1
-#endif
+#define AOS_SANITIZED_BUILD 1
 #endif
 #endif
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(AOS_NO_CLONES) && \
-    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_UNDEFINED__) && !defined(AOS_HOT_LOOPS_OFF)
+    !defined(AOS_SANITIZED_BUILD)
 #define AOS_HOT_LOOPS __attribute__((target_clones("avx2", "default")))
 #else
 #define AOS_HOT_LOOPS
