@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
 #include "src/common/random.h"
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
@@ -105,22 +106,12 @@ TEST(Proposals, TheTargetAtItsBestViewHasAWholeProposalAndTheFloorIsNeverInOne) 
   EXPECT_GE(whole, 5) << "of " << cases;
 }
 
-// FNV-1a over the bytes of every value the detector computes from a frame.
-struct BitHash {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void value(const T& v) { bytes(&v, sizeof v); }
-};
-
 // The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
 // and must give the bits of the x86-64 baseline. The constant is the baseline's: this
 // test's hash from a build configured with -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (and the same
-// from the clones, checked when it was set). A deliberate change of the detector changes it:
-// regenerate it that way.
+// from the clones, checked when it was set; the hash's offset basis was corrected later,
+// which changed the constant but not the bytes hashed). A deliberate change of the
+// detector changes it: regenerate it that way.
 TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -129,7 +120,7 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
 #endif
   auto model = std::make_shared<const DetectorModel>(read_detector_model(std::string(AOS_SOURCE_DIR) + "/models/detector.json"));
   ObjectDetector detector(model);
-  BitHash hash;
+  Fnv1a64 hash;  // over the bytes of every value the detector computes from a frame
   for (int k = 0; k < 3; ++k) {
     const sim::Category c = sim::target_categories()[2 * k];
     sim::Env env;
@@ -152,7 +143,7 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
       if (d) hash.value(d->box.center), hash.value(d->box.size), hash.value(d->confidence);
     }
   }
-  EXPECT_EQ(hash.h, 0xa16cfe43d4b111f4ull) << "hash 0x" << std::hex << hash.h;
+  EXPECT_EQ(hash.digest(), 0x858d841efbb1d3feull) << "hash 0x" << std::hex << hash.digest();
 }
 
 TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {

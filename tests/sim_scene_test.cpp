@@ -8,6 +8,8 @@
 
 #include "geometry/box_iou.h"
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
+#include "src/sim/shapes.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 
@@ -135,24 +137,47 @@ TEST(Scene, DeterministicInRoomSeedAndTarget) {
 // random numbers in one call's arguments: docs/reliability.md, "Scenes depend on the
 // compiler"), so scripts/run-sanitizers leaves this test out of its clang tree until that
 // is fixed.
+// The generator's bytes, pinned: every object box and every mesh vertex, pattern
+// coordinate, triangle and colour of each room with two targets, and every shape recipe
+// for many seeds. The constant is gcc's and must not change with the compiler: C++ leaves
+// the order of a call's arguments unspecified (gcc evaluates them right to left, clang left
+// to right), so the generator draws each random number in a statement of its own.
 TEST(Scene, SameBytesAsTheShippedBenchmarksScenes) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto bytes = [&](const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  };
-  for (int room = 1; room <= 30; ++room) {
-    const Category target = target_categories()[static_cast<size_t>(room % 6)];
-    const Scene s = generate_scene(SceneSpec{room, static_cast<std::uint64_t>(room * 7), target});
-    for (const SceneObject& o : s.objects) {
-      bytes(&o.instance_id, sizeof o.instance_id);
-      bytes(o.box.center.data(), sizeof(double) * 3);
-      bytes(o.box.size.data(), sizeof(double) * 3);
-      bytes(o.box.rotation.data(), sizeof(double) * 9);
+  Fnv1a64 hash;
+  for (int room = 1; room <= kRoomCount; ++room) {
+    for (const int k : {0, 3}) {  // every target in 30 rooms, each room with two
+      const Category target = target_categories()[static_cast<size_t>((room + k) % 6)];
+      const Scene s = generate_scene(SceneSpec{room, static_cast<std::uint64_t>(room * 7 + k), target});
+      for (const SceneObject& o : s.objects) {
+        hash.value(o.instance_id), hash.value(o.category);
+        hash.bytes(o.box.center.data(), sizeof(double) * 3);
+        hash.bytes(o.box.size.data(), sizeof(double) * 3);
+        hash.bytes(o.box.rotation.data(), sizeof(double) * 9);
+      }
+      const RenderMesh& m = s.mesh;
+      hash.bytes(m.positions.data(), sizeof(Eigen::Vector3f) * m.positions.size());
+      hash.bytes(m.pattern_uv.data(), sizeof(Eigen::Vector2f) * m.pattern_uv.size());
+      for (const RenderTriangle& t : m.triangles) {
+        hash.value(t.v), hash.value(t.instance), hash.value(t.pattern), hash.value(t.rgb_a), hash.value(t.rgb_b);
+      }
     }
-    bytes(s.mesh.positions.data(), sizeof(Eigen::Vector3f) * s.mesh.positions.size());
   }
-  EXPECT_EQ(h, 0x952d28232f21d53dull) << "hash 0x" << std::hex << h;
+  for (int c = static_cast<int>(Category::kSofa); c < kCategoryCount; ++c) {
+    for (const double scale : {1.0, 2.0}) {
+      Random rng(mix_seed(static_cast<std::uint64_t>(c), static_cast<std::uint64_t>(scale)));
+      for (int i = 0; i < 60; ++i) {
+        for (const Primitive& p : make_shape(static_cast<Category>(c), rng, scale).parts) {
+          hash.value(p.kind), hash.value(p.angle), hash.value(p.r0), hash.value(p.r1), hash.value(p.height);
+          hash.value(p.segments), hash.value(p.rings), hash.value(p.surface.pattern), hash.value(p.surface.period_m);
+          hash.bytes(p.center.data(), sizeof(double) * 3);
+          hash.bytes(p.size.data(), sizeof(double) * 3);
+          hash.bytes(p.surface.color_a.data(), sizeof(float) * 3);
+          hash.bytes(p.surface.color_b.data(), sizeof(float) * 3);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(hash.digest(), 0x96998269911e2d48ull) << "hash 0x" << std::hex << hash.digest();
 }
 
 TEST(Scene, RoomsHaveTheSpecifiedShapeAndContents) {

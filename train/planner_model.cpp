@@ -7,6 +7,7 @@
 #include "src/benchmark/benchmark_config.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
 #include "src/common/text_file.h"
 #include "train/planner_encoder.h"
 
@@ -16,20 +17,9 @@ static_assert(std::endian::native == std::endian::little, "the planner files are
 
 namespace {
 
-std::uint64_t fnv1a(const char* data, size_t n) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
 
 }  // namespace
-
-std::uint64_t fnv1a_64(std::string_view bytes) { return fnv1a(bytes.data(), bytes.size()); }
 
 const std::vector<float>& FloatArrayFile::array(const std::string& name, const std::string& source) const {
   for (const auto& [n, values] : arrays) {
@@ -50,7 +40,7 @@ void write_float_array_file(const std::filesystem::path& path, const std::string
   for (const auto& [name, values] : f.arrays) {
     out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
   }
-  put_u64(out, fnv1a(out.data(), out.size()));
+  put_u64(out, fnv1a_64(out));
   write_file_atomically(path, out);
 }
 
@@ -67,7 +57,7 @@ FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string&
   }
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (fnv1a(bytes.data(), bytes.size() - 8) != stored) fail("checksum mismatch: the file is truncated or corrupted");
+  if (fnv1a_64(bytes.substr(0, bytes.size() - 8)) != stored) fail("checksum mismatch: the file is truncated or corrupted");
   std::uint64_t header_length = 0;
   std::memcpy(&header_length, bytes.data() + 8, 8);
   if (header_length > bytes.size() - 24) fail("header length " + std::to_string(header_length) + " exceeds the file");

@@ -37,8 +37,6 @@ void write_float_array_file(const std::filesystem::path& path, const std::string
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic);
 /// The same on a file's bytes; `source` names it in messages.
 FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string& source, const std::string& magic);
-/// FNV-1a 64 of bytes (the containers' checksum).
-std::uint64_t fnv1a_64(std::string_view bytes);
 
 /// A trained planner: its shape, provenance and parameters.
 struct PlannerModel {

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
 #include "src/common/text_file.h"
 
 namespace aos::benchmark {
@@ -63,13 +64,8 @@ std::string BenchmarkConfig::canonical() const {
 }
 
 std::string hash_hex(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
   char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(fnv1a_64(text)));
   return out;
 }
 

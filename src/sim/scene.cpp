@@ -167,6 +167,14 @@ class Generator {
   bool place_small(Category c, bool is_target);
   void add_supports(std::uint16_t id, const Shape& shape, const V3& position, double yaw, SupportKind kind);
   Footprint footprint_of(const Shape& shape, const V2& c, double yaw) const;
+  // A point uniform in [x0, x1) x [z0, z1). Every random number is drawn in a statement of
+  // its own: C++ leaves the order of a call's arguments unspecified, and the shipped scenes
+  // were made by gcc, which evaluates them right to left; so z is drawn first, as it was
+  // when both were arguments of one call (test Scene.SameBytesAsTheShippedBenchmarksScenes).
+  V2 uniform_point(double x0, double z0, double x1, double z1) {
+    const double z = rng_.uniform(z0, z1);
+    return V2(rng_.uniform(x0, x1), z);
+  }
 
   SceneSpec spec_;
   BaseRoom base_;
@@ -341,7 +349,8 @@ bool Generator::place_free(Category c, int attempts) {
   const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   for (int i = 0; i < attempts; ++i) {
     const Shape shape = make_shape(c, rng_, base_.furniture_scale);
-    const Footprint f = footprint_of(shape, V2(rng_.uniform(x0, x1), rng_.uniform(z0, z1)), rng_.index(8) * kPi / 4);
+    const double yaw = rng_.index(8) * kPi / 4;
+    const Footprint f = footprint_of(shape, uniform_point(x0, z0, x1, z1), yaw);
     if (place_furniture(c, shape, f)) return true;
   }
   return false;
@@ -417,7 +426,7 @@ void Generator::place_dining_group() {
   for (int attempt = 0; attempt < 40; ++attempt) {
     const Shape table = make_shape(Category::kDiningTable, rng_, base_.furniture_scale);
     const double yaw = rng_.index(2) * kPi / 2;
-    const Footprint f = footprint_of(table, V2(rng_.uniform(x0, x1), rng_.uniform(z0, z1)), yaw);
+    const Footprint f = footprint_of(table, uniform_point(x0, z0, x1, z1), yaw);
     Footprint with_chairs = f;
     with_chairs.hx += 0.55, with_chairs.hz += 0.55;  // room for chairs and to walk
     bool clear = inside_floor(with_chairs, base_.floor, 0.0);
@@ -464,7 +473,7 @@ bool Generator::place_small(Category c, bool is_target) {
     const Eigen::AlignedBox3d b = local_bounds(shape);
     const double yaw = rng_.uniform(-kPi, kPi);
     if (on_floor) {
-      const Footprint f = footprint_of(shape, V2(rng_.uniform(x0, x1), rng_.uniform(z0, z1)), yaw);
+      const Footprint f = footprint_of(shape, uniform_point(x0, z0, x1, z1), yaw);
       if (!inside_floor(f, base_.floor, 0.03)) continue;
       bool clear = true;
       for (const Footprint& other : furniture_) clear = clear && !overlap(f, other, 0.05);
@@ -488,7 +497,8 @@ bool Generator::place_small(Category c, bool is_target) {
     if (b.sizes().y() > slot.clearance) continue;
     // A position inside the slot rectangle, in the slot's frame.
     Footprint slot_f{V2(slot.center.x(), slot.center.z()), slot.hx, slot.hz, slot.yaw};
-    const V2 at = slot_f.c + slot_f.axis_x() * rng_.uniform(-slot.hx, slot.hx) + slot_f.axis_z() * rng_.uniform(-slot.hz, slot.hz);
+    const double along_z = rng_.uniform(-slot.hz, slot.hz), along_x = rng_.uniform(-slot.hx, slot.hx);
+    const V2 at = slot_f.c + slot_f.axis_x() * along_x + slot_f.axis_z() * along_z;
     const Footprint f = footprint_of(shape, at, yaw);
     bool inside = true;
     for (const V2& corner : f.corners()) {

@@ -9,7 +9,6 @@ namespace aos::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 using V3 = Eigen::Vector3d;
 using C3 = Eigen::Vector3f;
 
@@ -46,6 +45,20 @@ C3 pick(Random& rng, std::initializer_list<C3> palette) {
   return *(palette.begin() + rng.index(static_cast<int>(palette.size())));
 }
 
+// Every random number is drawn in a statement of its own: C++ leaves the order of a call's
+// arguments unspecified, and the shipped scenes were made by gcc, which evaluates them right
+// to left. Where one call once drew several, they are drawn here in that order (last
+// argument first), so that every compiler makes the shipped scenes
+// (test Scene.SameBytesAsTheShippedBenchmarksScenes).
+
+/// (uniform(lo.x, hi.x), uniform(lo.y, hi.y), uniform(lo.z, hi.z)), drawn z first.
+V3 uniform_v3(Random& rng, const V3& lo, const V3& hi) {
+  const double z = rng.uniform(lo.z(), hi.z());
+  const double y = rng.uniform(lo.y(), hi.y());
+  const double x = rng.uniform(lo.x(), hi.x());
+  return V3(x, y, z);
+}
+
 Surface wood(Random& rng, bool patterned = true) {
   const C3 base = pick(rng, {C3(0.55f, 0.38f, 0.22f), C3(0.36f, 0.23f, 0.13f), C3(0.74f, 0.6f, 0.42f),
                              C3(0.28f, 0.2f, 0.14f), C3(0.85f, 0.82f, 0.76f)});
@@ -73,14 +86,16 @@ Surface metal(Random& rng) {
                         0.04f, false);
 }
 Surface plastic(Random& rng) {
+  const bool patterned = rng.chance(0.3);
   return random_surface(rng, pick(rng, {C3(0.85f, 0.2f, 0.15f), C3(0.15f, 0.45f, 0.8f), C3(0.95f, 0.8f, 0.15f),
                                         C3(0.2f, 0.65f, 0.3f), C3(0.9f, 0.9f, 0.9f), C3(0.12f, 0.12f, 0.12f)}),
-                        0.05f, rng.chance(0.3));
+                        0.05f, patterned);
 }
 Surface ceramic(Random& rng) {
+  const bool patterned = rng.chance(0.4);
   return random_surface(rng, pick(rng, {C3(0.9f, 0.88f, 0.82f), C3(0.3f, 0.45f, 0.6f), C3(0.7f, 0.3f, 0.25f),
                                         C3(0.4f, 0.55f, 0.45f)}),
-                        0.05f, rng.chance(0.4));
+                        0.05f, patterned);
 }
 Surface green(Random& rng) {
   Surface s = random_surface(rng, pick(rng, {C3(0.2f, 0.5f, 0.15f), C3(0.15f, 0.38f, 0.2f), C3(0.35f, 0.55f, 0.2f)}),
@@ -207,9 +222,9 @@ Shape television(Random& rng) {
 Shape target_box(Random& rng) {
   Shape shape;
   const int variant = rng.index(3);
-  const V3 size = variant == 0 ? V3(rng.uniform(0.28, 0.42), rng.uniform(0.26, 0.4), rng.uniform(0.28, 0.42))
-                : variant == 1 ? V3(rng.uniform(0.45, 0.6), rng.uniform(0.12, 0.18), rng.uniform(0.35, 0.45))
-                               : V3(rng.uniform(0.25, 0.32), rng.uniform(0.45, 0.6), rng.uniform(0.25, 0.32));
+  const V3 size = variant == 0 ? uniform_v3(rng, V3(0.28, 0.26, 0.28), V3(0.42, 0.4, 0.42))
+                : variant == 1 ? uniform_v3(rng, V3(0.45, 0.12, 0.35), V3(0.6, 0.18, 0.45))
+                               : uniform_v3(rng, V3(0.25, 0.45, 0.25), V3(0.32, 0.6, 0.32));
   Surface card = rng.chance(0.6) ? random_surface(rng, C3(0.72f, 0.55f, 0.35f), 0.05f, false) : plastic(rng);
   shape.parts.push_back(block(0, 0.0, 0, size, card));
   Surface tape = solid(card.color_a * 0.7f);
@@ -359,10 +374,9 @@ Shape distractor(Category c, Random& rng) {
   Shape shape;
   switch (c) {
     case Category::kBook: {
-      const Surface cover = random_surface(rng, C3(static_cast<float>(rng.uniform(0.1, 0.8)), static_cast<float>(rng.uniform(0.1, 0.7)),
-                                                  static_cast<float>(rng.uniform(0.1, 0.7))), 0.02f, false);
+      const Surface cover = random_surface(rng, uniform_v3(rng, V3(0.1, 0.1, 0.1), V3(0.8, 0.7, 0.7)).cast<float>(), 0.02f, false);
       const bool standing = rng.chance(0.5);
-      const V3 size(rng.uniform(0.14, 0.22), rng.uniform(0.025, 0.05), rng.uniform(0.2, 0.28));
+      const V3 size = uniform_v3(rng, V3(0.14, 0.025, 0.2), V3(0.22, 0.05, 0.28));
       shape.parts.push_back(block(0, 0.0, 0, standing ? V3(size.y(), size.z(), size.x()) : size, cover));
       break;
     }
@@ -373,12 +387,17 @@ Shape distractor(Category c, Random& rng) {
       shape.parts.push_back(frustum(V3(0, h * 0.7, 0), r * 1.3, r * 0.6, h * 0.3, s));
       break;
     }
-    case Category::kBowl:
-      shape.parts.push_back(frustum(V3(0, 0, 0), rng.uniform(0.04, 0.06), rng.uniform(0.1, 0.14), rng.uniform(0.05, 0.08), ceramic(rng)));
+    case Category::kBowl: {
+      const Surface s = ceramic(rng);
+      const double h = rng.uniform(0.05, 0.08), r1 = rng.uniform(0.1, 0.14), r0 = rng.uniform(0.04, 0.06);
+      shape.parts.push_back(frustum(V3(0, 0, 0), r0, r1, h, s));
       break;
-    case Category::kPlate:
-      shape.parts.push_back(frustum(V3(0, 0, 0), 0.07, rng.uniform(0.1, 0.13), 0.02, ceramic(rng)));
+    }
+    case Category::kPlate: {
+      const Surface s = ceramic(rng);
+      shape.parts.push_back(frustum(V3(0, 0, 0), 0.07, rng.uniform(0.1, 0.13), 0.02, s));
       break;
+    }
     case Category::kLaptop: {
       const Surface s = metal(rng);
       const double w = rng.uniform(0.3, 0.36), d = rng.uniform(0.21, 0.25);
@@ -389,9 +408,12 @@ Shape distractor(Category c, Random& rng) {
     case Category::kRemoteControl:
       shape.parts.push_back(block(0, 0.0, 0, V3(0.05, 0.022, rng.uniform(0.15, 0.2)), solid(C3(0.1f, 0.1f, 0.11f))));
       break;
-    case Category::kPillow:
-      shape.parts.push_back(ellipsoid(V3(0, 0.07, 0), V3(rng.uniform(0.18, 0.24), 0.07, rng.uniform(0.16, 0.22)), fabric(rng)));
+    case Category::kPillow: {
+      const Surface s = fabric(rng);
+      const double rz = rng.uniform(0.16, 0.22), rx = rng.uniform(0.18, 0.24);
+      shape.parts.push_back(ellipsoid(V3(0, 0.07, 0), V3(rx, 0.07, rz), s));
       break;
+    }
     case Category::kTableLamp: {
       const Surface base = ceramic(rng);
       Surface shade = random_surface(rng, C3(0.95f, 0.9f, 0.78f), 0.04f, false);
@@ -450,18 +472,28 @@ Shape make_shape(Category category, Random& rng, double scale) {
   switch (category) {
     case Category::kSofa: return sofa(rng, scale, 1.8, 2.4);
     case Category::kArmchair: return sofa(rng, 1.0, 0.8, 1.0);
-    case Category::kCoffeeTable:
-      return table(rng, rng.uniform(0.9, 1.3) * scale, rng.uniform(0.5, 0.7), rng.uniform(0.4, 0.48), false);
+    case Category::kCoffeeTable: {
+      const double h = rng.uniform(0.4, 0.48), w = rng.uniform(0.5, 0.7), l = rng.uniform(0.9, 1.3) * scale;
+      return table(rng, l, w, h, false);
+    }
     case Category::kSideTable: {
       const double s = rng.uniform(0.45, 0.6);
-      return table(rng, s, s, rng.uniform(0.5, 0.62), rng.chance(0.4));
+      const bool pedestal = rng.chance(0.4);
+      return table(rng, s, s, rng.uniform(0.5, 0.62), pedestal);
     }
-    case Category::kDiningTable:
-      return table(rng, rng.uniform(1.2, 1.7) * scale, rng.uniform(0.8, 0.95), 0.75, false);
-    case Category::kTVStand:
-      return cabinet_like(rng, rng.uniform(1.3, 1.8) * scale, rng.uniform(0.45, 0.55), rng.uniform(0.4, 0.48), 2);
-    case Category::kCabinet:
-      return cabinet_like(rng, rng.uniform(0.6, 1.1), rng.uniform(0.75, 1.0), rng.uniform(0.4, 0.5), rng.chance(0.5) ? 2 : 1);
+    case Category::kDiningTable: {
+      const double w = rng.uniform(0.8, 0.95), l = rng.uniform(1.2, 1.7) * scale;
+      return table(rng, l, w, 0.75, false);
+    }
+    case Category::kTVStand: {
+      const double d = rng.uniform(0.4, 0.48), h = rng.uniform(0.45, 0.55), w = rng.uniform(1.3, 1.8) * scale;
+      return cabinet_like(rng, w, h, d, 2);
+    }
+    case Category::kCabinet: {
+      const int doors = rng.chance(0.5) ? 2 : 1;
+      const double d = rng.uniform(0.4, 0.5), h = rng.uniform(0.75, 1.0), w = rng.uniform(0.6, 1.1);
+      return cabinet_like(rng, w, h, d, doors);
+    }
     case Category::kBookshelf: return bookshelf(rng, scale);
     case Category::kChair: return chair(rng);
     case Category::kFloorLamp: return floor_lamp(rng);
@@ -470,7 +502,8 @@ Shape make_shape(Category category, Random& rng, double scale) {
       Shape shape;
       Surface s = fabric(rng);
       if (s.pattern == Pattern::kSolid) s.pattern = Pattern::kGrid, s.period_m = 0.3f;
-      shape.parts.push_back(block(0, 0.0, 0, V3(rng.uniform(1.6, 2.6) * scale, 0.01, rng.uniform(1.2, 2.0) * scale), s));
+      const double d = rng.uniform(1.2, 2.0) * scale, w = rng.uniform(1.6, 2.6) * scale;
+      shape.parts.push_back(block(0, 0.0, 0, V3(w, 0.01, d), s));
       return shape;
     }
     case Category::kBox: return target_box(rng);

@@ -4,6 +4,7 @@
 // and the arrays instead of all stopping at the checksum.
 #include <cstring>
 
+#include "src/common/fnv1a.h"
 #include "train/planner_model.h"
 #include "tests/fuzz/fuzz_support.h"
 
@@ -13,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   const bool checkpoint = data[0] & 1, fix_checksum = data[0] & 2;
   std::string bytes(aos::fuzz::as_text(data + 1, size - 1));
   if (fix_checksum && bytes.size() >= 8) {
-    const std::uint64_t sum = fnv1a_64(std::string_view(bytes).substr(0, bytes.size() - 8));
+    const std::uint64_t sum = aos::fnv1a_64(std::string_view(bytes).substr(0, bytes.size() - 8));
     std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
   }
   const std::string source = checkpoint ? "planner.bin.ckpt" : "planner.bin";
