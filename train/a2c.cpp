@@ -55,6 +55,7 @@ struct Chunk {
   std::vector<EpisodeStat> finished;
   double policy_loss = 0, value_loss = 0, entropy = 0;
   double env_seconds = 0, forward_seconds = 0, backward_seconds = 0;
+  double episode_start_seconds = 0;  // part of env_seconds: new episodes (scene, start, first frame)
 };
 
 class A2c {
@@ -110,40 +111,47 @@ class A2c {
     const std::int64_t start_updates = model_.updates;
     Clock::time_point last_log = start;
     while (model_.updates < total_updates) {
+      const Clock::time_point t_update = Clock::now();
       update();
+      update_seconds_ += seconds_since(t_update);
       ++model_.updates;
       model_.env_steps += steps_per_update;
       const bool last = model_.updates == total_updates;
       if (model_.updates % a_.checkpoint_every == 0 || last) {
+        const Clock::time_point t_val = Clock::now();
         CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
         p.val_recall = val_subset.empty() ? -1.0
                                           : validation_recall(model_, detector_, val_subset, options_.threads);
         curves_.push_back(p);
         save_checkpoint(elapsed_before_ + seconds_since(start));
         write_curves(options_.out, curves_);
+        validation_seconds_ += seconds_since(t_val);
         log(summary_line(p), false);
       }
       if (options_.stop_after_updates >= 0 && model_.updates - start_updates >= options_.stop_after_updates) {
+        log(profile_line((model_.updates - start_updates) * steps_per_update), false);
         return model_;
       }
       if (seconds_since(last_log) >= 2.0 || last) {
         last_log = Clock::now();
         const double t = seconds_since(start);
-        const double rate = static_cast<double>(model_.updates - start_updates) / std::max(t, 1e-9);
+        const double updates_done = static_cast<double>(model_.updates - start_updates);
+        const double rate = updates_done / std::max(t, 1e-9);
         const double eta = static_cast<double>(total_updates - model_.updates) / std::max(rate, 1e-9);
         const CurvePoint p = training_point(0.0);
         char line[320];
         std::snprintf(line, sizeof line,
-                      "a2c update %lld/%lld  %lld env steps  %.0f steps/s  %.2f updates/s  return %.3f  success %.1f%%"
-                      "  ETA %dm%02ds",
+                      "a2c update %lld/%lld  %lld env steps  %.0f steps/s (%.0f training alone)  %.2f updates/s  "
+                      "return %.3f  success %.1f%%  ETA %dm%02ds",
                       static_cast<long long>(model_.updates), static_cast<long long>(total_updates),
-                      static_cast<long long>(model_.env_steps), rate * steps_per_update, rate, p.mean_return,
+                      static_cast<long long>(model_.env_steps), rate * steps_per_update,
+                      updates_done * steps_per_update / std::max(update_seconds_, 1e-9), rate, p.mean_return,
                       p.success_rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
         log(line, true);
       }
     }
     save_planner_model(options_.out, model_);
-    log(profile_line(), false);
+    log(profile_line((model_.updates - start_updates) * steps_per_update), false);
     return model_;
   }
 
@@ -190,7 +198,9 @@ class A2c {
         slot.actions.push_back(a);
         if (st.done) {
           c.finished.push_back({static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()});
+          const Clock::time_point t1 = Clock::now();
           new_episode(slot);
+          c.episode_start_seconds += seconds_since(t1);
         }
         c.reset[static_cast<size_t>(j)] = st.done ? 1 : 0;
       }
@@ -283,15 +293,27 @@ class A2c {
     return line;
   }
 
-  std::string profile_line() const {
-    double env = 0, forward = 0, backward = 0;
-    for (const Chunk& c : chunks_) env += c.env_seconds, forward += c.forward_seconds, backward += c.backward_seconds;
+  // Where this run's time went. Thread-seconds: the chunks' environments (of which new
+  // episodes), forward, backward and the optimiser. Wall time: the updates against
+  // validation and checkpoints, and how busy the threads were during the updates (the
+  // rest is the wait for the slower chunk at the end of each update).
+  std::string profile_line(std::int64_t steps) const {
+    double env = 0, starts = 0, forward = 0, backward = 0;
+    for (const Chunk& c : chunks_) {
+      env += c.env_seconds, starts += c.episode_start_seconds;
+      forward += c.forward_seconds, backward += c.backward_seconds;
+    }
     const double total = std::max(1e-9, env + forward + backward + optimizer_seconds_);
-    char line[320];
+    const int threads = std::min(options_.threads, a_.chunks);
+    const double busy = (env + forward + backward) / std::max(1e-9, update_seconds_ * threads);
+    char line[640];
     std::snprintf(line, sizeof line,
-                  "a2c profile (thread-seconds this run): environments (render + detect + features) %.0f%%, "
-                  "forward %.0f%%, returns + backward %.0f%%, optimiser %.0f%%",
-                  100 * env / total, 100 * forward / total, 100 * backward / total, 100 * optimizer_seconds_ / total);
+                  "a2c profile (thread-seconds this run): environments (render + detect + features) %.0f%% "
+                  "(new episodes %.0f%%), forward %.0f%%, returns + backward %.0f%%, optimiser %.0f%%; wall time: "
+                  "updates %.0f s (%.0f env steps/s, threads busy %.0f%%), validation and checkpoints %.0f s",
+                  100 * env / total, 100 * starts / total, 100 * forward / total, 100 * backward / total,
+                  100 * optimizer_seconds_ / total, update_seconds_,
+                  static_cast<double>(steps) / std::max(update_seconds_, 1e-9), 100 * busy, validation_seconds_);
     return line;
   }
 
@@ -422,6 +444,7 @@ class A2c {
   std::deque<EpisodeStat> recent_;
   std::vector<CurvePoint> curves_;
   double elapsed_before_ = 0.0, optimizer_seconds_ = 0.0;
+  double update_seconds_ = 0.0, validation_seconds_ = 0.0;  // wall time, this process
 };
 
 }  // namespace

@@ -74,7 +74,39 @@ ProposalGenerator::PairStats ProposalGenerator::PairStats::flipped() const {
   return f;
 }
 
-ProposalGenerator::ProposalGenerator(ProposalOptions options) : options_(options) {}
+constexpr size_t kColourCacheSize = 4096;
+
+ProposalGenerator::ProposalGenerator(ProposalOptions options) : options_(options), colour_cache_(kColourCacheSize) {}
+
+// The same operations, in the same order, as when they ran for every pixel: the cache
+// changes how often they run, not a bit of what they give.
+inline const ProposalGenerator::ColourTerms& ProposalGenerator::colour_terms(const std::uint8_t* c) {
+  const std::uint32_t key = static_cast<std::uint32_t>(c[0]) << 16 | static_cast<std::uint32_t>(c[1]) << 8 | c[2];
+  ColourTerms& t = colour_cache_[(key * 2654435761u) >> 20];
+  static_assert(kColourCacheSize == 1u << 12);
+  if (t.key == key) return t;
+  t.key = key;
+  const Eigen::Vector3d rgb(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+  t.rgb = rgb;
+  t.rgb2 = rgb.cwiseProduct(rgb);
+  const double mx = rgb.maxCoeff(), mn = rgb.minCoeff(), chroma = mx - mn;
+  const double sat = mx > 1e-6 ? chroma / mx : 0.0;
+  t.hue_bin = -1;
+  t.saturation = sat;
+  if (!(sat < 0.15 || chroma < 1e-6)) {
+    double hue;
+    if (mx == rgb.x()) {
+      // fmod(h + 6, 6) for h in [-1, 1], exactly (Sterbenz: the subtraction is exact).
+      hue = (rgb.y() - rgb.z()) / chroma + 6.0;
+      if (hue >= 6.0) hue -= 6.0;
+    }
+    else if (mx == rgb.y()) hue = (rgb.z() - rgb.x()) / chroma + 2.0;
+    else hue = (rgb.x() - rgb.y()) / chroma + 4.0;
+    t.hue_bin = static_cast<std::int8_t>(std::min(7, static_cast<int>(hue / 6.0 * 8.0)));
+  }
+  t.value_bin = static_cast<std::int8_t>(mx < 0.3 ? 0 : mx < 0.7 ? 1 : 2);
+  return t;
+}
 
 int ProposalGenerator::find(int i) {
   while (parent_[i] != i) {
@@ -145,11 +177,19 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
       if (!candidate_[i]) continue;
       const bool left = join_left_[i] != 0;
       const bool up = join_up_[i] != 0;
-        int l;
+      int l;
       if (left && up) {
-        const int a = find(label_[i - 1]), b = find(label_[i - w]);
-        l = std::min(a, b);
-        parent_[std::max(a, b)] = l;
+        // Inside a segment both neighbours usually carry the same label: nothing to join.
+        // (A set's root is always its smallest label, so the final labels do not depend on
+        // which provisional label a pixel gets.)
+        const int la = label_[i - 1], lb = label_[i - w];
+        if (la == lb) {
+          l = la;
+        } else {
+          const int a = find(la), b = find(lb);
+          l = std::min(a, b);
+          parent_[std::max(a, b)] = l;
+        }
       } else if (left) {
         l = label_[i - 1];
       } else if (up) {
@@ -166,9 +206,19 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   const size_t labels = parent_.size();
   root_size_.assign(labels, 0);
   root_segment_.assign(labels, -1);
+  // Runs of one provisional label are common (a row inside a segment): one find per run,
+  // and the size counted in a register until the run ends.
+  int run_label = -1, run_root = -1, run_pixels = 0;
   for (size_t i = 0; i < n; ++i) {
-    if (candidate_[i]) ++root_size_[label_[i] = find(label_[i])];
+    if (!candidate_[i]) continue;
+    if (label_[i] != run_label) {
+      if (run_pixels > 0) root_size_[run_root] += run_pixels;
+      run_label = label_[i], run_root = find(run_label), run_pixels = 0;
+    }
+    label_[i] = run_root;
+    ++run_pixels;
   }
+  if (run_pixels > 0) root_size_[run_root] += run_pixels;
   int segments = 0;
   segment_of_pixel_.assign(n, -1);
   for (size_t i = 0; i < n; ++i) {
@@ -267,7 +317,9 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     const auto [begin, end] = segment_pixels(s);
     for (const int* it = begin; it != end; ++it) {
       const size_t i = static_cast<size_t>(*it);
-      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+      // 32-bit division: a 64-bit one was the loop's slowest instruction.
+      const auto iu = static_cast<std::uint32_t>(*it), wu = static_cast<std::uint32_t>(w);
+      const int u = static_cast<int>(iu % wu), v = static_cast<int>(iu / wu);
       const Eigen::Vector3f& p = points_.p_W[i];
       const Eigen::Vector3f& nn = points_.n_W[i];
       const float z = o.depth[i];
@@ -287,26 +339,12 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
       const double hx = nn.x(), hz = nn.z(), hl = std::sqrt(hx * hx + hz * hz);
       st.nx_sum += hx, st.nz_sum += hz, st.nxx_sum += hx * hx, st.nzz_sum += hz * hz, st.nxz_sum += hx * hz;
       st.nh_len_sum += hl;
-      const std::uint8_t* c = &o.rgb[3 * i];
-      const Eigen::Vector3d rgb(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
-      st.rgb_sum += rgb;
-      st.rgb2_sum += rgb.cwiseProduct(rgb);
-      const double mx = rgb.maxCoeff(), mn = rgb.minCoeff(), chroma = mx - mn;
-      const double sat = mx > 1e-6 ? chroma / mx : 0.0;
-      if (sat < 0.15 || chroma < 1e-6) {
-        st.low_saturation += 1;
-      } else {
-        double hue;
-        if (mx == rgb.x()) {
-          // fmod(h + 6, 6) for h in [-1, 1], exactly (Sterbenz: the subtraction is exact).
-          hue = (rgb.y() - rgb.z()) / chroma + 6.0;
-          if (hue >= 6.0) hue -= 6.0;
-        }
-        else if (mx == rgb.y()) hue = (rgb.z() - rgb.x()) / chroma + 2.0;
-        else hue = (rgb.x() - rgb.y()) / chroma + 4.0;
-        st.hue[std::min(7, static_cast<int>(hue / 6.0 * 8.0))] += sat;
-      }
-      st.value[mx < 0.3 ? 0 : mx < 0.7 ? 1 : 2] += 1;
+      const ColourTerms& colour = colour_terms(&o.rgb[3 * i]);
+      st.rgb_sum += colour.rgb;
+      st.rgb2_sum += colour.rgb2;
+      if (colour.hue_bin < 0) st.low_saturation += 1;
+      else st.hue[colour.hue_bin] += colour.saturation;
+      st.value[colour.value_bin] += 1;
       if (u > 0 && v > 0 && u + 1 < w && v + 1 < h) {
         const float gx = grey[i + 1] - grey[i - 1], gy = grey[i + w] - grey[i - w];
         const float ax = std::abs(gx), ay = std::abs(gy);

@@ -104,6 +104,17 @@ class ProposalGenerator {
     int other;
     PairStats stats;
   };
+  // What accumulate_stats adds for one RGB value, memoised: a rendered frame has few
+  // distinct colours (flat shading), and the divisions of the hue dominated the loop.
+  struct ColourTerms {
+    std::uint32_t key = 0xFFFFFFFFu;  // r << 16 | g << 8 | b; all ones: empty
+    Eigen::Vector3d rgb = Eigen::Vector3d::Zero(), rgb2 = Eigen::Vector3d::Zero();
+    double saturation = 0;     // added to hue[hue_bin]
+    std::int8_t hue_bin = -1;  // -1: low saturation
+    std::int8_t value_bin = 0;
+  };
+  const ColourTerms& colour_terms(const std::uint8_t* c);
+
   void label_segments();
   void accumulate_stats(const sim::Observation& o);
   void group();
@@ -116,6 +127,7 @@ class ProposalGenerator {
   FramePoints points_;
   const std::span<const float>* depth_ = nullptr;  // the frame being processed
   std::vector<float> grey_;
+  std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;
   std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;

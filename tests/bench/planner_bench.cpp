@@ -97,10 +97,27 @@ void BM_TrainingEnvironmentStep(benchmark::State& state) {
   }
 }
 
+// A new training episode (begin_training_episode: draw a sample, generate its scene, the
+// free space, a start pose, render and detect, redrawn while the detector already
+// succeeds). A2C's episodes last about 20 steps, so this is paid about once per 20 steps.
+void BM_TrainingEpisodeStart(benchmark::State& state) {
+  const char* path = std::getenv("AOS_DETECTOR_MODEL");
+  const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
+  auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
+  aos::benchmark::BenchmarkConfig config;
+  std::vector<aos::benchmark::Sample> samples;
+  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
+  aos::train::EpisodeSampler sampler(samples);
+  aos::train::SearchEnvironment env(detector, aos::train::RewardConfig{}, false);
+  aos::Random rng(5);
+  for (auto _ : state) aos::train::begin_training_episode(env, sampler, rng, 0.25);
+}
+
 BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SegmentForwardBackwardPerEnvStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InferenceStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TrainingEnvironmentStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrainingEpisodeStart)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
