@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "src/common/fnv1a.h"
 #include "src/sim/env.h"
 #include "src/sim/image_io.h"
 #include "src/sim/mesh_builder.h"
@@ -131,6 +132,26 @@ TEST(Renderer, SameSceneSamePoseSameBytes) {
     const auto ia = EnvGroundTruth::instance_image(a), ib = EnvGroundTruth::instance_image(b);
     ASSERT_TRUE(std::equal(ia.begin(), ia.end(), ib.begin()));
   }
+}
+
+// Every byte of the RGB, depth and instance images of 60 frames (ten rooms, six actions
+// each), pinned: a change of the renderer's speed must not change a pixel (the golden
+// images below allow edge pixels to flip). Regenerate only after a deliberate change.
+TEST(Renderer, FramesHaveThePinnedBytes) {
+  Fnv1a64 hash;
+  for (int room = 3; room <= 30; room += 3) {
+    Env env;
+    env.reset(SceneSpec{room, static_cast<std::uint64_t>(room), target_categories()[static_cast<size_t>(room % 6)]});
+    for (const Action action : {Action::kRotateLeft, Action::kMoveAhead, Action::kLookDown, Action::kMoveAhead,
+                                Action::kRotateRight, Action::kLookUp}) {
+      const StepResult r = env.step(action);
+      hash.bytes(r.observation.rgb.data(), r.observation.rgb.size());
+      hash.bytes(r.observation.depth.data(), sizeof(float) * r.observation.depth.size());
+      const auto ids = EnvGroundTruth::instance_image(env);
+      hash.bytes(ids.data(), sizeof(ids[0]) * ids.size());
+    }
+  }
+  EXPECT_EQ(hash.digest(), 0x6f4baacda3239083ull) << "hash 0x" << std::hex << hash.digest();
 }
 
 // Golden images: 96 x 96 renders; regenerate with AOS_UPDATE_GOLDEN=1 after a deliberate

@@ -297,12 +297,15 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     st.segments = 1;
     const auto [begin, end] = segment_pixels(s);
     st.pixels = static_cast<double>(end - begin);
+    // In locals: through the reference the compiler stored every minimum back each pixel.
+    float x_min = st.x_min, x_max = st.x_max, y_min = st.y_min, y_max = st.y_max, z_min = st.z_min, z_max = st.z_max;
     for (const int* it = begin; it != end; ++it) {
       const Eigen::Vector3f& p = points_.p_W[static_cast<size_t>(*it)];
-      st.y_min = std::min(st.y_min, p.y()), st.y_max = std::max(st.y_max, p.y());
-      st.x_min = std::min(st.x_min, p.x()), st.x_max = std::max(st.x_max, p.x());
-      st.z_min = std::min(st.z_min, p.z()), st.z_max = std::max(st.z_max, p.z());
+      y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
+      x_min = std::min(x_min, p.x()), x_max = std::max(x_max, p.x());
+      z_min = std::min(z_min, p.z()), z_max = std::max(z_max, p.z());
     }
+    st.x_min = x_min, st.x_max = x_max, st.y_min = y_min, st.y_max = y_max, st.z_min = z_min, st.z_max = z_max;
   }
   for (int s = 0; s < segments; ++s) {
     if (!eligible(segment_stats_[s])) continue;
@@ -355,7 +358,11 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
       }
       st.u_min = std::min(st.u_min, u), st.u_max = std::max(st.u_max, u);
       st.v_min = std::min(st.v_min, v), st.v_max = std::max(st.v_max, v);
-      // Boundary.
+      // Boundary. Most pixels of a segment lie inside it, with all four neighbours in it.
+      const bool inside = u > 0 && v > 0 && u + 1 < w && v + 1 < h && segment_of_pixel_[i + 1] == s &&
+                          segment_of_pixel_[i - 1] == s && segment_of_pixel_[i + w] == s &&
+                          segment_of_pixel_[i - w] == s;
+      if (inside) continue;
       const float gap = options_.gap_m + options_.gap_per_m * z;
       const float touch = options_.touch_m + options_.touch_per_m * z;
       const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
