@@ -186,6 +186,22 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
            " --out " + path("v2.json"));
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(slurp(dir / "v2.json").find("\"stop_threshold\": 0.4"), std::string::npos);
+  EXPECT_NE(slurp(dir / "v2.json").find("\"planner_temperature\": 1.0"), std::string::npos);
+  // A sharper policy (softmax of logits / 0.5), recorded in the report.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --planner-temperature 0.5 --detector-model " + kDetector + " --planner-model " + path("v2.bin") +
+           " --out " + path("v2t.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(slurp(dir / "v2t.json").find("\"planner_temperature\": 0.5"), std::string::npos);
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --planner-actions greedy --planner-temperature 0.5 --detector-model " + kDetector +
+           " --planner-model " + path("v2.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --planner-temperature: applies to --policy learned with --planner-actions sample only\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop learned "
+           "--planner-temperature 0 --detector-model " + kDetector + " --planner-model " + path("v2.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --planner-temperature: must be in (0, 100], got 0.000000\n");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy random --detector learned --stop learned "
            "--stop-threshold 1.5 --detector-model " + kDetector);
   EXPECT_EQ(o.code, 2);

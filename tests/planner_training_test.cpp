@@ -417,6 +417,15 @@ TEST(PlannerPolicyTest, ChooseActionSamplesTheSoftmaxAndGreedyTakesTheArgmax) {
   const int n = 10000;
   for (int k = 0; k < n; ++k) ++counts[choose_action(logits, 4, (k + 0.5) / n, false)];
   for (int a = 0; a < 4; ++a) EXPECT_NEAR(counts[a] / static_cast<double>(n), 0.1 * (a + 1), 1e-3);
+  // Temperature 1/2 squares the odds: p proportional to 1, 4, 9, 16 (sum 30).
+  int sharp[4] = {0, 0, 0, 0};
+  for (int k = 0; k < n; ++k) ++sharp[choose_action(logits, 4, (k + 0.5) / n, false, 0.5)];
+  for (int a = 0; a < 4; ++a) EXPECT_NEAR(sharp[a] / static_cast<double>(n), (a + 1) * (a + 1) / 30.0, 1e-3);
+  // Temperature 1 is the plain softmax, draw for draw.
+  for (int k = 0; k < 100; ++k) {
+    const double u = (k + 0.25) / 100;
+    EXPECT_EQ(choose_action(logits, 4, u, false, 1.0), choose_action(logits, 4, u, false));
+  }
 }
 
 TEST(PlannerPolicyTest, EpisodesAreDeterministicInTheSeed) {

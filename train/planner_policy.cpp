@@ -6,8 +6,9 @@
 
 namespace aos::train {
 
-int choose_action(const float* logits, int n, double u, bool greedy) {
+int choose_action(const float* logits, int n, double u, bool greedy, double temperature) {
   AOS_DEMAND(n >= 1);
+  AOS_DEMAND(temperature > 0.0);
   int best = 0;
   for (int a = 1; a < n; ++a) {
     if (logits[a] > logits[best]) best = a;
@@ -16,7 +17,8 @@ int choose_action(const float* logits, int n, double u, bool greedy) {
   double total = 0.0;
   double p[16];
   AOS_DEMAND(n <= 16);
-  for (int a = 0; a < n; ++a) total += (p[a] = std::exp(static_cast<double>(logits[a] - logits[best])));
+  const double inverse = 1.0 / temperature;  // 1 for temperature 1: the same bits as without
+  for (int a = 0; a < n; ++a) total += (p[a] = std::exp(static_cast<double>(logits[a] - logits[best]) * inverse));
   double target = u * total;
   for (int a = 0; a < n; ++a) {
     if (target < p[a]) return a;
@@ -26,12 +28,15 @@ int choose_action(const float* logits, int n, double u, bool greedy) {
 }
 
 PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner,
-                             std::shared_ptr<const detect::DetectorModel> detector, bool greedy)
-    : PlannerPolicy(std::move(planner), std::make_shared<detect::ObjectDetector>(std::move(detector)), greedy) {}
+                             std::shared_ptr<const detect::DetectorModel> detector, bool greedy, double temperature)
+    : PlannerPolicy(std::move(planner), std::make_shared<detect::ObjectDetector>(std::move(detector)), greedy,
+                    temperature) {}
 
 PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
-                             bool greedy)
-    : planner_(std::move(planner)), detector_(std::move(shared)), greedy_(greedy), network_(planner_->shape, 1, 1) {
+                             bool greedy, double temperature)
+    : planner_(std::move(planner)), detector_(std::move(shared)), greedy_(greedy), temperature_(temperature),
+      network_(planner_->shape, 1, 1) {
+  AOS_DEMAND(temperature_ > 0.0);
   AOS_DEMAND(static_cast<int>(planner_->parameters.size()) == network_.parameter_count());
   h_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
   c_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
@@ -70,7 +75,8 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   h_ = network_.h(0);
   c_ = network_.c(0);
   decided_t_ = t;
-  decided_action_ = choose_action(network_.logits(0).data(), planner_->shape.actions, rng_.uniform(), greedy_);
+  decided_action_ =
+      choose_action(network_.logits(0).data(), planner_->shape.actions, rng_.uniform(), greedy_, temperature_);
   return decided_action_;
 }
 

@@ -15,18 +15,19 @@
 
 namespace aos::train {
 
-/// The index drawn from softmax(logits[0..n)) with u in [0, 1), or the largest logit
-/// (lowest index on ties) when `greedy`.
-int choose_action(const float* logits, int n, double u, bool greedy);
+/// The index drawn from softmax(logits[0..n) / temperature) with u in [0, 1), or the
+/// largest logit (lowest index on ties) when `greedy`. Temperature 1 is the policy itself
+/// (a ~ pi); below 1 it leans towards the most likely action.
+int choose_action(const float* logits, int n, double u, bool greedy, double temperature = 1.0);
 
 class PlannerPolicy final : public benchmark::Policy {
  public:
   PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<const detect::DetectorModel> detector,
-                bool greedy = false);
+                bool greedy = false, double temperature = 1.0);
   /// Sharing the frame analysis with the runner's learned detector (made with the same
   /// object by make_learned_detector_and_stop): each frame is analysed once.
   PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
-                bool greedy = false);
+                bool greedy = false, double temperature = 1.0);
 
   std::string name() const override { return "learned"; }
   void begin_episode(const std::string& sample_id, std::uint64_t seed) override;
@@ -40,6 +41,7 @@ class PlannerPolicy final : public benchmark::Policy {
   std::shared_ptr<const PlannerModel> planner_;
   std::shared_ptr<detect::ObjectDetector> detector_;
   bool greedy_ = false;
+  double temperature_ = 1.0;
   PlannerNetwork<float> network_;
   Eigen::MatrixXf h_, c_;
   EncodedObservation features_;

@@ -76,6 +76,16 @@ void check_evaluation_options(const EvaluationOptions& options) {
   if (options.stop == "learned" && options.detector != "learned") {
     throw InputError("--stop learned needs --detector learned: the controller scores the learned detector's own detections");
   }
+  if (options.planner_actions != "sample" && options.planner_actions != "greedy") {
+    throw InputError("--planner-actions: unknown mode '" + options.planner_actions + "' (sample, greedy)");
+  }
+  const double temperature = options.planner_temperature;
+  if (!(temperature > 0.0 && temperature <= 100.0)) {
+    throw InputError("--planner-temperature: must be in (0, 100], got " + std::to_string(temperature));
+  }
+  if (temperature != 1.0 && (options.policy != "learned" || options.planner_actions != "sample")) {
+    throw InputError("--planner-temperature: applies to --policy learned with --planner-actions sample only");
+  }
 }
 
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
@@ -126,6 +136,10 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
   j["detector"] = options.detector;
   j["stop"] = options.stop;
   j["stop_threshold"] = options.runner.stop_threshold;
+  if (options.policy == "learned") {
+    j["planner_actions"] = options.planner_actions;
+    j["planner_temperature"] = options.planner_temperature;
+  }
   j["oracle_diagnostic"] = is_oracle_diagnostic(options.detector) || is_oracle_diagnostic(options.stop) ||
                            is_oracle_diagnostic(options.policy);
   j["episodes"] = records.size();

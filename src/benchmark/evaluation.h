@@ -28,6 +28,10 @@ struct EvaluationOptions {
   std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned) |
                                    ///< policy (the learned policy's stop action, NC-CSASR)
   RunnerOptions runner;            ///< T_max = 30.
+  /// Policy "learned": how the planner picks its actions (recorded in the report; the
+  /// tool builds the planner with them).
+  std::string planner_actions = "sample";  ///< sample (a ~ pi) | greedy
+  double planner_temperature = 1.0;        ///< sample: softmax(logits / temperature)
   int threads = 2;
   /// Makes the learned detector and controller (set by the tool for "learned": this
   /// library does not know how they are built). Called once per worker thread.

@@ -21,7 +21,6 @@ int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
   std::string detector_model = "models/detector.json", planner_model = "models/planner.bin";
-  std::string planner_actions = "sample";
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
@@ -35,8 +34,10 @@ int main(int argc, char** argv) {
                  "--stop learned: stop when the controller's predicted IoU exceeds this (default 0.25, the paper's)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
-  app.add_option("--planner-actions", planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
+  app.add_option("--planner-actions", options.planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
       ->check(CLI::IsMember({"sample", "greedy"}));
+  app.add_option("--planner-temperature", options.planner_temperature,
+                 "--planner-actions sample: draw from softmax(logits / this) (default 1, the policy itself)");
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
@@ -68,16 +69,18 @@ int main(int argc, char** argv) {
       if (options.stop == "policy" && !planner->stop_action) {
         throw aos::InputError("--stop policy: " + planner_model + " has no stop action (trained with stop_action: false)");
       }
-      const bool greedy = planner_actions == "greedy";
-      options.make_policy = [planner, model, greedy] {
-        return std::make_unique<aos::train::PlannerPolicy>(planner, model, greedy);
+      const bool greedy = options.planner_actions == "greedy";
+      const double temperature = options.planner_temperature;
+      options.make_policy = [planner, model, greedy, temperature] {
+        return std::make_unique<aos::train::PlannerPolicy>(planner, model, greedy, temperature);
       };
       // Detector, controller and planner share one frame analysis per step.
-      options.make_learned = [planner, model, greedy] {
+      options.make_learned = [planner, model, greedy, temperature] {
         auto shared = std::make_shared<aos::detect::ObjectDetector>(model);
         aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model, shared);
         return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, greedy)};
+                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, greedy,
+                                                                                      temperature)};
       };
     }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
