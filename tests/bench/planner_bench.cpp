@@ -80,20 +80,34 @@ void BM_InferenceStep(benchmark::State& state) {
   }
 }
 
+// A training environment with the shipped detector (AOS_DETECTOR_MODEL overrides it) and
+// six train samples to draw episodes from.
+struct TrainingSetup {
+  std::vector<aos::benchmark::Sample> train;  // before the sampler, which refers to it
+  aos::train::EpisodeSampler sampler;
+  aos::train::SearchEnvironment env;
+  TrainingSetup() : train(samples()), sampler(train), env(detector(), aos::train::RewardConfig{}, false) {}
+
+  static std::shared_ptr<const aos::detect::DetectorModel> detector() {
+    const char* path = std::getenv("AOS_DETECTOR_MODEL");
+    const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
+    return std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
+  }
+  static std::vector<aos::benchmark::Sample> samples() {
+    aos::benchmark::BenchmarkConfig config;
+    std::vector<aos::benchmark::Sample> out;
+    for (int i = 0; i < 6; ++i) out.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
+    return out;
+  }
+};
+
 void BM_TrainingEnvironmentStep(benchmark::State& state) {
-  const char* path = std::getenv("AOS_DETECTOR_MODEL");
-  const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
-  auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
-  aos::benchmark::BenchmarkConfig config;
-  std::vector<aos::benchmark::Sample> samples;
-  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
-  aos::train::EpisodeSampler sampler(samples);
-  aos::train::SearchEnvironment env(detector, aos::train::RewardConfig{}, false);
+  TrainingSetup setup;
   aos::Random rng(5);
-  aos::train::begin_training_episode(env, sampler, rng, 0.25);
+  aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
   for (auto _ : state) {
-    const aos::train::SearchStep st = env.step(rng.index(8));
-    if (st.done) aos::train::begin_training_episode(env, sampler, rng, 0.25);
+    const aos::train::SearchStep st = setup.env.step(rng.index(8));
+    if (st.done) aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
   }
 }
 
@@ -101,16 +115,9 @@ void BM_TrainingEnvironmentStep(benchmark::State& state) {
 // free space, a start pose, render and detect, redrawn while the detector already
 // succeeds). A2C's episodes last about 20 steps, so this is paid about once per 20 steps.
 void BM_TrainingEpisodeStart(benchmark::State& state) {
-  const char* path = std::getenv("AOS_DETECTOR_MODEL");
-  const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
-  auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
-  aos::benchmark::BenchmarkConfig config;
-  std::vector<aos::benchmark::Sample> samples;
-  for (int i = 0; i < 6; ++i) samples.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
-  aos::train::EpisodeSampler sampler(samples);
-  aos::train::SearchEnvironment env(detector, aos::train::RewardConfig{}, false);
+  TrainingSetup setup;
   aos::Random rng(5);
-  for (auto _ : state) aos::train::begin_training_episode(env, sampler, rng, 0.25);
+  for (auto _ : state) aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
 }
 
 BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
