@@ -2,8 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "src/common/hot_loops.h"
 
 namespace aos::sim {
+
+namespace {
+
+// depth = 1 / (1/z), 0 where nothing was drawn. The division runs for every pixel and the
+// choice is a bitwise and (a conditional the compiler would turn back into a branch), so
+// that the loop vectorises: 8 divisions at a time with AVX2, each the scalar one's bits.
+AOS_HOT_LOOPS void depth_from_inverse(const float* __restrict inverse, float* __restrict depth, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    const float q = 1.0f / inverse[i];
+    std::uint32_t bits;
+    std::memcpy(&bits, &q, sizeof bits);
+    bits &= 0u - static_cast<std::uint32_t>(inverse[i] > 0.0f);  // all ones or 0 (+0.0f)
+    std::memcpy(&depth[i], &bits, sizeof bits);
+  }
+}
+
+}  // namespace
 
 Renderer::Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera, RendererOptions options)
     : mesh_(mesh), camera_(camera), options_(options) {
@@ -77,9 +98,7 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
       draw_triangle(tri, in, frame);
     }
   }
-  for (size_t i = 0; i < pixels; ++i) {
-    frame.depth[i] = inverse_depth_[i] > 0.0f ? 1.0f / inverse_depth_[i] : 0.0f;
-  }
+  depth_from_inverse(inverse_depth_.data(), frame.depth.data(), pixels);
 }
 
 void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Frame& frame) {
