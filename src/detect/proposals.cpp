@@ -320,9 +320,7 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     const auto [begin, end] = segment_pixels(s);
     for (const int* it = begin; it != end; ++it) {
       const size_t i = static_cast<size_t>(*it);
-      // 32-bit division: a 64-bit one was the loop's slowest instruction.
-      const auto iu = static_cast<std::uint32_t>(*it), wu = static_cast<std::uint32_t>(w);
-      const int u = static_cast<int>(iu % wu), v = static_cast<int>(iu / wu);
+      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
       const Eigen::Vector3f& p = points_.p_W[i];
       const Eigen::Vector3f& nn = points_.n_W[i];
       const float z = o.depth[i];
