@@ -13,7 +13,8 @@ reward:
   cost_weight: 0.001      # lambda (paper: 1e-3; 0 = ASR)
   step_cost: -1           # R_c
   timeout: -1             # R_a at T_max without success
-  wrong_stop: -1          # stop_action only: a Stop at IoU <= 0.25
+  wrong_stop: -1          # stop_action or end_on controller: a stop at IoU <= 0.25
+  end_on: truth           # truth: IoU > success_iou ends an episode (paper); controller: the learned controller's stop
   max_steps: 100          # T_max
 a2c:
   envs: 16

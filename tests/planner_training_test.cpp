@@ -162,6 +162,16 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 72);
   EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 3\n", "p.yaml"); }),
             "p.yaml: key 'encoder': must be in 1..2, got 3");
+  // reward.end_on: the default keeps the canonical text (and the shipped models' hashes).
+  EXPECT_EQ(parse_planner_config("reward: {end_on: truth}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
+  const PlannerConfig controller = parse_planner_config("reward: {end_on: controller}\n", "p.yaml");
+  EXPECT_EQ(controller.reward.end_on, EpisodeEnd::kController);
+  EXPECT_NE(controller.canonical().find(" end_on=controller"), std::string::npos);
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {end_on: gt}\n", "p.yaml"); }),
+            "p.yaml: key 'reward.end_on': expected truth or controller, got 'gt'");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("stop_action: true\nreward: {end_on: controller}\n", "p.yaml"); }),
+            "p.yaml: key 'reward.end_on': 'controller' cannot be used with stop_action: true (the planner's Stop ends "
+            "the episode)");
 }
 
 benchmark::Sample train_sample(int index) {
@@ -353,6 +363,50 @@ TEST(SearchEnvironmentTest, TheStopActionIsRewardedByTheDetectionsIou) {
   EXPECT_TRUE(stop.done);
   EXPECT_EQ(stop.success, iou > 0.25);
   EXPECT_EQ(stop.reward, cost + static_cast<float>(iou > 0.25 ? iou / 0.5 + 0.5 : reward.wrong_stop));
+}
+
+TEST(SearchEnvironmentTest, EndOnControllerEndsWhereTheControllerStopsRightOrWrong) {
+  RewardConfig truth_rule, controller_rule;
+  controller_rule.end_on = EpisodeEnd::kController;
+  const float cost = static_cast<float>(truth_rule.cost_weight * truth_rule.step_cost);
+  int controller_successes = 0, wrong_stops = 0;
+  for (int index = 0; index < 40; ++index) {
+    const benchmark::Sample s = train_sample(index);
+    const EpisodeStart start{sim::SceneSpec{s.room, s.seed, s.target}, s.start};
+    SearchEnvironment truth(shipped_detector(), truth_rule, false);
+    SearchEnvironment controller(shipped_detector(), controller_rule, false);
+    truth.reset(start);
+    controller.reset(start);
+    EXPECT_EQ(truth.search_is_over(), truth.current_iou() > 0.25);
+    EXPECT_EQ(controller.search_is_over(), controller.controller_stops());
+    // The stored oracle path, then turning on the spot: both rules see the same frames.
+    bool truth_done = false;
+    for (int t = 0; t < 16; ++t) {
+      const int a = t < static_cast<int>(s.oracle_actions.size()) ? static_cast<int>(s.oracle_actions[static_cast<size_t>(t)])
+                                                                 : static_cast<int>(sim::Action::kRotateLeft);
+      const SearchStep st = controller.step(a);
+      if (!truth_done) {
+        const SearchStep tt = truth.step(a);
+        truth_done = tt.done;
+        ASSERT_EQ(truth.current_iou(), controller.current_iou());
+        EXPECT_EQ(tt.done, truth.current_iou() > 0.25 || t + 1 == truth_rule.max_steps);
+      }
+      EXPECT_EQ(st.done, controller.controller_stops()) << s.id << " t " << t;
+      if (!st.done) {
+        EXPECT_EQ(st.reward, cost);
+        continue;
+      }
+      const double iou = controller.current_iou();
+      EXPECT_EQ(st.success, iou > 0.25);
+      EXPECT_EQ(st.reward, cost + static_cast<float>(iou > 0.25 ? iou / 0.5 + 0.5 : controller_rule.wrong_stop));
+      (st.success ? controller_successes : wrong_stops) += 1;
+      break;
+    }
+  }
+  // Along oracle paths the controller mostly stops right (37 of these 40), and both
+  // branches of the stop's reward are exercised (one wrong stop).
+  EXPECT_GE(controller_successes, 30);
+  EXPECT_GE(wrong_stops, 1);
 }
 
 TEST(SearchEnvironmentTest, ARefusedActionKeepsTheFrameAndFlagsTheFeatures) {

@@ -161,7 +161,7 @@ class A2c {
   }
 
   void new_episode(EnvSlot& s) {
-    s.start = begin_training_episode(*s.env, sampler_, s.episode_rng, config_.reward.success_iou);
+    s.start = begin_training_episode(*s.env, sampler_, s.episode_rng);
     s.actions.clear();
     s.episode_return = 0.0;
   }

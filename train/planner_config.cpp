@@ -24,8 +24,11 @@ std::string PlannerConfig::canonical() const {
   s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
     << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions << "\n";
   s << "reward success_iou=" << reward.success_iou << " cost_weight=" << reward.cost_weight
-    << " step_cost=" << reward.step_cost << " timeout=" << reward.timeout << " wrong_stop=" << reward.wrong_stop
-    << "\n";
+    << " step_cost=" << reward.step_cost << " timeout=" << reward.timeout << " wrong_stop=" << reward.wrong_stop;
+  // Written only when not the default, so that the hashes of the models trained before the
+  // key existed still describe them.
+  if (reward.end_on == EpisodeEnd::kController) s << " end_on=controller";
+  s << "\n";
   auto opt = [&](const OptimizerOptions& o) {
     s << " optimizer " << o.method << " " << o.learning_rate << " " << o.beta1 << " " << o.beta2 << " " << o.epsilon
       << " " << o.max_gradient_norm;
@@ -99,6 +102,16 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                       {"step_cost", real(c.reward.step_cost, -100.0, 100.0)},
                       {"timeout", real(c.reward.timeout, -100.0, 100.0)},
                       {"wrong_stop", real(c.reward.wrong_stop, -100.0, 100.0)},
+                      {"end_on", [&](const YAML::Node& v, const std::string& kk) {
+                         const std::string e = r.get<std::string>(v, kk);
+                         if (e == "truth") {
+                           c.reward.end_on = EpisodeEnd::kTruth;
+                         } else if (e == "controller") {
+                           c.reward.end_on = EpisodeEnd::kController;
+                         } else {
+                           r.fail(kk, "expected truth or controller, got '" + e + "'");
+                         }
+                       }},
                       {"max_steps", integer(c.reward.max_steps, 2, 10000)}});
        }},
       {"a2c", [&](const YAML::Node& n, const std::string& k) {
@@ -132,6 +145,9 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                       {"optimizer", optimizer(p.optimizer)}});
        }},
   });
+  if (c.stop_action && c.reward.end_on == EpisodeEnd::kController) {
+    r.fail("reward.end_on", "'controller' cannot be used with stop_action: true (the planner's Stop ends the episode)");
+  }
   if (c.a2c.chunks > c.a2c.envs) r.fail("a2c.chunks", "must be <= a2c.envs (" + std::to_string(c.a2c.envs) + ")");
   if (c.a2c.envs % c.a2c.chunks != 0) {
     r.fail("a2c.chunks", "must divide a2c.envs (" + std::to_string(c.a2c.envs) + "), got " + std::to_string(c.a2c.chunks));

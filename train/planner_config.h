@@ -13,6 +13,15 @@
 
 namespace aos::train {
 
+/// What ends a training episode before T_max (without the stop action).
+enum class EpisodeEnd {
+  /// The paper's training: the detector's box reaches IoU > success_iou with the truth.
+  kTruth,
+  /// Algorithm 1's test-time rule: the learned controller's predicted IoU exceeds
+  /// success_iou (the controller's 0.25); the stop is rewarded like the stop action's.
+  kController,
+};
+
 /// Paper Eq. (1)-(2): R_a = IoU / 0.5 + 0.5 when the learned detector's box has IoU > 0.25
 /// (the episode ends), 0 otherwise, -1 when T_max is reached; r = R_a + lambda * R_c.
 struct RewardConfig {
@@ -21,8 +30,10 @@ struct RewardConfig {
   double step_cost = -1.0;    ///< R_c.
   double timeout = -1.0;      ///< R_a at T_max without success.
   int max_steps = 100;        ///< T_max.
-  /// Only with the stop action (NC-CSASR): R_a of a stop whose box has IoU <= 0.25.
+  /// With the stop action (NC-CSASR) or end_on controller: R_a of a stop whose box has
+  /// IoU <= 0.25.
   double wrong_stop = -1.0;
+  EpisodeEnd end_on = EpisodeEnd::kTruth;  ///< YAML reward.end_on: truth | controller.
 };
 
 struct A2cConfig {

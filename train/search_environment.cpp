@@ -43,11 +43,10 @@ SearchStep SearchEnvironment::step(int action) {
   SearchStep out;
   ++t_;
   out.reward = static_cast<float>(reward_.cost_weight * reward_.step_cost);
-  const double found_reward = iou_ / 0.5 + 0.5;
   if (action == sim::kActionCount) {  // Stop
     out.done = true;
     out.success = iou_ > reward_.success_iou;
-    out.reward += static_cast<float>(out.success ? found_reward : reward_.wrong_stop);
+    out.reward += static_cast<float>(out.success ? found_reward_now() : reward_.wrong_stop);
     return out;
   }
   const sim::StepResult r = env_.step(static_cast<sim::Action>(action));
@@ -55,15 +54,28 @@ SearchStep SearchEnvironment::step(int action) {
   memory_.last_refused = !r.success;
   out.refused = !r.success;
   observe(r.observation, !r.success);
-  if (!stop_action_ && iou_ > reward_.success_iou) {
+  if (!stop_action_ && reward_.end_on == EpisodeEnd::kController && controller_stops()) {
+    // Algorithm 1: the controller's stop ends the search, right or wrong.
+    out.done = true;
+    out.success = iou_ > reward_.success_iou;
+    out.reward += static_cast<float>(out.success ? found_reward_now() : reward_.wrong_stop);
+  } else if (!stop_action_ && reward_.end_on == EpisodeEnd::kTruth && iou_ > reward_.success_iou) {
     out.done = true;
     out.success = true;
-    out.reward += static_cast<float>(iou_ / 0.5 + 0.5);
+    out.reward += static_cast<float>(found_reward_now());
   } else if (t_ >= reward_.max_steps) {
     out.done = true;
     out.reward += static_cast<float>(reward_.timeout);
   }
   return out;
+}
+
+bool SearchEnvironment::controller_stops() const {
+  return detection_ && detection_->confidence > reward_.success_iou;
+}
+
+bool SearchEnvironment::search_is_over() const {
+  return reward_.end_on == EpisodeEnd::kController ? controller_stops() : iou_ > reward_.success_iou;
 }
 
 EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_samples)
@@ -92,14 +104,13 @@ std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> EpisodeSampler::draw(
   return {start, std::move(scene)};
 }
 
-EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng,
-                                    double success_iou) {
+EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng) {
   EpisodeStart start;
   for (int attempt = 0; attempt < 20; ++attempt) {
     auto [s, scene] = sampler.draw(rng.next());
     env.reset(s, std::move(scene));
     start = s;
-    if (env.current_iou() <= success_iou) break;
+    if (!env.search_is_over()) break;
   }
   return start;
 }

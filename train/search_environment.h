@@ -30,8 +30,9 @@ struct SearchStep {
 
 class SearchEnvironment {
  public:
-  /// `stop_action`: action 8 is "Stop" (NC-CSASR); otherwise a detection at IoU >
-  /// success_iou ends the episode by itself. `encoder_version`: the observation features
+  /// `stop_action`: action 8 is "Stop" (NC-CSASR); otherwise the episode ends by
+  /// `reward.end_on`: a detection at IoU > success_iou (truth), or the learned
+  /// controller's stop (controller; a wrong stop earns reward.wrong_stop). `encoder_version`: the observation features
   /// (planner_encoder.h).
   SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action,
                     int encoder_version = kDefaultEncoderVersion);
@@ -47,12 +48,19 @@ class SearchEnvironment {
   int steps_taken() const { return t_; }
   /// Exact IoU of the current detection with the truth (0 without one).
   double current_iou() const { return iou_; }
+  /// The learned controller would stop at the current frame (predicted IoU > success_iou).
+  bool controller_stops() const;
+  /// The current frame would end the episode by the configured rule (reward.end_on; with
+  /// the stop action the truth rule: Stop would already succeed): a start for which this
+  /// holds needs no search.
+  bool search_is_over() const;
   const sim::AgentPose& pose() const { return env_.pose(); }
   const sim::Env& env() const { return env_; }
   bool stop_action() const { return stop_action_; }
 
  private:
   void observe(const sim::Observation& o, bool same_frame);
+  double found_reward_now() const { return iou_ / 0.5 + 0.5; }  ///< R_a of a success (Eq. 1).
 
   RewardConfig reward_;
   bool stop_action_ = false;
@@ -83,9 +91,9 @@ class EpisodeSampler {
   std::vector<std::vector<int>> by_category_;
 };
 
-/// Resets `env` to episodes drawn from `rng` until one starts without the detector already
-/// succeeding (at most 20 draws), so that every episode needs search. Returns the start.
-EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng,
-                                    double success_iou);
+/// Resets `env` to episodes drawn from `rng` until one starts where the search is not
+/// already over (`search_is_over`; at most 20 draws), so that every episode needs search.
+/// Returns the start.
+EpisodeStart begin_training_episode(SearchEnvironment& env, const EpisodeSampler& sampler, Random& rng);
 
 }  // namespace aos::train

@@ -104,10 +104,10 @@ struct TrainingSetup {
 void BM_TrainingEnvironmentStep(benchmark::State& state) {
   TrainingSetup setup;
   aos::Random rng(5);
-  aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
+  aos::train::begin_training_episode(setup.env, setup.sampler, rng);
   for (auto _ : state) {
     const aos::train::SearchStep st = setup.env.step(rng.index(8));
-    if (st.done) aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
+    if (st.done) aos::train::begin_training_episode(setup.env, setup.sampler, rng);
   }
 }
 
@@ -117,7 +117,7 @@ void BM_TrainingEnvironmentStep(benchmark::State& state) {
 void BM_TrainingEpisodeStart(benchmark::State& state) {
   TrainingSetup setup;
   aos::Random rng(5);
-  for (auto _ : state) aos::train::begin_training_episode(setup.env, setup.sampler, rng, 0.25);
+  for (auto _ : state) aos::train::begin_training_episode(setup.env, setup.sampler, rng);
 }
 
 BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
