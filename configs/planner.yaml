@@ -16,6 +16,7 @@ reward:
   wrong_stop: -1          # stop_action or end_on controller: a stop at IoU <= 0.25
   end_on: truth           # truth: IoU > success_iou ends an episode (paper); controller: the learned controller's stop
   max_steps: 100          # T_max
+  timeout_at: 0           # > 0: the timeout's -1 comes after this many actions instead of T_max
 a2c:
   envs: 16
   chunks: 2

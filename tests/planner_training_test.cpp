@@ -167,6 +167,11 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   const PlannerConfig controller = parse_planner_config("reward: {end_on: controller}\n", "p.yaml");
   EXPECT_EQ(controller.reward.end_on, EpisodeEnd::kController);
   EXPECT_NE(controller.canonical().find(" end_on=controller"), std::string::npos);
+  EXPECT_EQ(parse_planner_config("reward: {timeout_at: 0}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
+  EXPECT_NE(parse_planner_config("reward: {timeout_at: 30}\n", "p.yaml").canonical().find(" timeout_at=30"),
+            std::string::npos);
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {timeout_at: 101}\n", "p.yaml"); }),
+            "p.yaml: key 'reward.timeout_at': must be at most reward.max_steps (100), got 101");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {end_on: gt}\n", "p.yaml"); }),
             "p.yaml: key 'reward.end_on': expected truth or controller, got 'gt'");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("stop_action: true\nreward: {end_on: controller}\n", "p.yaml"); }),
@@ -342,6 +347,16 @@ TEST(SearchEnvironmentTest, RewardIsThePapersAlongTheOraclePath) {
     const SearchStep st = never.step(static_cast<int>(sim::Action::kRotateLeft));
     EXPECT_EQ(st.done, t == 4);
     EXPECT_EQ(st.reward, t == 4 ? cost - 1.0f : cost);
+  }
+  // reward.timeout_at: the timeout comes earlier than T_max.
+  reward.max_steps = 100;
+  reward.timeout_at = 3;
+  SearchEnvironment shorter(shipped_detector(), reward, false);
+  shorter.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  for (int t = 1; t <= 3; ++t) {
+    const SearchStep st = shorter.step(static_cast<int>(sim::Action::kRotateLeft));
+    EXPECT_EQ(st.done, t == 3);
+    EXPECT_EQ(st.reward, t == 3 ? cost - 1.0f : cost);
   }
   (void)ended;
 }

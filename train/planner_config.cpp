@@ -28,6 +28,7 @@ std::string PlannerConfig::canonical() const {
   // Written only when not the default, so that the hashes of the models trained before the
   // key existed still describe them.
   if (reward.end_on == EpisodeEnd::kController) s << " end_on=controller";
+  if (reward.timeout_at > 0) s << " timeout_at=" << reward.timeout_at;
   s << "\n";
   auto opt = [&](const OptimizerOptions& o) {
     s << " optimizer " << o.method << " " << o.learning_rate << " " << o.beta1 << " " << o.beta2 << " " << o.epsilon
@@ -112,7 +113,8 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                            r.fail(kk, "expected truth or controller, got '" + e + "'");
                          }
                        }},
-                      {"max_steps", integer(c.reward.max_steps, 2, 10000)}});
+                      {"max_steps", integer(c.reward.max_steps, 2, 10000)},
+                      {"timeout_at", integer(c.reward.timeout_at, 0, 10000)}});
        }},
       {"a2c", [&](const YAML::Node& n, const std::string& k) {
          A2cConfig& a = c.a2c;
@@ -147,6 +149,10 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
   });
   if (c.stop_action && c.reward.end_on == EpisodeEnd::kController) {
     r.fail("reward.end_on", "'controller' cannot be used with stop_action: true (the planner's Stop ends the episode)");
+  }
+  if (c.reward.timeout_at > c.reward.max_steps) {
+    r.fail("reward.timeout_at", "must be at most reward.max_steps (" + std::to_string(c.reward.max_steps) + "), got " +
+                                    std::to_string(c.reward.timeout_at));
   }
   if (c.a2c.chunks > c.a2c.envs) r.fail("a2c.chunks", "must be <= a2c.envs (" + std::to_string(c.a2c.envs) + ")");
   if (c.a2c.envs % c.a2c.chunks != 0) {

@@ -63,7 +63,7 @@ SearchStep SearchEnvironment::step(int action) {
     out.done = true;
     out.success = true;
     out.reward += static_cast<float>(found_reward_now());
-  } else if (t_ >= reward_.max_steps) {
+  } else if (t_ >= (reward_.timeout_at > 0 ? reward_.timeout_at : reward_.max_steps)) {
     out.done = true;
     out.reward += static_cast<float>(reward_.timeout);
   }
