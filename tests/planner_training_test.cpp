@@ -142,6 +142,26 @@ TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
   EXPECT_EQ(shipped.encoder, kDefaultEncoderVersion);
 }
 
+TEST(PlannerConfigTest, TheShippedPlannersCarryTheirConfigsHashes) {
+  const fs::path root(AOS_SOURCE_DIR);
+  const std::string detector_hash = load_planner_model(root / "models" / "planner.bin").detector_model_hash;
+  for (const auto& [model, config] : {std::pair{"planner.bin", "planner.yaml"}, {"planner_t30.bin", "planner_t30.yaml"}}) {
+    const PlannerModel m = load_planner_model(root / "models" / model);
+    const PlannerConfig c = load_planner_config(root / "configs" / config);
+    EXPECT_EQ(m.config_hash, benchmark::hash_hex(c.canonical())) << model;
+    EXPECT_EQ(m.detector_model_hash, detector_hash) << model;
+    EXPECT_EQ(m.stage, "a2c") << model;
+    EXPECT_EQ(m.env_steps, c.a2c.env_steps) << model;
+  }
+  // The variant differs from the paper's config in the two A2C settings only.
+  PlannerConfig t30 = load_planner_config(root / "configs" / "planner_t30.yaml");
+  EXPECT_EQ(t30.reward.timeout_at, 30);
+  EXPECT_EQ(t30.a2c.gamma, 0.95);
+  t30.reward.timeout_at = 0;
+  t30.a2c.gamma = 0.99;
+  EXPECT_EQ(t30.canonical(), PlannerConfig{}.canonical());
+}
+
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {envz: 3}\n", "p.yaml"); }),
             "p.yaml: key 'a2c.envz': unknown key");
