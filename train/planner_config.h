@@ -28,7 +28,7 @@ struct RewardConfig {
   double success_iou = 0.25;
   double cost_weight = 1e-3;  ///< lambda (0: ASR).
   double step_cost = -1.0;    ///< R_c.
-  double timeout = -1.0;      ///< R_a at T_max without success.
+  double timeout = -1.0;      ///< R_a at T_max (or timeout_at) without success.
   int max_steps = 100;        ///< T_max (also the time embedding's length).
   /// Episodes end with `timeout` after this many actions when > 0 (a training budget
   /// shorter than T_max, e.g. the evaluation's T = 30); 0: at T_max, the paper's.
