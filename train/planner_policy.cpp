@@ -28,15 +28,13 @@ int choose_action(const float* logits, int n, double u, bool greedy, double temp
 }
 
 PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner,
-                             std::shared_ptr<const detect::DetectorModel> detector, bool greedy, double temperature)
-    : PlannerPolicy(std::move(planner), std::make_shared<detect::ObjectDetector>(std::move(detector)), greedy,
-                    temperature) {}
+                             std::shared_ptr<const detect::DetectorModel> detector, ActionChoice choice)
+    : PlannerPolicy(std::move(planner), std::make_shared<detect::ObjectDetector>(std::move(detector)), choice) {}
 
 PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
-                             bool greedy, double temperature)
-    : planner_(std::move(planner)), detector_(std::move(shared)), greedy_(greedy), temperature_(temperature),
-      network_(planner_->shape, 1, 1) {
-  AOS_DEMAND(temperature_ > 0.0);
+                             ActionChoice choice)
+    : planner_(std::move(planner)), detector_(std::move(shared)), choice_(choice), network_(planner_->shape, 1, 1) {
+  AOS_DEMAND(choice_.temperature > 0.0);
   AOS_DEMAND(static_cast<int>(planner_->parameters.size()) == network_.parameter_count());
   h_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
   c_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
@@ -75,8 +73,8 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   h_ = network_.h(0);
   c_ = network_.c(0);
   decided_t_ = t;
-  decided_action_ =
-      choose_action(network_.logits(0).data(), planner_->shape.actions, rng_.uniform(), greedy_, temperature_);
+  decided_action_ = choose_action(network_.logits(0).data(), planner_->shape.actions, rng_.uniform(),
+                                  choice_.greedy, choice_.temperature);
   return decided_action_;
 }
 

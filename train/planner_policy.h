@@ -20,14 +20,20 @@ namespace aos::train {
 /// (a ~ pi); below 1 it leans towards the most likely action.
 int choose_action(const float* logits, int n, double u, bool greedy, double temperature = 1.0);
 
+/// How PlannerPolicy picks its action from the logits (choose_action).
+struct ActionChoice {
+  bool greedy = false;       ///< The most likely action instead of a draw.
+  double temperature = 1.0;  ///< A draw from softmax(logits / temperature); 1: a ~ pi.
+};
+
 class PlannerPolicy final : public benchmark::Policy {
  public:
   PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<const detect::DetectorModel> detector,
-                bool greedy = false, double temperature = 1.0);
+                ActionChoice choice = {});
   /// Sharing the frame analysis with the runner's learned detector (made with the same
   /// object by make_learned_detector_and_stop): each frame is analysed once.
   PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::shared_ptr<detect::ObjectDetector> shared,
-                bool greedy = false, double temperature = 1.0);
+                ActionChoice choice = {});
 
   std::string name() const override { return "learned"; }
   void begin_episode(const std::string& sample_id, std::uint64_t seed) override;
@@ -40,8 +46,7 @@ class PlannerPolicy final : public benchmark::Policy {
 
   std::shared_ptr<const PlannerModel> planner_;
   std::shared_ptr<detect::ObjectDetector> detector_;
-  bool greedy_ = false;
-  double temperature_ = 1.0;
+  ActionChoice choice_;
   PlannerNetwork<float> network_;
   Eigen::MatrixXf h_, c_;
   EncodedObservation features_;

@@ -46,7 +46,7 @@ SearchStep SearchEnvironment::step(int action) {
   if (action == sim::kActionCount) {  // Stop
     out.done = true;
     out.success = iou_ > reward_.success_iou;
-    out.reward += static_cast<float>(out.success ? found_reward_now() : reward_.wrong_stop);
+    out.reward += static_cast<float>(out.success ? found_reward() : reward_.wrong_stop);
     return out;
   }
   const sim::StepResult r = env_.step(static_cast<sim::Action>(action));
@@ -54,15 +54,12 @@ SearchStep SearchEnvironment::step(int action) {
   memory_.last_refused = !r.success;
   out.refused = !r.success;
   observe(r.observation, !r.success);
-  if (!stop_action_ && reward_.end_on == EpisodeEnd::kController && controller_stops()) {
-    // Algorithm 1: the controller's stop ends the search, right or wrong.
+  if (!stop_action_ && search_is_over()) {
+    // The truth rule ends only on a good box; the controller's stop (Algorithm 1) may be
+    // wrong, and then earns wrong_stop.
     out.done = true;
     out.success = iou_ > reward_.success_iou;
-    out.reward += static_cast<float>(out.success ? found_reward_now() : reward_.wrong_stop);
-  } else if (!stop_action_ && reward_.end_on == EpisodeEnd::kTruth && iou_ > reward_.success_iou) {
-    out.done = true;
-    out.success = true;
-    out.reward += static_cast<float>(found_reward_now());
+    out.reward += static_cast<float>(out.success ? found_reward() : reward_.wrong_stop);
   } else if (t_ >= (reward_.timeout_at > 0 ? reward_.timeout_at : reward_.max_steps)) {
     out.done = true;
     out.reward += static_cast<float>(reward_.timeout);

@@ -60,7 +60,7 @@ class SearchEnvironment {
 
  private:
   void observe(const sim::Observation& o, bool same_frame);
-  double found_reward_now() const { return iou_ / 0.5 + 0.5; }  ///< R_a of a success (Eq. 1).
+  double found_reward() const { return iou_ / 0.5 + 0.5; }  ///< R_a of a success (Eq. 1).
 
   RewardConfig reward_;
   bool stop_action_ = false;

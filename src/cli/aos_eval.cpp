@@ -69,18 +69,16 @@ int main(int argc, char** argv) {
       if (options.stop == "policy" && !planner->stop_action) {
         throw aos::InputError("--stop policy: " + planner_model + " has no stop action (trained with stop_action: false)");
       }
-      const bool greedy = options.planner_actions == "greedy";
-      const double temperature = options.planner_temperature;
-      options.make_policy = [planner, model, greedy, temperature] {
-        return std::make_unique<aos::train::PlannerPolicy>(planner, model, greedy, temperature);
+      const aos::train::ActionChoice choice{options.planner_actions == "greedy", options.planner_temperature};
+      options.make_policy = [planner, model, choice] {
+        return std::make_unique<aos::train::PlannerPolicy>(planner, model, choice);
       };
       // Detector, controller and planner share one frame analysis per step.
-      options.make_learned = [planner, model, greedy, temperature] {
+      options.make_learned = [planner, model, choice] {
         auto shared = std::make_shared<aos::detect::ObjectDetector>(model);
         aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model, shared);
         return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, greedy,
-                                                                                      temperature)};
+                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, choice)};
       };
     }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());

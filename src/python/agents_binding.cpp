@@ -110,7 +110,7 @@ class Planner {
     }
     auto detector = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
     stop_action_ = planner->stop_action;
-    policy_ = std::make_unique<train::PlannerPolicy>(planner, detector, greedy);
+    policy_ = std::make_unique<train::PlannerPolicy>(planner, detector, train::ActionChoice{greedy});
   }
   void begin_episode(std::uint64_t seed) {
     policy_->begin_episode("", seed);
