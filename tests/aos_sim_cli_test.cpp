@@ -147,6 +147,14 @@ TEST(BenchmarkTools, BadInputExitsTwo) {
   EXPECT_EQ(report["episodes"], 4);
   EXPECT_EQ(report["oracle_diagnostic"], true);
   EXPECT_DOUBLE_EQ(report["metrics"]["30"]["all"]["R"].get<double>(), 100.0);
+  // Per target category: the categories present add up to all episodes, each at R 100.
+  int by_category = 0;
+  for (const char* c : {"Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue"}) {
+    if (!report["metrics"]["30"].contains(c)) continue;
+    by_category += report["metrics"]["30"][c]["episodes"].get<int>();
+    EXPECT_DOUBLE_EQ(report["metrics"]["30"][c]["R"].get<double>(), 100.0) << c;
+  }
+  EXPECT_EQ(by_category, 4);
   fs::remove_all(dir);
 }
 

@@ -90,6 +90,31 @@ TEST(Metrics, KnownValuesAtT20AndPerDifficulty) {
   EXPECT_EQ(none.episodes, 0);
 }
 
+TEST(Metrics, PerTargetCategory) {
+  std::vector<EpisodeRecord> e = four_episodes();
+  e[0].target = "Statue";  // A: success at T = 20
+  e[1].target = "Box";     // B: failure
+  e[2].target = "Statue";  // C: failure
+  e[3].target = "Box";     // D: success
+  const Metrics statue = compute_metrics(e, 20, "Statue");
+  EXPECT_EQ(statue.episodes, 2);
+  EXPECT_DOUBLE_EQ(statue.recall.value, 50.0);
+  EXPECT_DOUBLE_EQ(statue.mel.value, 11.5);  // (3 + 20) / 2
+  const Metrics box = compute_metrics(e, 20, "Box");
+  EXPECT_EQ(box.episodes, 2);
+  EXPECT_DOUBLE_EQ(box.mel.value, 17.5);  // (20 + 15) / 2
+  EXPECT_EQ(compute_metrics(e, 20, "HousePlant").episodes, 0);
+  // The table has category rows only when asked, and only for categories with episodes.
+  const std::string plain = metrics_table(e, {20});
+  const std::string by_category = metrics_table(e, {20}, true);
+  EXPECT_EQ(plain.find("| Statue |"), std::string::npos) << plain;
+  EXPECT_NE(by_category.find("| 20 | Statue | 2 | 50.00 |"), std::string::npos) << by_category;
+  EXPECT_NE(by_category.find("| 20 | Box | 2 | 50.00 |"), std::string::npos) << by_category;
+  EXPECT_EQ(by_category.find("HousePlant"), std::string::npos) << by_category;
+  EXPECT_EQ(report_subsets().size(), 10u);
+  EXPECT_EQ(report_subsets()[4], "Box");
+}
+
 TEST(Metrics, ThresholdIsStrict) {
   // IoU exactly 0.25 is not a success (the paper: IoU > 0.25).
   const EpisodeOutcome o = evaluate(record("E", 2, {{2, 0.25}}, 2, 1), 10);
@@ -110,10 +135,14 @@ TEST(Metrics, BootstrapIsDeterministicAndDegenerateWhenConstant) {
 
 TEST(EpisodeLog, RoundTripAndExactRescore) {
   std::vector<EpisodeRecord> records = four_episodes();
+  records[2].target = "WateringCan";
   std::string text;
   for (const auto& r : records) text += episode_json_line(r) + "\n";
   std::vector<EpisodeRecord> back = parse_episode_log(text, "log.jsonl");
   ASSERT_EQ(back.size(), 4u);
+  EXPECT_EQ(back[2].target, "WateringCan");
+  EXPECT_EQ(back[0].target, "");  // none recorded: none written, none read (as in older logs)
+  EXPECT_EQ(text.find("\"target\":\"\""), std::string::npos) << text;
   EXPECT_EQ(back[1].steps.size(), 30u);
   EXPECT_EQ(back[1].steps[0].action, "MoveAhead");
   EXPECT_EQ(back[1].steps[29].action, "");
@@ -212,6 +241,7 @@ TEST(Runner, GtDetectorAndGtStopStopAtTheFirstGoodView) {
   auto stop = make_gt_stop(env);
   auto policy = make_random_policy();
   const EpisodeRecord r = run_episode(env, spec, *detector, *stop, *policy);
+  EXPECT_EQ(r.target, "HousePlant");
   ASSERT_EQ(r.steps.size(), 1u);  // the target is in good view at the start
   EXPECT_EQ(r.stop_step, 1);
   EXPECT_DOUBLE_EQ(r.steps[0].iou, 1.0);

@@ -35,6 +35,7 @@ struct StepRecord {
 struct EpisodeRecord {
   std::string sample_id;
   std::string difficulty;   ///< "easy", "moderate", "hard".
+  std::string target;       ///< Target category name ("" in logs written before it was recorded).
   int oracle_length = 0;    ///< Shortest number of actions to a good view.
   geometry::OrientedBox target_box;
   std::vector<StepRecord> steps;  ///< Steps 1..n as run (n = stop step or the budget).
@@ -75,9 +76,10 @@ struct MetricsOptions {
   std::uint64_t bootstrap_seed = 20211020;
 };
 
-/// Metrics over `records` at budget T; episodes with `difficulty` only when it is not
-/// empty.
-Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget,
-                        const std::string& difficulty = "", const MetricsOptions& options = {});
+/// Metrics over `records` at budget T: all of them when `subset` is empty, else the
+/// episodes whose difficulty ("easy", "moderate", "hard") or target category ("Box", ...)
+/// is `subset`.
+Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget, const std::string& subset = "",
+                        const MetricsOptions& options = {});
 
 }  // namespace aos::benchmark

@@ -9,6 +9,7 @@
 #include "src/benchmark/jsonl.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
+#include "src/sim/scene.h"
 
 namespace aos::benchmark {
 
@@ -27,6 +28,7 @@ std::string episode_json_line(const EpisodeRecord& r) {
   Json j;
   j["sample_id"] = r.sample_id;
   j["difficulty"] = r.difficulty;
+  if (!r.target.empty()) j["target"] = r.target;
   j["oracle_length"] = r.oracle_length;
   j["target_box"] = box_json(r.target_box);
   j["stop_step"] = r.stop_step ? Json(*r.stop_step) : Json(nullptr);
@@ -56,6 +58,7 @@ std::vector<EpisodeRecord> parse_episode_log(std::string_view text, const std::s
     EpisodeRecord r;
     r.sample_id = j.at("sample_id").get<std::string>();
     r.difficulty = j.at("difficulty").get<std::string>();
+    if (j.contains("target")) r.target = j.at("target").get<std::string>();  // optional: older logs lack it
     r.oracle_length = internal::integer_at<int>(j, "oracle_length", where);
     r.target_box = internal::yaw_box_from_json(j.at("target_box"), where + ": target_box");
     if (!j.at("stop_step").is_null()) r.stop_step = internal::integer_at<int>(j, "stop_step", where);
@@ -123,15 +126,28 @@ std::vector<int> parse_budgets(const std::string& text) {
   }
 }
 
-std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {
+const std::vector<std::string>& report_subsets() {
+  static const std::vector<std::string> subsets = [] {
+    std::vector<std::string> s = {"all", "easy", "moderate", "hard"};
+    for (const sim::Category c : sim::target_categories()) s.emplace_back(sim::category_name(c));
+    return s;
+  }();
+  return subsets;
+}
+
+std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets,
+                          bool by_category) {
   std::string out = "| T | subset | episodes | R (%) | 95% CI | MIoU (%) | MEL | SPL (%) | stop error (%) |\n"
                     "|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string>& subsets = report_subsets();
+  const size_t rows = by_category ? subsets.size() : 4;  // the first four: all and the difficulties
   char row[256];
   for (const int T : budgets) {
-    for (const char* subset : {"all", "easy", "moderate", "hard"}) {
-      const Metrics m = compute_metrics(records, T, std::string(subset) == "all" ? "" : subset);
+    for (size_t i = 0; i < rows; ++i) {
+      const std::string& subset = subsets[i];
+      const Metrics m = compute_metrics(records, T, subset == "all" ? "" : subset);
       if (m.episodes == 0) continue;
-      std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f | %.2f |\n", T, subset,
+      std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f | %.2f |\n", T, subset.c_str(),
                     m.episodes, m.recall.value, m.recall.ci_low, m.recall.ci_high, m.miou.value, m.mel.value,
                     m.spl.value, m.stop_error_rate.value);
       out += row;

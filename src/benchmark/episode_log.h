@@ -26,7 +26,12 @@ int rescore_exact(std::vector<EpisodeRecord>& records);
 /// @throws InputError "--T: expected positive integers like 10,20,30, got '...'".
 std::vector<int> parse_budgets(const std::string& text);
 
-/// A markdown table of R, MIoU, MEL, SPL at each budget, overall and per difficulty.
-std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
+/// The subsets of a report: "all", the three difficulties, then the six target categories.
+const std::vector<std::string>& report_subsets();
+
+/// A markdown table of R, MIoU, MEL, SPL at each budget, overall and per difficulty, and
+/// per target category when `by_category` (rows of empty subsets are left out).
+std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets,
+                          bool by_category = false);
 
 }  // namespace aos::benchmark

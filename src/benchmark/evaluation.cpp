@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "src/benchmark/episode_log.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 
@@ -146,8 +147,11 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const int T : budgets) {
     nlohmann::ordered_json at = nlohmann::ordered_json::object();
-    for (const char* subset : {"all", "easy", "moderate", "hard"}) {
-      const Metrics m = compute_metrics(records, T, std::string(subset) == "all" ? "" : subset);
+    const std::vector<std::string>& subsets = report_subsets();
+    for (size_t i = 0; i < subsets.size(); ++i) {
+      const std::string& subset = subsets[i];
+      const Metrics m = compute_metrics(records, T, subset == "all" ? "" : subset);
+      if (m.episodes == 0 && i >= 4) continue;  // a category without episodes (or an old log)
       nlohmann::ordered_json e;
       e["R"] = m.recall.value;
       e["MIoU"] = m.miou.value;

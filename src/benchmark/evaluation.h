@@ -57,9 +57,10 @@ void check_evaluation_options(const EvaluationOptions& options);
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options);
 
 /// The JSON report: {"split", "policy", "detector", "stop", "oracle_diagnostic", "episodes",
-/// "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard": {"R", "MIoU", "MEL", "SPL",
+/// "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|<category>: {"R", "MIoU", "MEL", "SPL",
 /// "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci", "SPL_ci", "stop_error_rate_ci",
-/// "episodes"}}}}, R, MIoU, SPL and the stop error rate in percent.
+/// "episodes"}}}}, R, MIoU, SPL and the stop error rate in percent; a category ("Box", ...)
+/// only when it has episodes.
 std::string report_json(const std::string& split, const EvaluationOptions& options,
                         const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
 

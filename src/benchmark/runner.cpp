@@ -14,6 +14,7 @@ EpisodeRecord run_episode(sim::Env& env, const EpisodeSpec& spec, Detector& dete
   EpisodeRecord record;
   record.sample_id = spec.id;
   record.difficulty = spec.difficulty;
+  record.target = std::string(sim::category_name(spec.scene.target));
   record.oracle_length = spec.oracle_length;
   record.target_box = sim::EnvGroundTruth::target(env).box;  // for scoring only
   policy.begin_episode(spec.id, spec.policy_seed);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
   std::string detector_model = "models/detector.json", planner_model = "models/planner.bin";
+  bool by_category = false;
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--planner-temperature", options.planner_temperature,
                  "--planner-actions sample: draw from softmax(logits / this) (default 1, the policy itself)");
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
+  app.add_flag("--by-category", by_category, "Table rows per target category too (the JSON report always has them)");
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
   app.add_option("--threads", options.threads, "Worker threads (results do not depend on it)");
@@ -101,7 +103,7 @@ int main(int argc, char** argv) {
                 options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
                 diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
                 records.size(), seconds,
-                aos::benchmark::metrics_table(records, budgets).c_str());
+                aos::benchmark::metrics_table(records, budgets, by_category).c_str());
     if (!report.empty()) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));
     }

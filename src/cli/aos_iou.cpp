@@ -21,7 +21,7 @@ using namespace aos::geometry;
 
 struct Flags {
   std::string a, b, pairs, out, method = "exact", format = "boxes", episodes, budgets = "10,20,30";
-  bool check = false;
+  bool check = false, by_category = false;
 };
 
 // Re-scores an episode log with the exact IoU and prints the paper's metrics.
@@ -30,7 +30,7 @@ int run_episodes(const Flags& flags) {
   const std::vector<int> budgets = aos::benchmark::parse_budgets(flags.budgets);
   const int changed = aos::benchmark::rescore_exact(records);
   std::printf("episodes: %zu\nsteps_rescored_differently: %d\n\n%s", records.size(), changed,
-              aos::benchmark::metrics_table(records, budgets).c_str());
+              aos::benchmark::metrics_table(records, budgets, flags.by_category).c_str());
   return 0;
 }
 
@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   auto* episodes = app.add_option("--episodes", flags.episodes,
                                   "Re-score an episode log (JSONL, docs/formats.md) with the exact IoU");
   app.add_option("--T", flags.budgets, "Budgets for --episodes (default 10,20,30)");
+  app.add_flag("--by-category", flags.by_category, "--episodes: table rows per target category too");
   episodes->excludes(a)->excludes(b)->excludes(pairs);
   try {
     app.parse(argc, argv);
