@@ -76,9 +76,9 @@ struct MetricsOptions {
   std::uint64_t bootstrap_seed = 20211020;
 };
 
-/// Metrics over `records` at budget T: all of them when `subset` is empty, else the
-/// episodes whose difficulty ("easy", "moderate", "hard") or target category ("Box", ...)
-/// is `subset`.
+/// Metrics over `records` at budget T: all of them when `subset` is empty or "all", else
+/// the episodes whose difficulty ("easy", "moderate", "hard") or target category ("Box",
+/// ...) is `subset`.
 Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget, const std::string& subset = "",
                         const MetricsOptions& options = {});
 

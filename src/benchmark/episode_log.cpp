@@ -140,12 +140,12 @@ std::string metrics_table(const std::vector<EpisodeRecord>& records, const std::
   std::string out = "| T | subset | episodes | R (%) | 95% CI | MIoU (%) | MEL | SPL (%) | stop error (%) |\n"
                     "|---|---|---|---|---|---|---|---|---|\n";
   const std::vector<std::string>& subsets = report_subsets();
-  const size_t rows = by_category ? subsets.size() : 4;  // the first four: all and the difficulties
+  const size_t rows = by_category ? subsets.size() : kSubsetsBeforeCategories;
   char row[256];
   for (const int T : budgets) {
     for (size_t i = 0; i < rows; ++i) {
       const std::string& subset = subsets[i];
-      const Metrics m = compute_metrics(records, T, subset == "all" ? "" : subset);
+      const Metrics m = compute_metrics(records, T, subset);
       if (m.episodes == 0) continue;
       std::snprintf(row, sizeof row, "| %d | %s | %d | %.2f | [%.2f, %.2f] | %.2f | %.2f | %.2f | %.2f |\n", T, subset.c_str(),
                     m.episodes, m.recall.value, m.recall.ci_low, m.recall.ci_high, m.miou.value, m.mel.value,

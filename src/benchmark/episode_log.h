@@ -1,6 +1,7 @@
 #pragma once
 // Episode logs: one JSON object a line (docs/formats.md, "Episode log").
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -28,6 +29,8 @@ std::vector<int> parse_budgets(const std::string& text);
 
 /// The subsets of a report: "all", the three difficulties, then the six target categories.
 const std::vector<std::string>& report_subsets();
+/// How many of report_subsets() come before the categories ("all" and the difficulties).
+inline constexpr std::size_t kSubsetsBeforeCategories = 4;
 
 /// A markdown table of R, MIoU, MEL, SPL at each budget, overall and per difficulty, and
 /// per target category when `by_category` (rows of empty subsets are left out).

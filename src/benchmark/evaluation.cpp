@@ -150,8 +150,8 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
     const std::vector<std::string>& subsets = report_subsets();
     for (size_t i = 0; i < subsets.size(); ++i) {
       const std::string& subset = subsets[i];
-      const Metrics m = compute_metrics(records, T, subset == "all" ? "" : subset);
-      if (m.episodes == 0 && i >= 4) continue;  // a category without episodes (or an old log)
+      const Metrics m = compute_metrics(records, T, subset);
+      if (m.episodes == 0 && i >= kSubsetsBeforeCategories) continue;  // a category without episodes (or an old log)
       nlohmann::ordered_json e;
       e["R"] = m.recall.value;
       e["MIoU"] = m.miou.value;

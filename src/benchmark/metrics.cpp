@@ -81,8 +81,9 @@ MetricValue with_bootstrap(const std::vector<double>& values, double scale, Rand
 Metrics compute_metrics(const std::vector<EpisodeRecord>& records, int budget, const std::string& subset,
                         const MetricsOptions& options) {
   std::vector<double> success, iou, length, spl, stop_errors;
+  const bool everything = subset.empty() || subset == "all";
   for (const EpisodeRecord& r : records) {
-    if (!subset.empty() && r.difficulty != subset && r.target != subset) continue;
+    if (!everything && r.difficulty != subset && r.target != subset) continue;
     const EpisodeOutcome o = evaluate(r, budget);
     success.push_back(o.success ? 1.0 : 0.0);
     iou.push_back(o.iou);

@@ -125,7 +125,7 @@ void bind_benchmark(py::module_& m) {
         for (const int t : budgets) {
           py::dict by_subset;
           for (const std::string& subset : benchmark::report_subsets()) {
-            const benchmark::Metrics m = benchmark::compute_metrics(records, t, subset == "all" ? "" : subset);
+            const benchmark::Metrics m = benchmark::compute_metrics(records, t, subset);
             if (m.episodes > 0) by_subset[subset.c_str()] = metric_dict(m);
           }
           out[py::int_(t)] = by_subset;
