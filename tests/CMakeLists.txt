@@ -65,7 +65,7 @@ gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)
 
 # Compiles the network itself with Eigen's run-time allocation check (a binary of its own:
 # it replaces operator new and Eigen's assertion macro).
-add_executable(planner_alloc_tests planner_alloc_test.cpp ${PROJECT_SOURCE_DIR}/train/planner_network.cpp)
+add_executable(planner_alloc_tests planner_alloc_test.cpp ${PROJECT_SOURCE_DIR}/src/plan/planner_network.cpp)
 target_link_libraries(planner_alloc_tests PRIVATE aos_common Eigen3::Eigen GTest::gtest_main aos_warnings)
 target_include_directories(planner_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(planner_alloc_tests PRIVATE -include ${PROJECT_SOURCE_DIR}/tests/eigen_no_malloc.h)

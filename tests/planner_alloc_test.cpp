@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "tests/counting_new.h"
-#include "train/planner_network.h"
+#include "src/plan/planner_network.h"
 
-namespace aos::train {
+namespace aos::plan {
 namespace {
 
 TEST(PlannerAllocations, ForwardAndBackwardAllocateNothing) {
@@ -40,4 +40,4 @@ TEST(PlannerAllocations, ForwardAndBackwardAllocateNothing) {
 }
 
 }  // namespace
-}  // namespace aos::train
+}  // namespace aos::plan

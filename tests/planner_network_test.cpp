@@ -9,9 +9,9 @@
 
 #include "src/common/random.h"
 #include "train/a2c_loss.h"
-#include "train/nn_layers.h"
+#include "src/plan/nn_layers.h"
 #include "train/optimizer.h"
-#include "train/planner_network.h"
+#include "src/plan/planner_network.h"
 
 namespace aos::train {
 namespace {
@@ -49,7 +49,7 @@ double gradient_error(std::vector<double>& x, const std::vector<double>& analyti
 
 TEST(PlannerLayers, LinearGradientsMatchFiniteDifferences) {
   Random rng(1);
-  nn::Linear<double> layer{5, 4, 3};  // offset 3: the layout is respected
+  plan::nn::Linear<double> layer{5, 4, 3};  // offset 3: the layout is respected
   std::vector<double> p = random_vector(3 + layer.parameter_count(), rng);
   Md x = random_matrix(5, 3, rng), weights = random_matrix(4, 3, rng), y(4, 3);
   auto loss = [&] {
@@ -59,7 +59,7 @@ TEST(PlannerLayers, LinearGradientsMatchFiniteDifferences) {
   std::vector<double> g(p.size(), 0.0);
   loss();
   Md dx(5, 3);
-  nn::Out<double> dx_ref(dx);
+  plan::nn::Out<double> dx_ref(dx);
   layer.backward(p.data(), g.data(), x, weights, &dx_ref);
   EXPECT_LT(gradient_error(p, g, loss), 1e-7);
   EXPECT_EQ(g[0], 0.0);  // before the offset: untouched
@@ -73,7 +73,7 @@ TEST(PlannerLayers, LinearGradientsMatchFiniteDifferences) {
 
 TEST(PlannerLayers, EmbeddingGradientsAccumulateRepeatedIndices) {
   Random rng(2);
-  nn::Embedding<double> e{4, 3, 0};
+  plan::nn::Embedding<double> e{4, 3, 0};
   std::vector<double> p = random_vector(e.parameter_count(), rng);
   const int index[5] = {2, 0, 2, 3, 2};
   Md weights = random_matrix(3, 5, rng), y(3, 5);
@@ -91,9 +91,9 @@ TEST(PlannerLayers, EmbeddingGradientsAccumulateRepeatedIndices) {
 
 TEST(PlannerLayers, LstmGradientsMatchFiniteDifferences) {
   Random rng(3);
-  nn::Lstm<double> lstm{4, 3, 0};
+  plan::nn::Lstm<double> lstm{4, 3, 0};
   std::vector<double> p = random_vector(lstm.parameter_count(), rng, 0.7);
-  nn::LstmCache<double> cache;
+  plan::nn::LstmCache<double> cache;
   cache.resize(4, 3, 2);
   const Md x = random_matrix(4, 2, rng), h0 = random_matrix(3, 2, rng), c0 = random_matrix(3, 2, rng);
   const Md wh = random_matrix(3, 2, rng), wc = random_matrix(3, 2, rng);
@@ -109,7 +109,7 @@ TEST(PlannerLayers, LstmGradientsMatchFiniteDifferences) {
   };
   loss();
   std::vector<double> g(p.size(), 0.0);
-  nn::LstmScratch<double> scratch;
+  plan::nn::LstmScratch<double> scratch;
   scratch.resize(3, 2);
   Md dx(4, 2), dh(3, 2), dc(3, 2);
   lstm.backward(p.data(), g.data(), cache, wh, wc, scratch, dx, dh, dc);
@@ -123,13 +123,13 @@ TEST(PlannerLayers, LstmGradientsMatchFiniteDifferences) {
 TEST(PlannerLayers, CheckRejectsABackwardPassWithoutTheReluMask) {
   // Linear -> ReLU with the mask forgotten in the backward pass: the check must fail.
   Random rng(4);
-  nn::Linear<double> layer{3, 6, 0};
+  plan::nn::Linear<double> layer{3, 6, 0};
   std::vector<double> p = random_vector(layer.parameter_count(), rng);
   const Md x = random_matrix(3, 4, rng), weights = random_matrix(6, 4, rng);
   Md y(6, 4);
   auto loss = [&] {
     layer.forward(p.data(), x, y);
-    nn::relu_in_place<double>(y);
+    plan::nn::relu_in_place<double>(y);
     return (weights.array() * y.array()).sum();
   };
   loss();
@@ -137,14 +137,14 @@ TEST(PlannerLayers, CheckRejectsABackwardPassWithoutTheReluMask) {
   std::vector<double> right(p.size(), 0.0), wrong(p.size(), 0.0);
   Md dy = weights;
   layer.backward(p.data(), wrong.data(), x, dy, nullptr);  // no mask
-  nn::relu_backward_in_place<double>(y, dy);
+  plan::nn::relu_backward_in_place<double>(y, dy);
   layer.backward(p.data(), right.data(), x, dy, nullptr);
   EXPECT_LT(gradient_error(p, right, loss), 1e-7);
   EXPECT_GT(gradient_error(p, wrong, loss), 1e-2);
 }
 
-NetworkShape small_shape(int actions = 5) {
-  NetworkShape s;
+plan::NetworkShape small_shape(int actions = 5) {
+  plan::NetworkShape s;
   s.features = 6, s.visual = 5, s.word = 4, s.targets = 3, s.hidden = 4, s.time = 3, s.max_steps = 8;
   s.actions = actions;
   return s;
@@ -152,9 +152,9 @@ NetworkShape small_shape(int actions = 5) {
 
 // The loss of a whole segment: fixed random weights on every step's logits and values.
 struct SegmentProblem {
-  NetworkShape shape = small_shape();
+  plan::NetworkShape shape = small_shape();
   static constexpr int kBatch = 3, kSteps = 4;
-  PlannerNetwork<double> net{shape, kBatch, kSteps};
+  plan::PlannerNetwork<double> net{shape, kBatch, kSteps};
   std::vector<Md> features, dlogits, dvalues;
   std::vector<std::vector<int>> target, time;
   std::vector<std::vector<std::uint8_t>> reset;
@@ -213,8 +213,8 @@ TEST(PlannerNetworkTest, CorruptedNetworkGradientIsRejected) {
 }
 
 TEST(PlannerNetworkTest, InitialisationIsDeterministicAndNearUniform) {
-  const NetworkShape shape = small_shape();
-  PlannerNetwork<float> net(shape, 2, 1);
+  const plan::NetworkShape shape = small_shape();
+  plan::PlannerNetwork<float> net(shape, 2, 1);
   std::vector<float> a(static_cast<size_t>(net.parameter_count())), b(a.size()), c(a.size());
   net.initialise(a.data(), 11);
   net.initialise(b.data(), 11);
@@ -230,8 +230,8 @@ TEST(PlannerNetworkTest, InitialisationIsDeterministicAndNearUniform) {
 }
 
 TEST(PlannerNetworkTest, ParameterCountIsTheSumOfTheLayers) {
-  const NetworkShape s = small_shape();
-  const PlannerNetwork<float> net(s, 1, 1);
+  const plan::NetworkShape s = small_shape();
+  const plan::PlannerNetwork<float> net(s, 1, 1);
   const int expected = (s.features * s.visual + s.visual) + s.targets * s.word +
                        4 * s.hidden * (s.visual + s.word + s.hidden + 1) + s.max_steps * s.time +
                        (s.hidden + s.time + 1) * s.actions + (s.hidden + s.time + 1);

@@ -14,8 +14,8 @@
 #include "src/common/error.h"
 #include "src/common/text_file.h"
 #include "train/planner_config.h"
-#include "train/planner_model.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_model.h"
+#include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
 #include "train/search_environment.h"
 
@@ -53,77 +53,77 @@ std::string expect_input_error(const std::function<void()>& f) {
 }
 
 TEST(PlannerModelFile, RoundTripsBitForBit) {
-  const PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
+  const plan::PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
   const fs::path path = scratch("m.bin");
-  save_planner_model(path, m);
-  const PlannerModel back = load_planner_model(path);
+  plan::save_planner_model(path, m);
+  const plan::PlannerModel back = plan::load_planner_model(path);
   EXPECT_EQ(back.parameters, m.parameters);
   EXPECT_TRUE(back.shape == m.shape);
   EXPECT_EQ(back.detector_model_hash, "00112233aabbccdd");
   EXPECT_EQ(back.config_hash, m.config_hash);
   EXPECT_EQ(back.stage, "init");
-  save_planner_model(scratch("m2.bin"), back);
+  plan::save_planner_model(scratch("m2.bin"), back);
   EXPECT_EQ(read_text_file(path), read_text_file(scratch("m2.bin")));
 }
 
 TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
-  const PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
+  const plan::PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
   const fs::path path = scratch("c.bin");
-  save_planner_model(path, m);
+  plan::save_planner_model(path, m);
   const std::string bytes = read_text_file(path);
   auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary) << b; };
   const std::string p = path.string();
   write(bytes.substr(0, bytes.size() / 2));
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
             p + ": checksum mismatch: the file is truncated or corrupted");
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
   write(flipped);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
             p + ": checksum mismatch: the file is truncated or corrupted");
   write("AOSPLNR");
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": too short to be a planner file (7 bytes)");
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": too short to be a planner file (7 bytes)");
   write("{\"json\": \"model\"} and then some more bytes");
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
             p + ": not a planner model (it does not start with 'AOSPLNR1')");
   // A checkpoint is not a model.
-  FloatArrayFile f;
+  plan::FloatArrayFile f;
   f.header = m.header();
   f.arrays.emplace_back("parameters", m.parameters);
-  write_float_array_file(path, "AOSPCKP1", f);
-  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find("not a planner model"), std::string::npos);
+  plan::write_float_array_file(path, "AOSPCKP1", f);
+  EXPECT_NE(expect_input_error([&] { plan::load_planner_model(path); }).find("not a planner model"), std::string::npos);
   // A well-formed file with the wrong parameter count, version or shape.
   f.arrays[0].second.pop_back();
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find("the network's shape needs"), std::string::npos);
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_NE(expect_input_error([&] { plan::load_planner_model(path); }).find("the network's shape needs"), std::string::npos);
   f.arrays[0].second = m.parameters;
   f.header["format_version"] = 2;
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
             p + ": field 'format_version': this build reads version 1, got 2");
   f.header = m.header();
   f.header["network"]["actions"] = 7;
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
   f.header = m.header();
   f.header["encoder_version"] = 3;
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }),
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
             p + ": field 'encoder_version': this build's observation features are versions 1 and 2, got 3");
   f.header = m.header();
   f.header["encoder_version"] = m.encoder_version == 2 ? 1 : 2;
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_NE(expect_input_error([&] { load_planner_model(path); }).find(": field 'network.features': must be "),
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_NE(expect_input_error([&] { plan::load_planner_model(path); }).find(": field 'network.features': must be "),
             std::string::npos);
   f.header = m.header();
   f.header.erase("stage");
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": field 'stage': missing or not a string");
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": field 'stage': missing or not a string");
   f.header = m.header();
   f.arrays[0].second[3] = NAN;
-  write_float_array_file(path, "AOSPLNR1", f);
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(path); }), p + ": array 'parameters' holds a non-finite value");
-  EXPECT_EQ(expect_input_error([&] { load_planner_model(scratch("missing.bin")); }),
+  plan::write_float_array_file(path, "AOSPLNR1", f);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": array 'parameters' holds a non-finite value");
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(scratch("missing.bin")); }),
             scratch("missing.bin").string() + ": cannot open for reading");
 }
 
@@ -139,14 +139,14 @@ TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
   EXPECT_EQ(shipped.a2c.entropy, 0.01);
   EXPECT_EQ(shipped.a2c.value, 0.5);
   EXPECT_GE(shipped.a2c.envs, 16);
-  EXPECT_EQ(shipped.encoder, kDefaultEncoderVersion);
+  EXPECT_EQ(shipped.encoder, plan::kDefaultEncoderVersion);
 }
 
 TEST(PlannerConfigTest, TheShippedPlannersCarryTheirConfigsHashes) {
   const fs::path root(AOS_SOURCE_DIR);
-  const std::string detector_hash = load_planner_model(root / "models" / "planner.bin").detector_model_hash;
+  const std::string detector_hash = plan::load_planner_model(root / "models" / "planner.bin").detector_model_hash;
   for (const auto& [model, config] : {std::pair{"planner.bin", "planner.yaml"}, {"planner_t30.bin", "planner_t30.yaml"}}) {
-    const PlannerModel m = load_planner_model(root / "models" / model);
+    const plan::PlannerModel m = plan::load_planner_model(root / "models" / model);
     const PlannerConfig c = load_planner_config(root / "configs" / config);
     EXPECT_EQ(m.config_hash, benchmark::hash_hex(c.canonical())) << model;
     EXPECT_EQ(m.detector_model_hash, detector_hash) << model;
@@ -209,8 +209,8 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   std::vector<std::uint8_t> rgb;
   std::vector<float> depth;
   sim::Observation copy;
-  EncodedObservation direct;
-  AgentMemory memory;
+  plan::EncodedObservation direct;
+  plan::AgentMemory memory;
   {
     sim::Env env;
     const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
@@ -219,7 +219,7 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
     detector.analyse(o);
     const auto detection = detector.detect_in_analysed(s.target);
     memory.record(o, detection);
-    encode_observation(o, detector, detection, s.target, memory, kLatestEncoderVersion, direct);
+    plan::encode_observation(o, detector, detection, s.target, memory, plan::kLatestEncoderVersion, direct);
     rgb.assign(o.rgb.begin(), o.rgb.end());
     depth.assign(o.depth.begin(), o.depth.end());
     copy = o;
@@ -228,22 +228,22 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   copy.depth = depth;
   detect::ObjectDetector fresh(shipped_detector());
   fresh.analyse(copy);
-  EncodedObservation again;
-  AgentMemory memory_again;
+  plan::EncodedObservation again;
+  plan::AgentMemory memory_again;
   memory_again.begin(copy.pose);
   const auto detection_again = fresh.detect_in_analysed(s.target);
   memory_again.record(copy, detection_again);
-  encode_observation(copy, fresh, detection_again, s.target, memory_again, kLatestEncoderVersion, again);
+  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, plan::kLatestEncoderVersion, again);
   EXPECT_EQ(direct, again);
   EXPECT_EQ(memory.map, memory_again.map);
   // Version 1 is the first 72 features of version 2, the rest zero.
-  EncodedObservation v1;
-  encode_observation(copy, fresh, detection_again, s.target, memory_again, 1, v1);
+  plan::EncodedObservation v1;
+  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, 1, v1);
   EXPECT_EQ(v1.head<72>(), direct.head<72>());
-  EXPECT_EQ(v1.tail<kMaxEncoderFeatureCount - 72>().squaredNorm(), 0.0f);
-  EXPECT_EQ(encoder_feature_count(1), 72);
-  EXPECT_EQ(encoder_feature_count(2), kMaxEncoderFeatureCount);
-  EXPECT_THROW(encoder_feature_count(3), InputError);
+  EXPECT_EQ(v1.tail<plan::kMaxEncoderFeatureCount - 72>().squaredNorm(), 0.0f);
+  EXPECT_EQ(plan::encoder_feature_count(1), 72);
+  EXPECT_EQ(plan::encoder_feature_count(2), plan::kMaxEncoderFeatureCount);
+  EXPECT_THROW(plan::encoder_feature_count(3), InputError);
   // Layout: one horizon, "no action yet", no displacement, probabilities and depths in range.
   EXPECT_EQ(direct.segment<4>(54).sum(), 1.0f);
   EXPECT_EQ(direct[58 + 8], 1.0f);
@@ -260,22 +260,22 @@ TEST(SpatialMemory, RecordsTheFloorInViewAndNothingBehind) {
   const benchmark::Sample s = train_sample(7);
   sim::Env env;
   const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
-  AgentMemory m;
+  plan::AgentMemory m;
   m.begin(o.pose);
   m.record(o, std::nullopt);
   const double yaw = o.pose.yaw_deg * 3.14159265358979323846 / 180.0;
   int floor_cells = 0;
-  constexpr int N = AgentMemory::kMapCells;
+  constexpr int N = plan::AgentMemory::kMapCells;
   for (int iz = 0; iz < N; ++iz) {
     for (int ix = 0; ix < N; ++ix) {
       const std::uint8_t c = m.map[static_cast<size_t>(iz * N + ix)];
-      const double dx = (ix - N / 2) * AgentMemory::kCellM, dz = (iz - N / 2) * AgentMemory::kCellM;
+      const double dx = (ix - N / 2) * plan::AgentMemory::kCellM, dz = (iz - N / 2) * plan::AgentMemory::kCellM;
       const double ahead = std::sin(yaw) * dx + std::cos(yaw) * dz, right = -std::cos(yaw) * dx + std::sin(yaw) * dz;
       // In front of the camera, up to a cell's half-diagonal.
       if (c != 0) {
         EXPECT_GE(ahead, -0.18) << "cell " << ix << "," << iz << " behind the camera (right " << right << ")";
       }
-      if (c & AgentMemory::kFloor) ++floor_cells;
+      if (c & plan::AgentMemory::kFloor) ++floor_cells;
     }
   }
   EXPECT_GT(floor_cells, 3);
@@ -289,11 +289,11 @@ TEST(SpatialMemory, RecordsTheFloorInViewAndNothingBehind) {
 // The map features on a hand-made memory: the half-plane ahead of a yaw-0 agent (+z) seen
 // as floor; read facing it and facing away.
 TEST(SpatialMemory, SectorFeaturesOnAKnownMap) {
-  AgentMemory m;
+  plan::AgentMemory m;
   m.begin(sim::AgentPose{1.0, 2.0, 0.0, 0});
-  constexpr int N = AgentMemory::kMapCells;
+  constexpr int N = plan::AgentMemory::kMapCells;
   for (int iz = N / 2 + 1; iz < N; ++iz) {
-    for (int ix = 0; ix < N; ++ix) m.map[static_cast<size_t>(iz * N + ix)] = AgentMemory::kSeen | AgentMemory::kFloor;
+    for (int ix = 0; ix < N; ++ix) m.map[static_cast<size_t>(iz * N + ix)] = plan::AgentMemory::kSeen | plan::AgentMemory::kFloor;
   }
   m.visits[static_cast<size_t>(m.cell_of(1.0, 2.0))] = 2;
   m.cells_visited = 1;
@@ -308,8 +308,8 @@ TEST(SpatialMemory, SectorFeaturesOnAKnownMap) {
   detect::ObjectDetector detector(shipped_detector());
   detector.analyse(o);
   o.pose = sim::AgentPose{1.0, 2.0, 0.0, 0};
-  EncodedObservation x;
-  encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
+  plan::EncodedObservation x;
+  plan::encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
   for (int ring = 0; ring < 2; ++ring) {
     EXPECT_EQ(x[72 + 8 * ring + 0], 1.0f);  // ahead: all seen
     EXPECT_EQ(x[72 + 8 * ring + 1], 1.0f);
@@ -332,7 +332,7 @@ TEST(SpatialMemory, SectorFeaturesOnAKnownMap) {
   EXPECT_NEAR(x[103], std::sqrt(2.0) / 5.0, 1e-6);
 
   o.pose.yaw_deg = 180.0;  // facing away: the seen half-plane is behind
-  encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
+  plan::encode_observation(o, detector, std::nullopt, s.target, m, 2, x);
   EXPECT_EQ(x[72 + 4], 1.0f);
   EXPECT_EQ(x[72 + 0], 0.0f);
   EXPECT_NEAR(x[101], -std::sqrt(0.5), 1e-6);  // now to the left
@@ -480,15 +480,15 @@ TEST(OracleTeacherTest, ReproducesTheBenchmarksOracleLength) {
 }
 
 TEST(PlannerModelFile, AStopActionCanBeAddedToAPretrainedModel) {
-  const PlannerModel m = initial_planner_model(small_config(), "x");
-  const PlannerModel nc = with_stop_action(m);
+  const plan::PlannerModel m = initial_planner_model(small_config(), "x");
+  const plan::PlannerModel nc = with_stop_action(m);
   EXPECT_TRUE(nc.stop_action);
   EXPECT_EQ(nc.shape.actions, 9);
   // The eight actions' logits are unchanged; Stop's is the bias.
   const Eigen::VectorXf x = Eigen::VectorXf::LinSpaced(m.shape.features, -1.0f, 1.0f);
   const int target = 1, time = 2;
   const std::uint8_t reset = 1;
-  PlannerNetwork<float> a(m.shape, 1, 1), b(nc.shape, 1, 1);
+  plan::PlannerNetwork<float> a(m.shape, 1, 1), b(nc.shape, 1, 1);
   a.begin_segment_zero();
   b.begin_segment_zero();
   a.forward_step(m.parameters.data(), 0, x, &target, &time, &reset);
@@ -501,27 +501,27 @@ TEST(PlannerModelFile, AStopActionCanBeAddedToAPretrainedModel) {
 
 TEST(PlannerPolicyTest, ChooseActionSamplesTheSoftmaxAndGreedyTakesTheArgmax) {
   const float logits[4] = {0.0f, std::log(2.0f), std::log(3.0f), std::log(4.0f)};  // p = 0.1 .. 0.4
-  EXPECT_EQ(choose_action(logits, 4, 0.999, true), 3);
+  EXPECT_EQ(plan::choose_action(logits, 4, 0.999, true), 3);
   int counts[4] = {0, 0, 0, 0};
   const int n = 10000;
-  for (int k = 0; k < n; ++k) ++counts[choose_action(logits, 4, (k + 0.5) / n, false)];
+  for (int k = 0; k < n; ++k) ++counts[plan::choose_action(logits, 4, (k + 0.5) / n, false)];
   for (int a = 0; a < 4; ++a) EXPECT_NEAR(counts[a] / static_cast<double>(n), 0.1 * (a + 1), 1e-3);
   // Temperature 1/2 squares the odds: p proportional to 1, 4, 9, 16 (sum 30).
   int sharp[4] = {0, 0, 0, 0};
-  for (int k = 0; k < n; ++k) ++sharp[choose_action(logits, 4, (k + 0.5) / n, false, 0.5)];
+  for (int k = 0; k < n; ++k) ++sharp[plan::choose_action(logits, 4, (k + 0.5) / n, false, 0.5)];
   for (int a = 0; a < 4; ++a) EXPECT_NEAR(sharp[a] / static_cast<double>(n), (a + 1) * (a + 1) / 30.0, 1e-3);
   // Temperature 1 is the plain softmax, draw for draw.
   for (int k = 0; k < 100; ++k) {
     const double u = (k + 0.25) / 100;
-    EXPECT_EQ(choose_action(logits, 4, u, false, 1.0), choose_action(logits, 4, u, false));
+    EXPECT_EQ(plan::choose_action(logits, 4, u, false, 1.0), plan::choose_action(logits, 4, u, false));
   }
 }
 
 TEST(PlannerPolicyTest, EpisodesAreDeterministicInTheSeed) {
   const benchmark::Sample s = train_sample(4);
-  auto model = std::make_shared<const PlannerModel>(initial_planner_model(small_config(), "x"));
+  auto model = std::make_shared<const plan::PlannerModel>(initial_planner_model(small_config(), "x"));
   auto run = [&](std::uint64_t seed) {
-    PlannerPolicy policy(model, shipped_detector());
+    plan::PlannerPolicy policy(model, shipped_detector());
     sim::Env env;
     sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
     policy.begin_episode(s.id, seed);

@@ -1,5 +1,6 @@
-# aos_train: fitting the learned agent's parts: the detector and stop controller (Ceres
-# stays behind solvers/), and the planner's networks, A2C and imitation (Eigen only).
+# aos_train: what only training needs: the detector and stop controller's fits (Ceres stays
+# behind solvers/), the planner's search environment, A2C, imitation and optimisers (Eigen
+# only). The planner at inference is aos_plan (src/plan/).
 add_library(aos_train STATIC
   a2c.cpp
   detector_config.cpp
@@ -7,12 +8,8 @@ add_library(aos_train STATIC
   detector_training.cpp
   imitation.cpp
   planner_config.cpp
-  planner_encoder.cpp
-  planner_model.cpp
-  planner_network.cpp
-  planner_policy.cpp
   planner_training.cpp
   search_environment.cpp
 )
 target_include_directories(aos_train PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_train PUBLIC aos_detect aos_solvers aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(aos_train PUBLIC aos_plan aos_detect aos_solvers aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings yaml-cpp ${OpenCV_LIBS})

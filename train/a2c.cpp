@@ -17,7 +17,7 @@
 #include "train/a2c_loss.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
 #include "train/search_environment.h"
 
@@ -43,7 +43,7 @@ struct EnvSlot {
 };
 
 struct Chunk {
-  std::unique_ptr<PlannerNetwork<float>> net;
+  std::unique_ptr<plan::PlannerNetwork<float>> net;
   std::vector<EnvSlot> slots;
   Eigen::MatrixXf h, c, x, probabilities;
   std::vector<int> target, time;
@@ -63,12 +63,12 @@ class A2c {
   A2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
       const std::vector<benchmark::Sample>& train, const PlannerTrainingOptions& options)
       : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)), sampler_(train),
-        options_(options), optimizer_(config.a2c.optimizer, planner_parameter_count(shape_)) {
+        options_(options), optimizer_(config.a2c.optimizer, plan::planner_parameter_count(shape_)) {
     const int B = a_.envs / a_.chunks;
     chunks_.resize(static_cast<size_t>(a_.chunks));
     for (int ci = 0; ci < a_.chunks; ++ci) {
       Chunk& c = chunks_[static_cast<size_t>(ci)];
-      c.net = std::make_unique<PlannerNetwork<float>>(shape_, B, a_.rollout + 1);
+      c.net = std::make_unique<plan::PlannerNetwork<float>>(shape_, B, a_.rollout + 1);
       c.h = Eigen::MatrixXf::Zero(shape_.hidden, B);
       c.c = Eigen::MatrixXf::Zero(shape_.hidden, B);
       c.x.resize(shape_.features, B);
@@ -91,7 +91,7 @@ class A2c {
     }
   }
 
-  PlannerModel run(const PlannerModel& init, const std::vector<benchmark::Sample>& val) {
+  plan::PlannerModel run(const plan::PlannerModel& init, const std::vector<benchmark::Sample>& val) {
     model_ = init;
     model_.stage = "a2c";
     model_.config_hash = benchmark::hash_hex(config_.canonical());
@@ -150,7 +150,7 @@ class A2c {
         log(line, true);
       }
     }
-    save_planner_model(options_.out, model_);
+    plan::save_planner_model(options_.out, model_);
     log(profile_line((model_.updates - start_updates) * steps_per_update), false);
     return model_;
   }
@@ -189,7 +189,7 @@ class A2c {
       t0 = Clock::now();
       for (int j = 0; j < B; ++j) {
         EnvSlot& slot = c.slots[static_cast<size_t>(j)];
-        const int a = choose_action(c.net->logits(s).col(j).data(), A, slot.action_rng.uniform(), false);
+        const int a = plan::choose_action(c.net->logits(s).col(j).data(), A, slot.action_rng.uniform(), false);
         const SearchStep st = slot.env->step(a);
         c.actions[static_cast<size_t>(s * B + j)] = a;
         c.rewards(s, j) = st.reward;
@@ -258,7 +258,7 @@ class A2c {
       c.finished.clear();
     }
     if (model_.updates < a_.value_warmup_updates) {  // the critic learns first: value head only
-      const nn::Linear<float>& v = chunks_.front().net->value_head;
+      const plan::nn::Linear<float>& v = chunks_.front().net->value_head;
       for (size_t i = 0; i < grad_.size(); ++i) {
         if (static_cast<int>(i) < v.offset || static_cast<int>(i) >= v.offset + v.parameter_count()) grad_[i] = 0.0f;
       }
@@ -324,7 +324,7 @@ class A2c {
   }
 
   void save_checkpoint(double elapsed_seconds) const {
-    FloatArrayFile f;
+    plan::FloatArrayFile f;
     f.header = {{"kind", "a2c"}, {"model", model_.header()}, {"optimizer_steps", optimizer_.steps()},
                 {"elapsed_seconds", elapsed_seconds}};
     nlohmann::json envs = nlohmann::json::array();
@@ -355,17 +355,17 @@ class A2c {
       f.arrays.emplace_back("h" + std::to_string(ci), std::vector<float>(c.h.data(), c.h.data() + c.h.size()));
       f.arrays.emplace_back("c" + std::to_string(ci), std::vector<float>(c.c.data(), c.c.data() + c.c.size()));
     }
-    write_float_array_file(checkpoint_path(options_.out), "AOSPCKP1", f);
+    plan::write_float_array_file(checkpoint_path(options_.out), "AOSPCKP1", f);
   }
 
   void load_checkpoint() {
     const std::filesystem::path path = checkpoint_path(options_.out);
     const std::string source = path.string();
-    const FloatArrayFile f = read_float_array_file(path, "AOSPCKP1");
+    const plan::FloatArrayFile f = plan::read_float_array_file(path, "AOSPCKP1");
     auto fail = [&](const std::string& problem) { throw InputError(source + ": " + problem); };
     try {
       if (f.header.at("kind") != "a2c") fail("not an A2C checkpoint (kind '" + f.header.at("kind").dump() + "')");
-      const PlannerModel saved = PlannerModel::from_header(f.header.at("model"), source);
+      const plan::PlannerModel saved = plan::PlannerModel::from_header(f.header.at("model"), source);
       if (saved.config_hash != model_.config_hash) {
         fail("was written with config hash " + saved.config_hash + ", the config now hashes to " + model_.config_hash);
       }
@@ -433,12 +433,12 @@ class A2c {
 
   const PlannerConfig& config_;
   const A2cConfig& a_;
-  NetworkShape shape_;
+  plan::NetworkShape shape_;
   std::shared_ptr<const detect::DetectorModel> detector_;
   EpisodeSampler sampler_;
   PlannerTrainingOptions options_;
   Optimizer optimizer_;
-  PlannerModel model_;
+  plan::PlannerModel model_;
   std::vector<Chunk> chunks_;
   std::vector<float> grad_;
   std::deque<EpisodeStat> recent_;
@@ -449,10 +449,10 @@ class A2c {
 
 }  // namespace
 
-PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+plan::PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
                                const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
-                               const PlannerModel* init, const PlannerTrainingOptions& options) {
-  PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+                               const plan::PlannerModel* init, const PlannerTrainingOptions& options) {
+  plan::PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
   if (config.stop_action && !start.stop_action && start.shape.actions == 8) start = with_stop_action(start);
   if (!(start.shape == config.shape())) {
     throw InputError("--init: the model's network shape differs from the config's (encoder, hidden, sizes or stop action)");

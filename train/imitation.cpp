@@ -10,7 +10,7 @@
 #include "src/common/error.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
 #include "train/search_environment.h"
 
@@ -51,7 +51,7 @@ Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
 /// the LSTM over whole sequences.
 class SequenceFitter {
  public:
-  SequenceFitter(const NetworkShape& shape, int batch, int chunks) : shape_(shape), batch_(batch), chunks_(chunks) {
+  SequenceFitter(const plan::NetworkShape& shape, int batch, int chunks) : shape_(shape), batch_(batch), chunks_(chunks) {
     AOS_DEMAND(batch % chunks == 0);
   }
 
@@ -68,7 +68,7 @@ class SequenceFitter {
     const int per_chunk = batch_ / chunks_;
     if (nets_.empty() || nets_.front()->max_steps() < longest) {
       nets_.clear();
-      for (int c = 0; c < chunks_; ++c) nets_.push_back(std::make_unique<PlannerNetwork<float>>(shape_, per_chunk, longest));
+      for (int c = 0; c < chunks_; ++c) nets_.push_back(std::make_unique<plan::PlannerNetwork<float>>(shape_, per_chunk, longest));
     }
     grads_.assign(static_cast<size_t>(chunks_), std::vector<float>(params.size(), 0.0f));
     dlogits_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf(shape_.actions, per_chunk)));
@@ -128,7 +128,7 @@ class SequenceFitter {
  private:
   void run_chunk(const std::vector<float>& params, const std::vector<Sequence>& data, const std::vector<int>& order,
                  int first, int c, float scale, double& loss, double& correct) {
-    PlannerNetwork<float>& net = *nets_[static_cast<size_t>(c)];
+    plan::PlannerNetwork<float>& net = *nets_[static_cast<size_t>(c)];
     const int B = net.batch(), F = shape_.features, A = shape_.actions;
     std::vector<const Sequence*> cols(static_cast<size_t>(B), nullptr);
     int steps = 1;
@@ -182,9 +182,9 @@ class SequenceFitter {
     net.backward(w, g.data(), steps, dlogits_[static_cast<size_t>(c)], dvalues_[static_cast<size_t>(c)]);
   }
 
-  NetworkShape shape_;
+  plan::NetworkShape shape_;
   int batch_, chunks_;
-  std::vector<std::unique_ptr<PlannerNetwork<float>>> nets_;
+  std::vector<std::unique_ptr<plan::PlannerNetwork<float>>> nets_;
   std::vector<std::vector<float>> grads_;
   std::vector<std::vector<Eigen::MatrixXf>> dlogits_, dvalues_;
 };
@@ -197,9 +197,9 @@ struct RolloutResult {
 /// DAgger: the student walks (sampling its policy) from the sample's start; the teacher
 /// labels every visited pose with its next action.
 RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeacher& teacher,
-                             const benchmark::Sample& s, const PlannerModel& model, int max_steps, std::uint64_t seed) {
+                             const benchmark::Sample& s, const plan::PlannerModel& model, int max_steps, std::uint64_t seed) {
   env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
-  PlannerNetwork<float> net(model.shape, 1, 1);
+  plan::PlannerNetwork<float> net(model.shape, 1, 1);
   Eigen::MatrixXf h = Eigen::MatrixXf::Zero(model.shape.hidden, 1), c = h;
   Random rng(seed);
   RolloutResult r;
@@ -216,7 +216,7 @@ RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeac
     net.forward_step(model.parameters.data(), 0, env.features(), &target, &time, &reset);
     h = net.h(0);
     c = net.c(0);
-    const int a = choose_action(net.logits(0).data(), sim::kActionCount, rng.uniform(), false);
+    const int a = plan::choose_action(net.logits(0).data(), sim::kActionCount, rng.uniform(), false);
     const SearchStep st = env.step(a);
     if (st.done) {
       r.success = st.success;
@@ -226,10 +226,10 @@ RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeac
   return r;
 }
 
-void save_pretrain_checkpoint(const std::filesystem::path& out, const PlannerModel& model, const Optimizer& optimizer,
+void save_pretrain_checkpoint(const std::filesystem::path& out, const plan::PlannerModel& model, const Optimizer& optimizer,
                               int completed_rounds, const std::vector<Sequence>& data,
                               const std::vector<CurvePoint>& curves) {
-  FloatArrayFile f;
+  plan::FloatArrayFile f;
   f.header = {{"kind", "pretrain"}, {"model", model.header()}, {"optimizer_steps", optimizer.steps()},
               {"completed_rounds", completed_rounds}};
   std::vector<float> features, labels, targets;
@@ -246,15 +246,15 @@ void save_pretrain_checkpoint(const std::filesystem::path& out, const PlannerMod
   f.arrays.emplace_back("sequence_features", std::move(features));
   f.arrays.emplace_back("sequence_labels", std::move(labels));
   f.arrays.emplace_back("sequence_target_length", std::move(targets));
-  write_float_array_file(checkpoint_path(out), "AOSPCKP1", f);
+  plan::write_float_array_file(checkpoint_path(out), "AOSPCKP1", f);
 }
 
 }  // namespace
 
-PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
+plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
                               std::shared_ptr<const detect::DetectorModel> detector,
                               const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
-                              const PlannerModel* init, const PlannerTrainingOptions& options) {
+                              const plan::PlannerModel* init, const PlannerTrainingOptions& options) {
   if (config.stop_action) {
     throw InputError("--pretrain: the expert has no stop action; pretrain with stop_action: false");
   }
@@ -262,7 +262,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
     if (options.log) options.log(line, progress);
   };
   const PretrainConfig& pc = config.pretrain;
-  PlannerModel model = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  plan::PlannerModel model = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
   if (!(model.shape == config.shape())) throw InputError("--init: the model's network shape differs from the config's");
   model.config_hash = benchmark::hash_hex(config.canonical());
   model.detector_model_hash = options.detector_model_hash;
@@ -275,11 +275,11 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
 
   if (options.resume) {
     const std::filesystem::path path = checkpoint_path(options.out);
-    const FloatArrayFile f = read_float_array_file(path, "AOSPCKP1");
+    const plan::FloatArrayFile f = plan::read_float_array_file(path, "AOSPCKP1");
     const std::string source = path.string();
     try {
       if (f.header.at("kind") != "pretrain") throw InputError(source + ": not a pretraining checkpoint");
-      const PlannerModel saved = PlannerModel::from_header(f.header.at("model"), source);
+      const plan::PlannerModel saved = plan::PlannerModel::from_header(f.header.at("model"), source);
       if (saved.config_hash != model.config_hash) {
         throw InputError(source + ": was written with config hash " + saved.config_hash + ", the config now hashes to " +
                          model.config_hash);
@@ -341,7 +341,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
     p.val_recall = val_subset.empty() ? -1.0 : validation_recall(model, detector, val_subset, options.threads);
     curves.push_back(p);
     save_pretrain_checkpoint(options.out, model, optimizer, rounds, data, curves);
-    save_planner_model(options.out, model);
+    plan::save_planner_model(options.out, model);
     write_curves(options.out, curves);
     char line[240];
     std::snprintf(line, sizeof line, "%s: %zu sequences, loss %.4f, accuracy %.1f%%, val R@30 %.2f%% (%.0f s)",
@@ -385,7 +385,7 @@ PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::Benc
     const benchmark::BenchmarkConfig& bench = benchmark;
     std::vector<RolloutResult> results(picks.size());
     std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
-    const PlannerModel snapshot = model;
+    const plan::PlannerModel snapshot = model;
     parallel_for(
         static_cast<int>(picks.size()), options.threads,
         [&](int i, int w) {

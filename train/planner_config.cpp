@@ -4,13 +4,13 @@
 
 #include "src/common/text_file.h"
 #include "train/config_reader.h"
-#include "train/planner_encoder.h"
+#include "src/plan/planner_encoder.h"
 
 namespace aos::train {
 
-NetworkShape PlannerConfig::shape() const {
-  NetworkShape s = network;
-  s.features = encoder_feature_count(encoder);
+plan::NetworkShape PlannerConfig::shape() const {
+  plan::NetworkShape s = network;
+  s.features = plan::encoder_feature_count(encoder);
   s.actions = stop_action ? 9 : 8;
   s.max_steps = reward.max_steps;
   return s;
@@ -19,7 +19,7 @@ NetworkShape PlannerConfig::shape() const {
 std::string PlannerConfig::canonical() const {
   std::ostringstream s;
   s.precision(17);
-  const NetworkShape n = shape();
+  const plan::NetworkShape n = shape();
   s << "format_version=" << format_version << "\nseed=" << seed << "\nencoder=" << encoder << "\n";
   s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
     << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions << "\n";

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "train/optimizer.h"
-#include "train/planner_encoder.h"
-#include "train/planner_network.h"
+#include "src/plan/planner_encoder.h"
+#include "src/plan/planner_network.h"
 
 namespace aos::train {
 
@@ -71,15 +71,15 @@ struct PretrainConfig {
 struct PlannerConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
-  int encoder = kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
-  NetworkShape network;  ///< features is set from the encoder.
+  int encoder = plan::kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
+  plan::NetworkShape network;  ///< features is set from the encoder.
   bool stop_action = false;  ///< NC-CSASR: a 9th action "Stop" instead of the controller.
   RewardConfig reward;
   A2cConfig a2c;
   PretrainConfig pretrain;
 
   /// The network's shape with the encoder's feature count and the action count.
-  NetworkShape shape() const;
+  plan::NetworkShape shape() const;
   /// One line per field, for the config hash.
   std::string canonical() const;
 };

@@ -12,7 +12,7 @@
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_policy.h"
 
 namespace aos::train {
 
@@ -31,19 +31,19 @@ std::filesystem::path beside(const std::filesystem::path& out, const std::string
 std::filesystem::path curves_csv_path(const std::filesystem::path& out) { return beside(out, "_curves.csv"); }
 std::filesystem::path curves_png_path(const std::filesystem::path& out) { return beside(out, "_curves.png"); }
 
-PlannerModel checkpoint_model(const std::filesystem::path& checkpoint) {
-  const FloatArrayFile f = read_float_array_file(checkpoint, "AOSPCKP1");
+plan::PlannerModel checkpoint_model(const std::filesystem::path& checkpoint) {
+  const plan::FloatArrayFile f = plan::read_float_array_file(checkpoint, "AOSPCKP1");
   const std::string source = checkpoint.string();
   if (!f.header.contains("model")) throw InputError(source + ": field 'model': missing");
-  return planner_model_from(f, f.header["model"], source);
+  return plan::planner_model_from(f, f.header["model"], source);
 }
 
-PlannerModel with_stop_action(const PlannerModel& model, float stop_bias) {
+plan::PlannerModel with_stop_action(const plan::PlannerModel& model, float stop_bias) {
   if (model.stop_action || model.shape.actions != 8) throw InputError("--init: the model already has a stop action");
-  PlannerModel out = model;
+  plan::PlannerModel out = model;
   out.stop_action = true;
   out.shape.actions = 9;
-  const PlannerNetwork<float> from(model.shape, 1, 1), to(out.shape, 1, 1);
+  const plan::PlannerNetwork<float> from(model.shape, 1, 1), to(out.shape, 1, 1);
   out.parameters.assign(static_cast<size_t>(to.parameter_count()), 0.0f);
   // Everything before the policy head has the same layout.
   std::copy_n(model.parameters.begin(), from.policy_head.offset, out.parameters.begin());
@@ -64,15 +64,15 @@ PlannerModel with_stop_action(const PlannerModel& model, float stop_bias) {
   return out;
 }
 
-PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
-  PlannerModel m;
+plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash) {
+  plan::PlannerModel m;
   m.shape = config.shape();
   m.encoder_version = config.encoder;
   m.stop_action = config.stop_action;
   m.config_hash = benchmark::hash_hex(config.canonical());
   m.detector_model_hash = detector_model_hash;
   m.stage = "init";
-  const PlannerNetwork<float> net(m.shape, 1, 1);
+  const plan::PlannerNetwork<float> net(m.shape, 1, 1);
   m.parameters.assign(static_cast<size_t>(net.parameter_count()), 0.0f);
   net.initialise(m.parameters.data(), config.seed);
   return m;
@@ -86,21 +86,21 @@ std::vector<benchmark::Sample> validation_subset(const std::vector<benchmark::Sa
   return out;
 }
 
-double validation_recall(const PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
                          const std::vector<benchmark::Sample>& val, int threads) {
   benchmark::EvaluationOptions options;
   options.policy = "learned";
   options.detector = "learned";
   options.stop = model.stop_action ? "policy" : "learned";
   options.threads = threads;
-  auto planner = std::make_shared<const PlannerModel>(model);
+  auto planner = std::make_shared<const plan::PlannerModel>(model);
   options.make_learned = [detector, planner] {
     auto shared = std::make_shared<detect::ObjectDetector>(detector);
     detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(detector, shared);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                 std::make_unique<PlannerPolicy>(planner, shared)};
+                                 std::make_unique<plan::PlannerPolicy>(planner, shared)};
   };
-  options.make_policy = [planner, detector] { return std::make_unique<PlannerPolicy>(planner, detector); };
+  options.make_policy = [planner, detector] { return std::make_unique<plan::PlannerPolicy>(planner, detector); };
   const std::vector<benchmark::EpisodeRecord> records = benchmark::run_samples(val, options);
   return benchmark::compute_metrics(records, 30, "", {0, 1}).recall.value;
 }

@@ -21,7 +21,7 @@
 #include "src/benchmark/sample.h"
 #include "src/detect/detector_model.h"
 #include "train/planner_config.h"
-#include "train/planner_model.h"
+#include "src/plan/planner_model.h"
 
 namespace aos::train {
 
@@ -43,32 +43,32 @@ std::filesystem::path curves_png_path(const std::filesystem::path& out);
 /// Behaviour cloning on the expert's trajectories from every train sample's start, then
 /// DAgger rounds. `init` (optional) gives the starting weights. Returns the model (also
 /// written to `out`).
-PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
+plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark::BenchmarkConfig& benchmark,
                               std::shared_ptr<const detect::DetectorModel> detector,
                               const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
-                              const PlannerModel* init, const PlannerTrainingOptions& options);
+                              const plan::PlannerModel* init, const PlannerTrainingOptions& options);
 
 /// A2C from `init` (fresh weights without one) for the config's env-step budget.
-PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+plan::PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
                                const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
-                               const PlannerModel* init, const PlannerTrainingOptions& options);
+                               const plan::PlannerModel* init, const PlannerTrainingOptions& options);
 
 /// The model a checkpoint holds (its weights and header as of that checkpoint), e.g. to
 /// evaluate a run that is still going. @throws InputError for a bad checkpoint file.
-PlannerModel checkpoint_model(const std::filesystem::path& checkpoint);
+plan::PlannerModel checkpoint_model(const std::filesystem::path& checkpoint);
 
 /// An 8-action model with a 9th action "Stop" added (NC-CSASR from pretrained weights: the
 /// expert has no stop action). The new policy row has zero weights and bias `stop_bias`
 /// (p(Stop) about 1.5 % at the default -2.5 when the other logits are near zero); every
 /// other parameter is copied.
-PlannerModel with_stop_action(const PlannerModel& model, float stop_bias = -2.5f);
+plan::PlannerModel with_stop_action(const plan::PlannerModel& model, float stop_bias = -2.5f);
 
 /// A fresh model of the config's shape (initialised weights, stage "init").
-PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
+plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
 
 /// R@30 (in %) of the planner on `val` with the learned detector and stop controller
 /// (or the policy's stop action), 2 threads by default.
-double validation_recall(const PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
                          const std::vector<benchmark::Sample>& val, int threads);
 
 /// Every k-th val sample, `count` in all (spread over rooms and categories).

@@ -11,7 +11,7 @@ SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel
       stop_action_(stop_action),
       detector_(std::move(detector)),
       encoder_version_(encoder_version),
-      feature_count_(encoder_feature_count(encoder_version)) {}
+      feature_count_(plan::encoder_feature_count(encoder_version)) {}
 
 void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
   // A refused action leaves the frame as it was: its analysis and detection stand, only
@@ -23,7 +23,7 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
   }
   if (encoder_version_ >= 2) memory_.record(o, detection_);
-  encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
+  plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
 }
 
 void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene) {

@@ -12,7 +12,7 @@
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "train/planner_config.h"
-#include "train/planner_encoder.h"
+#include "src/plan/planner_encoder.h"
 
 namespace aos::train {
 
@@ -35,7 +35,7 @@ class SearchEnvironment {
   /// controller's stop (controller; a wrong stop earns reward.wrong_stop). `encoder_version`: the observation features
   /// (planner_encoder.h).
   SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action,
-                    int encoder_version = kDefaultEncoderVersion);
+                    int encoder_version = plan::kDefaultEncoderVersion);
 
   /// Starts an episode (a scene built beforehand may be passed to save its generation).
   void reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene = nullptr);
@@ -68,10 +68,10 @@ class SearchEnvironment {
   detect::ObjectDetector detector_;
   sim::Category target_ = sim::Category::kBox;
   geometry::OrientedBox target_box_;
-  int encoder_version_ = kDefaultEncoderVersion;
+  int encoder_version_ = plan::kDefaultEncoderVersion;
   int feature_count_ = 0;
-  AgentMemory memory_;
-  EncodedObservation features_;
+  plan::AgentMemory memory_;
+  plan::EncodedObservation features_;
   std::optional<detect::Detection> detection_;
   double iou_ = 0.0;
   int t_ = 0;

@@ -12,7 +12,7 @@ target_link_libraries(aos_make_benchmark PRIVATE aos_benchmark CLI11::CLI11 aos_
 set_target_properties(aos_make_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(aos_eval aos_eval.cpp)
-target_link_libraries(aos_eval PRIVATE aos_benchmark aos_detect aos_train CLI11::CLI11 aos_warnings)
+target_link_libraries(aos_eval PRIVATE aos_benchmark aos_detect aos_plan CLI11::CLI11 aos_warnings)
 set_target_properties(aos_eval PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_executable(aos_fit_detector aos_fit_detector.cpp)
 target_link_libraries(aos_fit_detector PRIVATE aos_train CLI11::CLI11 aos_warnings)

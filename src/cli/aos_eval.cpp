@@ -14,8 +14,8 @@
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/detect/detector.h"
-#include "train/planner_model.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_model.h"
+#include "src/plan/planner_policy.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
       };
     }
     if (options.policy == "learned") {
-      auto planner = std::make_shared<const aos::train::PlannerModel>(aos::train::load_planner_model(planner_model));
-      const std::string detector_hash = aos::train::file_hash(detector_model);
+      auto planner = std::make_shared<const aos::plan::PlannerModel>(aos::plan::load_planner_model(planner_model));
+      const std::string detector_hash = aos::plan::file_hash(detector_model);
       if (planner->detector_model_hash != detector_hash) {
         throw aos::InputError(planner_model + ": field 'detector_model_hash': " + planner->detector_model_hash +
                               ", but --detector-model " + detector_model + " hashes to " + detector_hash +
@@ -71,16 +71,16 @@ int main(int argc, char** argv) {
       if (options.stop == "policy" && !planner->stop_action) {
         throw aos::InputError("--stop policy: " + planner_model + " has no stop action (trained with stop_action: false)");
       }
-      const aos::train::ActionChoice choice{options.planner_actions == "greedy", options.planner_temperature};
+      const aos::plan::ActionChoice choice{options.planner_actions == "greedy", options.planner_temperature};
       options.make_policy = [planner, model, choice] {
-        return std::make_unique<aos::train::PlannerPolicy>(planner, model, choice);
+        return std::make_unique<aos::plan::PlannerPolicy>(planner, model, choice);
       };
       // Detector, controller and planner share one frame analysis per step.
       options.make_learned = [planner, model, choice] {
         auto shared = std::make_shared<aos::detect::ObjectDetector>(model);
         aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model, shared);
         return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                          std::make_unique<aos::train::PlannerPolicy>(planner, shared, choice)};
+                                          std::make_unique<aos::plan::PlannerPolicy>(planner, shared, choice)};
       };
     }
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());

@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (!export_checkpoint.empty()) {
-      const aos::train::PlannerModel model = aos::train::checkpoint_model(export_checkpoint);
-      aos::train::save_planner_model(out, model);
+      const aos::plan::PlannerModel model = aos::train::checkpoint_model(export_checkpoint);
+      aos::plan::save_planner_model(out, model);
       std::printf("wrote %s (stage %s, %lld env steps, %lld imitation steps) from %s\n", out.c_str(), model.stage.c_str(),
                   static_cast<long long>(model.env_steps), static_cast<long long>(model.pretrain_steps),
                   export_checkpoint.c_str());
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     aos::check_output_writable(out);  // before training, not after it
     options.threads = threads;
     options.resume = resume;
-    options.detector_model_hash = aos::train::file_hash(detector_path);
+    options.detector_model_hash = aos::plan::file_hash(detector_path);
     options.stop_after_updates = stop_after;
     options.log = [](const std::string& line, bool progress) {
       if (progress) {
@@ -131,9 +131,9 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     };
-    std::optional<aos::train::PlannerModel> init;
+    std::optional<aos::plan::PlannerModel> init;
     if (!init_path.empty()) {
-      init = aos::train::load_planner_model(init_path);
+      init = aos::plan::load_planner_model(init_path);
       if (init->detector_model_hash != options.detector_model_hash) {
         throw aos::InputError(init_path + ": field 'detector_model_hash': " + init->detector_model_hash +
                               ", but --detector-model " + detector_path + " hashes to " + options.detector_model_hash);
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     std::printf("config %s (hash %s), detector %s (hash %s), %zu train / %zu val samples, %d threads\n",
                 config_path.c_str(), aos::benchmark::hash_hex(config.canonical()).c_str(), detector_path.c_str(),
                 options.detector_model_hash.c_str(), train.size(), val.size(), threads);
-    aos::train::PlannerModel model;
+    aos::plan::PlannerModel model;
     if (pretrain) {
       const auto bench = aos::benchmark::read_benchmark_config(benchmark_config_path);
       check_manifest(benchmark_dir, bench, benchmark_config_path);

@@ -13,7 +13,7 @@ pybind11_add_module(aos_python MODULE NO_EXTRAS
 set_target_properties(aos_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/aos
                                             CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(aos_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_python PRIVATE aos_train aos_detect aos_benchmark aos_warnings)
+target_link_libraries(aos_python PRIVATE aos_plan aos_detect aos_benchmark aos_warnings)
 add_custom_command(TARGET aos_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/aos/__init__.py
           ${PROJECT_BINARY_DIR}/python/aos/__init__.py)

@@ -13,8 +13,8 @@
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
 #include "src/python/bindings.h"
-#include "train/planner_model.h"
-#include "train/planner_policy.h"
+#include "src/plan/planner_model.h"
+#include "src/plan/planner_policy.h"
 
 namespace aos::python {
 
@@ -102,15 +102,15 @@ class Detector {
 class Planner {
  public:
   Planner(const std::string& planner_path, const std::string& detector_path, bool greedy) {
-    auto planner = std::make_shared<const train::PlannerModel>(train::load_planner_model(planner_path));
-    const std::string hash = train::file_hash(detector_path);
+    auto planner = std::make_shared<const plan::PlannerModel>(plan::load_planner_model(planner_path));
+    const std::string hash = plan::file_hash(detector_path);
     if (planner->detector_model_hash != hash) {
       throw InputError(planner_path + ": field 'detector_model_hash': " + planner->detector_model_hash + ", but " +
                        detector_path + " hashes to " + hash + " (the planner's features come from its detector)");
     }
     auto detector = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
     stop_action_ = planner->stop_action;
-    policy_ = std::make_unique<train::PlannerPolicy>(planner, detector, train::ActionChoice{greedy});
+    policy_ = std::make_unique<plan::PlannerPolicy>(planner, detector, plan::ActionChoice{greedy});
   }
   void begin_episode(std::uint64_t seed) {
     policy_->begin_episode("", seed);
@@ -126,7 +126,7 @@ class Planner {
   bool stop_action() const { return stop_action_; }
 
  private:
-  std::unique_ptr<train::PlannerPolicy> policy_;
+  std::unique_ptr<plan::PlannerPolicy> policy_;
   bool stop_action_ = false;
   int t_ = 0;
 };

@@ -16,13 +16,13 @@
 #include "src/benchmark/sample.h"
 #include "src/common/random.h"
 #include "train/planner_config.h"
-#include "train/planner_network.h"
+#include "src/plan/planner_network.h"
 #include "train/search_environment.h"
 
 namespace {
 
-using aos::train::NetworkShape;
-using aos::train::PlannerNetwork;
+using aos::plan::NetworkShape;
+using aos::plan::PlannerNetwork;
 
 NetworkShape shape() { return aos::train::PlannerConfig{}.shape(); }
 

@@ -5,11 +5,11 @@
 #include <cstring>
 
 #include "src/common/fnv1a.h"
-#include "train/planner_model.h"
+#include "src/plan/planner_model.h"
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
-  using namespace aos::train;
+  using namespace aos::plan;
   if (size == 0) return 0;
   const bool checkpoint = data[0] & 1, fix_checksum = data[0] & 2;
   std::string bytes(aos::fuzz::as_text(data + 1, size - 1));

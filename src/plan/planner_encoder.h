@@ -38,7 +38,7 @@
 
 #include "src/detect/detector.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 inline constexpr int kLatestEncoderVersion = 2;
 /// What configs/planner.yaml and the shipped planners use: version 2 did not measure
@@ -85,4 +85,4 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
                         const std::optional<detect::Detection>& detection, sim::Category target,
                         const AgentMemory& memory, int version, EncodedObservation& out);
 
-}  // namespace aos::train
+}  // namespace aos::plan

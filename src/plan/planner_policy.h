@@ -10,10 +10,10 @@
 #include "src/benchmark/runner.h"
 #include "src/common/random.h"
 #include "src/detect/detector.h"
-#include "train/planner_encoder.h"
-#include "train/planner_model.h"
+#include "src/plan/planner_encoder.h"
+#include "src/plan/planner_model.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 /// The index drawn from softmax(logits[0..n) / temperature) with u in [0, 1), or the
 /// largest logit (lowest index on ties) when `greedy`. Temperature 1 is the policy itself
@@ -56,4 +56,4 @@ class PlannerPolicy final : public benchmark::Policy {
   int decided_t_ = -1, decided_action_ = 0;
 };
 
-}  // namespace aos::train
+}  // namespace aos::plan

@@ -1,4 +1,4 @@
-#include "train/planner_encoder.h"
+#include "src/plan/planner_encoder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "src/common/error.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 namespace {
 
@@ -218,4 +218,4 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
   if (version >= 2) encode_map(o, memory, out);
 }
 
-}  // namespace aos::train
+}  // namespace aos::plan

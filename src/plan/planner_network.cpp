@@ -1,11 +1,11 @@
-#include "train/planner_network.h"
+#include "src/plan/planner_network.h"
 
 #include <cmath>
 
 #include "src/common/error.h"
 #include "src/common/random.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 template <typename T>
 PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_steps)
@@ -170,4 +170,4 @@ void PlannerNetwork<T>::backward(const T* p, T* g, int steps, const std::vector<
 template class PlannerNetwork<float>;
 template class PlannerNetwork<double>;
 
-}  // namespace aos::train
+}  // namespace aos::plan

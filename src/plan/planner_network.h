@@ -16,9 +16,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "train/nn_layers.h"
+#include "src/plan/nn_layers.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 struct NetworkShape {
   int features = 0;     ///< The encoder's output size.
@@ -109,4 +109,4 @@ class PlannerNetwork {
 extern template class PlannerNetwork<float>;
 extern template class PlannerNetwork<double>;
 
-}  // namespace aos::train
+}  // namespace aos::plan

@@ -1,10 +1,10 @@
-#include "train/planner_policy.h"
+#include "src/plan/planner_policy.h"
 
 #include <cmath>
 
 #include "src/common/error.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 int choose_action(const float* logits, int n, double u, bool greedy, double temperature) {
   AOS_DEMAND(n >= 1);
@@ -94,4 +94,4 @@ sim::Action PlannerPolicy::act(const sim::Observation& o, sim::Category target, 
   return static_cast<sim::Action>(a);
 }
 
-}  // namespace aos::train
+}  // namespace aos::plan

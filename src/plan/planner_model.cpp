@@ -1,4 +1,4 @@
-#include "train/planner_model.h"
+#include "src/plan/planner_model.h"
 
 #include <bit>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include "src/common/error.h"
 #include "src/common/fnv1a.h"
 #include "src/common/text_file.h"
-#include "train/planner_encoder.h"
+#include "src/plan/planner_encoder.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 static_assert(std::endian::native == std::endian::little, "the planner files are little-endian");
 
@@ -191,4 +191,4 @@ PlannerModel parse_planner_model(std::string_view bytes, const std::string& sour
 
 std::string file_hash(const std::filesystem::path& path) { return benchmark::hash_hex(read_text_file(path)); }
 
-}  // namespace aos::train
+}  // namespace aos::plan

@@ -17,9 +17,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "train/planner_network.h"
+#include "src/plan/planner_network.h"
 
-namespace aos::train {
+namespace aos::plan {
 
 inline constexpr int kPlannerModelFormat = 1;
 
@@ -70,4 +70,4 @@ PlannerModel parse_planner_model(std::string_view bytes, const std::string& sour
 /// FNV-1a 64 of a file's bytes, as 16 hex digits. @throws InputError if unreadable.
 std::string file_hash(const std::filesystem::path& path);
 
-}  // namespace aos::train
+}  // namespace aos::plan

@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-namespace aos::train::nn {
+namespace aos::plan::nn {
 
 template <typename T>
 using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
@@ -167,4 +167,4 @@ void softmax_columns(const In<T>& logits, Out<T> probabilities) {
   }
 }
 
-}  // namespace aos::train::nn
+}  // namespace aos::plan::nn

@@ -1,0 +1,57 @@
+# The layering of docs/design.md, checked on the link lines at configure time:
+#   geometry <- sim <- benchmark <- detect <- plan <- train <- cli
+# A library may link only libraries to its left. Acting (aos_eval, the Python module)
+# never links the training library. A violation stops the configure with the path.
+
+# Every target reachable from `target` through LINK_LIBRARIES / INTERFACE_LINK_LIBRARIES
+# (generator expressions such as $<LINK_ONLY:x> are unwrapped), into `out_var`.
+function(aos_linked_targets target out_var)
+  set(seen "")
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue current)
+    foreach(property LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(libs ${current} ${property})
+      if(NOT libs)
+        continue()
+      endif()
+      foreach(lib IN LISTS libs)
+        string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")
+        if(TARGET ${lib} AND NOT lib IN_LIST seen)
+          list(APPEND seen ${lib})
+          list(APPEND queue ${lib})
+        endif()
+      endforeach()
+    endforeach()
+  endwhile()
+  set(${out_var} ${seen} PARENT_SCOPE)
+endfunction()
+
+# Fails the configure if `target` reaches any of the `forbidden` targets.
+function(aos_forbid_links target)
+  aos_linked_targets(${target} linked)
+  foreach(forbidden IN LISTS ARGN)
+    if(forbidden IN_LIST linked)
+      message(FATAL_ERROR "layering: ${target} links ${forbidden}, which sits above it "
+                          "(geometry <- sim <- benchmark <- detect <- plan <- train <- cli; docs/design.md)")
+    endif()
+  endforeach()
+endfunction()
+
+function(aos_check_layering)
+  set(layers aos_geometry aos_simulator aos_benchmark aos_detect aos_plan aos_train)
+  list(LENGTH layers n)
+  math(EXPR last "${n} - 1")
+  foreach(i RANGE 0 ${last})
+    list(GET layers ${i} lib)
+    math(EXPR above "${i} + 1")
+    if(above LESS n)
+      list(SUBLIST layers ${above} -1 higher)
+      aos_forbid_links(${lib} ${higher})
+    endif()
+  endforeach()
+  aos_forbid_links(aos_eval aos_train)
+  if(TARGET aos_python)
+    aos_forbid_links(aos_python aos_train)
+  endif()
+endfunction()

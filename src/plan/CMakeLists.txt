@@ -1,0 +1,11 @@
+# aos_plan: the planner at inference: observation features, the networks (each layer keeps
+# its backward pass beside the forward), model files and the policy the runner calls.
+# Acting (aos_eval, the Python module) links this, never aos_train.
+add_library(aos_plan STATIC
+  planner_encoder.cpp
+  planner_model.cpp
+  planner_network.cpp
+  planner_policy.cpp
+)
+target_include_directories(aos_plan PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(aos_plan PUBLIC aos_detect aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings)
