@@ -35,6 +35,15 @@ TEST_F(FitDetectorCli, BadConfigModelAndFlagsExitTwoWithOneLine) {
   o = eval("--benchmark " + dir.string() + " --detector learned --detector-model " + path("v2.json"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_eval: " + path("v2.json") + ": field 'format_version': this build reads version 1, got 2\n");
+  o = run("--benchmark " + dir.string() + " --views range");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: --views needs --evaluate\n");
+  o = run("--benchmark " + dir.string() + " --evaluate --views range --plot " + path("p.png"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: --plot draws the calibration of --views oracle; plot a range report with "
+                   "python3 scripts/plot_detector_range.py REPORT.json OUT.png\n");
+  o = run("--benchmark " + dir.string() + " --evaluate --views far");
+  EXPECT_EQ(o.code, 2);
   o = eval("--benchmark " + dir.string() + " --detector gt --stop learned");
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_eval: --stop learned needs --detector learned: the controller scores the learned detector's own "
@@ -73,6 +82,19 @@ TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
   EXPECT_EQ(report["subsets"]["all"]["views"], 4);
   EXPECT_EQ(report["confusion"].size(), 7u);
   EXPECT_GT(fs::file_size(dir / "calibration.png"), 1000u);
+  // --views range: the range report over the same samples.
+  o = run("--benchmark " + path("bench") + " --evaluate --views range --model " + path("det.json") +
+          " --split val --threads 2 --report " + path("range.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("Where views fail, 2-3 m"), std::string::npos) << o.out;
+  const auto range = nlohmann::json::parse(slurp(dir / "range.json"));
+  EXPECT_EQ(range["samples"], 4);
+  EXPECT_EQ(range["categories"]["all"]["half"].size(), 6u);
+  int views = 0;
+  for (const char* visible : {"none", "partly", "half"}) {
+    for (const auto& cell : range["categories"]["all"][visible]) views += cell["views"].get<int>();
+  }
+  EXPECT_EQ(views, range["views"].get<int>());
   // The paper's rows with the learned detector and stop: ND and RA.
   for (const std::string policy : {"none", "random"}) {
     o = eval("--benchmark " + path("bench") + " --split test --policy " + policy +

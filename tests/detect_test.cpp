@@ -2,6 +2,7 @@
 // rendered scene, no peeking (a prediction depends on the observation's bytes only), the
 // model file's round trip and every bad-model case.
 #include <cmath>
+#include <cstdio>
 #include <algorithm>
 #include <fstream>
 
@@ -104,6 +105,71 @@ TEST(Proposals, TheTargetAtItsBestViewHasAWholeProposalAndTheFloorIsNeverInOne) 
     EXPECT_GT(best_iou, 0.4) << sim::category_name(c);
   }
   EXPECT_GE(whole, 5) << "of " << cases;
+}
+
+// A small target seen from afar: its faces are too narrow for reliable normals, and without
+// the small-part option its pixels are swept into the surface it stands on. Statues of the
+// val rooms, seen from free poses 2-3.5 m away facing them: with the option, clearly more
+// views have one proposal that is the statue (purity >= 0.7, coverage >= 0.6), and a pixel
+// never lands in two segments.
+TEST(Proposals, SmallPartsSeenFromAfarBecomeTheirOwnSegments) {
+  int whole_off = 0, whole_on = 0, views = 0;
+  ProposalOptions on_options;
+  on_options.small_part_interior_pixels = 4;
+  ProposalGenerator off, on(on_options);
+  sim::Env env;
+  Random rng(5);
+  for (int room = 21; room <= 25; ++room) {
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+      const auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({room, seed, sim::Category::kStatue}));
+      // A free space of its own: every env.reset below replaces the environment's.
+      const geometry::FreeSpace free_space(scene->room, env.options().agent.body);
+      sim::TargetViews target_views(*scene, env.options().camera);
+      const Eigen::Vector3d c = scene->object(scene->target_instance).box.center;
+      for (int attempt = 0, found = 0; attempt < 400 && found < 3; ++attempt) {
+        const double r = rng.uniform(2.0, 3.5), a = rng.uniform(0.0, 6.283185307179586);
+        sim::AgentPose pose;
+        pose.x = c.x() + r * std::sin(a);
+        pose.z = c.z() + r * std::cos(a);
+        if (!free_space.is_free({pose.x, pose.z})) continue;
+        pose.yaw_deg = std::fmod(std::round(std::atan2(-std::sin(a), -std::cos(a)) * 180.0 / 3.141592653589793 / 45.0) * 45.0 + 360.0, 360.0);
+        pose.horizon_deg = 30;
+        if (target_views.visible_fraction(pose) < 0.5) continue;
+        ++found, ++views;
+        const sim::Observation o = env.reset(scene, pose);
+        const auto instance = sim::EnvGroundTruth::instance_image(env);
+        int visible = 0;
+        for (const auto id : instance) visible += id == scene->target_instance;
+        auto whole = [&](ProposalGenerator& gen) {
+          gen.run(o);
+          std::vector<int> pixels;
+          for (int k = 0; k < static_cast<int>(gen.proposals().size()); ++k) {
+            gen.proposal_pixels(k, pixels);
+            int in = 0;
+            for (const int i : pixels) in += instance[i] == scene->target_instance;
+            if (in >= 0.7 * pixels.size() && in >= 0.6 * visible) return 1;
+          }
+          return 0;
+        };
+        whole_off += whole(off);
+        whole_on += whole(on);
+        // Segments partition their pixels: the offsets add up to the labelled pixels.
+        int labelled = 0;
+        for (const int s : on.segment_image()) labelled += s >= 0;
+        int counted = 0;
+        for (int s = 0; s < on.segment_count(); ++s) {
+          const auto [b, e] = on.segment_pixels(s);
+          counted += static_cast<int>(e - b);
+          for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
+        }
+        EXPECT_EQ(counted, labelled);
+      }
+    }
+  }
+  std::printf("%d views: the statue is one proposal in %d without small parts, %d with them\n", views, whole_off, whole_on);
+  ASSERT_GE(views, 30);
+  EXPECT_GE(whole_on, whole_off + views / 10) << "of " << views << " views: " << whole_off << " whole without the option, "
+                                             << whole_on << " with it";
 }
 
 // The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
@@ -219,6 +285,15 @@ TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
   EXPECT_EQ(back.controller.b2, m.controller.b2);
   EXPECT_EQ(back.box_heads[4].weights, m.box_heads[4].weights);
   EXPECT_EQ(back.proposals.plane_tolerance_m, m.proposals.plane_tolerance_m);
+  // The small-part option is written only when on, so older models keep their bytes.
+  EXPECT_EQ(text.find("small_part_interior_pixels"), std::string::npos);
+  EXPECT_EQ(back.proposals.small_part_interior_pixels, 0);
+  DetectorModel on = m;
+  on.proposals.small_part_interior_pixels = 4;
+  const std::string on_text = detector_model_json(on);
+  EXPECT_NE(on_text.find("\"small_part_interior_pixels\": 4"), std::string::npos);
+  EXPECT_EQ(parse_detector_model(on_text, "m.json").proposals.small_part_interior_pixels, 4);
+  EXPECT_EQ(detector_model_json(parse_detector_model(on_text, "m.json")), on_text);
 }
 
 std::string error_of(const std::string& text) {
@@ -253,6 +328,10 @@ TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
             "m.json: field 'feature_scale[0]': must be > 0");
   EXPECT_EQ(error_of(edit("\"presence_threshold\": 0", "\"presence_threshold\": \"0\"")),
             "m.json: field 'presence_threshold': expected a number");
+  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_interior_pixels\": -1")),
+            "m.json: field 'proposals.small_part_interior_pixels': must be >= 0");
+  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_interior_pixels\": 2.5")),
+            "m.json: field 'proposals.small_part_interior_pixels': expected an integer");
   try {
     read_detector_model("/nonexistent/detector.json");
     FAIL();

@@ -5,6 +5,7 @@ add_library(aos_train STATIC
   a2c.cpp
   detector_config.cpp
   detector_evaluation.cpp
+  detector_range.cpp
   detector_training.cpp
   imitation.cpp
   planner_config.cpp

@@ -24,7 +24,10 @@ std::string DetectorFitConfig::canonical() const {
   s << "proposals " << p.floor_height_m << " " << p.ceiling_height_m << " " << p.plane_tolerance_m << " "
     << p.plane_tolerance_per_m << " " << p.gap_m << " " << p.gap_per_m << " " << p.touch_m << " " << p.touch_per_m << " "
     << p.max_region_height_m << " " << p.max_region_extent_m << " " << p.min_segment_pixels << " "
-    << p.min_proposal_pixels << " " << p.max_proposals << "\n";
+    << p.min_proposal_pixels << " " << p.max_proposals;
+  // Written only when set, so that the configs before the key keep their hashes.
+  if (p.small_part_interior_pixels > 0) s << " small_part_interior_pixels=" << p.small_part_interior_pixels;
+  s << "\n";
   s << "classifier hidden=" << classifier.hidden << " l2=" << classifier.l2 << " max_iterations=" << classifier.max_iterations
     << " seed=" << classifier.seed << "\n";
   s << "box_head delta=" << box_head.delta << " l2=" << box_head.l2 << " max_iterations=" << box_head.max_iterations << "\n";
@@ -83,7 +86,8 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
                       {"max_region_extent_m", realf(p.max_region_extent_m, 0.01, 20.0)},
                       {"min_segment_pixels", positive_int(p.min_segment_pixels, 1, 100000)},
                       {"min_proposal_pixels", positive_int(p.min_proposal_pixels, 1, 100000)},
-                      {"max_proposals", positive_int(p.max_proposals, 1, 100000)}});
+                      {"max_proposals", positive_int(p.max_proposals, 1, 100000)},
+                      {"small_part_interior_pixels", positive_int(p.small_part_interior_pixels, 0, 100000)}});
        }},
       {"classifier", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"hidden", positive_int(c.classifier.hidden, 0, 4096)},

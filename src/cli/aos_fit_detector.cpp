@@ -13,6 +13,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
 #include "train/detector_evaluation.h"
+#include "train/detector_range.h"
 #include "train/detector_training.h"
 
 namespace {
@@ -60,7 +61,7 @@ std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const 
 int main(int argc, char** argv) {
   CLI::App app{"aos_fit_detector: fit the learned detector and stop controller (Ceres), or evaluate one."};
   std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
-  std::string model_path = "models/detector.json", split = "val", report, plot;
+  std::string model_path = "models/detector.json", split = "val", report, plot, views = "oracle";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), limit = -1;
   bool evaluate = false;
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
@@ -72,7 +73,11 @@ int main(int argc, char** argv) {
   app.add_option("--model", model_path, "Model to evaluate (default models/detector.json)");
   app.add_option("--split", split, "Split to evaluate: val (default) or test")->check(CLI::IsMember({"train", "val", "test"}));
   app.add_option("--report", report, "With --evaluate: write the JSON report here");
-  app.add_option("--plot", plot, "With --evaluate: write the calibration plot (PNG) here");
+  app.add_option("--plot", plot, "With --evaluate --views oracle: write the calibration plot (PNG) here");
+  app.add_option("--views", views,
+                 "With --evaluate: oracle (each sample's oracle final view, default) or range (views along the "
+                 "oracle's path, random walks and free poses facing the target, binned by distance)")
+      ->check(CLI::IsMember({"oracle", "range"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -80,6 +85,28 @@ int main(int argc, char** argv) {
   }
   try {
     ProgressBar bar;
+    if (!evaluate && views != "oracle") throw aos::InputError("--views needs --evaluate");
+    if (views == "range" && !plot.empty()) {
+      throw aos::InputError("--plot draws the calibration of --views oracle; plot a range report with "
+                            "python3 scripts/plot_detector_range.py REPORT.json OUT.png");
+    }
+    if (evaluate && views == "range") {
+      const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);
+      const auto samples = split_samples(benchmark_dir, split, limit);
+      if (!report.empty()) aos::check_output_writable(report);
+      const aos::train::RangeViewOptions options;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto range = aos::train::evaluate_range_views(model, samples, options, threads,
+                                                          [&](int d, int t) { bar("range", d, t); });
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto summary = aos::train::summarise_range(range, static_cast<int>(samples.size()));
+      std::printf("model %s, split %s: %zu views of %zu samples in %.1f s\n\n%s", model_path.c_str(), split.c_str(),
+                  range.size(), samples.size(), seconds, aos::train::range_table(summary).c_str());
+      if (!report.empty()) {
+        aos::write_file_atomically(report, aos::train::range_json(summary, options, split, model_path));
+      }
+      return 0;
+    }
     if (evaluate) {
       const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);
       const auto samples = split_samples(benchmark_dir, split, limit);

@@ -131,6 +131,8 @@ std::string detector_model_json(const DetectorModel& model) {
   props["min_segment_pixels"] = p.min_segment_pixels;
   props["min_proposal_pixels"] = p.min_proposal_pixels;
   props["max_proposals"] = p.max_proposals;
+  // Written only when on, so that the models before the option keep their bytes.
+  if (p.small_part_interior_pixels > 0) props["small_part_interior_pixels"] = p.small_part_interior_pixels;
   j["proposals"] = props;
   j["presence_threshold"] = floats(&model.presence_threshold, 1)[0];
   j["feature_mean"] = vector(model.feature_mean);
@@ -195,6 +197,10 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
   p.max_proposals = r.integer(props, "max_proposals", "proposals.");
   if (p.min_segment_pixels < 1) r.fail("proposals.min_segment_pixels", "must be >= 1");
   if (p.max_proposals < 1) r.fail("proposals.max_proposals", "must be >= 1");
+  p.small_part_interior_pixels = props.contains("small_part_interior_pixels")
+                                     ? r.integer(props, "small_part_interior_pixels", "proposals.")
+                                     : 0;  // the models before the option
+  if (p.small_part_interior_pixels < 0) r.fail("proposals.small_part_interior_pixels", "must be >= 0");
   m.presence_threshold = r.number(r.at(j, "presence_threshold", ""), "presence_threshold");
   m.feature_mean = r.vector(r.at(j, "feature_mean", ""), "feature_mean", kRegionFeatureCount);
   m.feature_scale = r.vector(r.at(j, "feature_scale", ""), "feature_scale", kRegionFeatureCount);

@@ -136,6 +136,50 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& o) {
   group();
 }
 
+// The small-part segments of ProposalOptions::small_part_interior_pixels: components of the
+// pixels left without a segment (4-neighbours within the 3D gap), in raster order of their
+// first pixel. Returns the new segment count; segment_offset_ gets their pixel counts.
+int ProposalGenerator::small_part_segments(int segments) {
+  const int w = points_.width, h = points_.height;
+  const size_t n = points_.p_W.size();
+  auto loose = [&](size_t i) { return !structure_[i] && points_.valid[i] != 0 && segment_of_pixel_[i] < 0; };
+  component_of_.assign(n, -1);
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  int components = 0;
+  for (size_t start = 0; start < n; ++start) {
+    if (component_of_[start] >= 0 || !loose(start)) continue;
+    // Flood fill from `start`; component_queue_ holds the component's pixels afterwards.
+    const int c = components++;
+    component_queue_.clear();
+    component_queue_.push_back(static_cast<int>(start));
+    component_of_[start] = c;
+    int interior = 0;
+    for (size_t q = 0; q < component_queue_.size(); ++q) {
+      const size_t i = static_cast<size_t>(component_queue_[q]);
+      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+      const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
+      int inside = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int uu = u + du[k], vv = v + dv[k];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const size_t j = static_cast<size_t>(vv) * w + uu;
+        if (!loose(j) || (points_.p_W[j] - points_.p_W[i]).squaredNorm() > gap * gap) continue;
+        ++inside;
+        if (component_of_[j] < 0) {
+          component_of_[j] = c;
+          component_queue_.push_back(static_cast<int>(j));
+        }
+      }
+      interior += inside == 4;
+    }
+    if (interior < options_.small_part_interior_pixels) continue;
+    for (const int i : component_queue_) segment_of_pixel_[static_cast<size_t>(i)] = segments;
+    segment_offset_.push_back(static_cast<int>(component_queue_.size()));
+    ++segments;
+  }
+  return segments;
+}
+
 AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   const int w = points_.width, h = points_.height;
   const size_t n = points_.p_W.size();
@@ -233,6 +277,7 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   for (size_t r = 0; r < labels; ++r) {
     if (root_segment_[r] >= 0) segment_offset_[root_segment_[r] + 1] = root_size_[r];
   }
+  if (options_.small_part_interior_pixels > 0) segments = small_part_segments(segments);
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
   unreliable_.clear();

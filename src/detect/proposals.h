@@ -39,6 +39,13 @@ struct ProposalOptions {
   float max_region_height_m = 1.7f;     ///< Taller segments are structure or furniture.
   float max_region_extent_m = 2.0f;     ///< Larger regions are never proposals.
   int min_segment_pixels = 4;           ///< Smaller segments are ignored.
+  /// 0: off (the models before it). Otherwise the 4-connected components of the pixels no
+  /// convexity segment holds (normals unreliable, or a segment under min_segment_pixels)
+  /// that have at least this many interior pixels (all 4 neighbours in the component)
+  /// become segments of their own: a small object seen from afar, whose faces are too
+  /// narrow for reliable normals, instead of being swept into the surface it stands on.
+  /// Thin components (the creases between faces) have no interior and are swept as before.
+  int small_part_interior_pixels = 0;
   int min_proposal_pixels = 12;
   int max_proposals = 600;
 };
@@ -116,6 +123,7 @@ class ProposalGenerator {
   const ColourTerms& colour_terms(const std::uint8_t* c);
 
   void label_segments();
+  int small_part_segments(int segments);
   void accumulate_stats(const sim::Observation& o);
   void group();
   int find(int i);
@@ -130,6 +138,7 @@ class ProposalGenerator {
   std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;
   std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
+  std::vector<int> component_of_, component_queue_;                         // small parts
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;

@@ -72,9 +72,9 @@ std::shared_ptr<const detect::DetectorModel> model() {
   return std::make_shared<const detect::DetectorModel>(m);
 }
 
-void BM_Proposals300(benchmark::State& state) {
+void run_proposals(benchmark::State& state, const detect::ProposalOptions& options) {
   const Frames& f = frames();
-  detect::ProposalGenerator gen;
+  detect::ProposalGenerator gen(options);
   // Over the frame set once: the mean proposal count, and a checksum that changes
   // whenever the segmentation or grouping does.
   double checksum = 0, proposals = 0;
@@ -88,7 +88,17 @@ void BM_Proposals300(benchmark::State& state) {
   state.counters["proposals"] = proposals;
   state.counters["checksum"] = checksum;
 }
+
+void BM_Proposals300(benchmark::State& state) { run_proposals(state, {}); }
 BENCHMARK(BM_Proposals300)->Unit(benchmark::kMillisecond);
+
+// With the small-part segments of configs/detector.yaml (small_part_interior_pixels: 4).
+void BM_ProposalsSmallParts300(benchmark::State& state) {
+  detect::ProposalOptions options;
+  options.small_part_interior_pixels = 4;
+  run_proposals(state, options);
+}
+BENCHMARK(BM_ProposalsSmallParts300)->Unit(benchmark::kMillisecond);
 
 void BM_DetectAndConfidence300(benchmark::State& state) {
   const Frames& f = frames();
