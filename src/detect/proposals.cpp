@@ -142,38 +142,42 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& o) {
 int ProposalGenerator::small_part_segments(int segments) {
   const int w = points_.width, h = points_.height;
   const size_t n = points_.p_W.size();
-  auto loose = [&](size_t i) { return !structure_[i] && points_.valid[i] != 0 && segment_of_pixel_[i] < 0; };
-  component_of_.assign(n, -1);
+  // 1: a loose pixel not yet reached by a flood fill, 2: reached, 0: not loose (or in a
+  // small-part segment already); set in one pass that vectorises.
+  loose_.resize(n);
+  const std::uint8_t* valid = points_.valid.data();
+  const int* segment = segment_of_pixel_.data();
+  for (size_t i = 0; i < n; ++i) loose_[i] = static_cast<std::uint8_t>(!structure_[i] & (valid[i] != 0) & (segment[i] < 0));
   const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-  int components = 0;
   for (size_t start = 0; start < n; ++start) {
-    if (component_of_[start] >= 0 || !loose(start)) continue;
+    if (loose_[start] != 1) continue;
     // Flood fill from `start`; component_queue_ holds the component's pixels afterwards.
-    const int c = components++;
     component_queue_.clear();
     component_queue_.push_back(static_cast<int>(start));
-    component_of_[start] = c;
+    loose_[start] = 2;
     int interior = 0;
     for (size_t q = 0; q < component_queue_.size(); ++q) {
       const size_t i = static_cast<size_t>(component_queue_[q]);
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
       const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
+      const Eigen::Vector3f p = points_.p_W[i];
       int inside = 0;
       for (int k = 0; k < 4; ++k) {
         const int uu = u + du[k], vv = v + dv[k];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
         const size_t j = static_cast<size_t>(vv) * w + uu;
-        if (!loose(j) || (points_.p_W[j] - points_.p_W[i]).squaredNorm() > gap * gap) continue;
+        if (loose_[j] == 0 || (points_.p_W[j] - p).squaredNorm() > gap * gap) continue;
         ++inside;
-        if (component_of_[j] < 0) {
-          component_of_[j] = c;
+        if (loose_[j] == 1) {
+          loose_[j] = 2;
           component_queue_.push_back(static_cast<int>(j));
         }
       }
       interior += inside == 4;
     }
     if (interior < options_.small_part_interior_pixels) continue;
-    for (const int i : component_queue_) segment_of_pixel_[static_cast<size_t>(i)] = segments;
+    // A segment now: no longer loose for the components after it.
+    for (const int i : component_queue_) segment_of_pixel_[static_cast<size_t>(i)] = segments, loose_[static_cast<size_t>(i)] = 0;
     segment_offset_.push_back(static_cast<int>(component_queue_.size()));
     ++segments;
   }

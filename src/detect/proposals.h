@@ -138,7 +138,8 @@ class ProposalGenerator {
   std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;
   std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
-  std::vector<int> component_of_, component_queue_;                         // small parts
+  std::vector<int> component_queue_;                                        // small parts
+  std::vector<std::uint8_t> loose_;
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;
