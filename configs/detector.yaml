@@ -34,6 +34,7 @@ proposals:
   min_segment_pixels: 4
   min_proposal_pixels: 12
   max_proposals: 600
+  small_part_interior_pixels: 4   # small objects seen from afar become segments of their own
 
 # Softmax cross-entropy, class-balanced, L-BFGS (Ceres GradientProblemSolver).
 classifier: {hidden: 64, l2: 1.0e-4, max_iterations: 300, seed: 1}

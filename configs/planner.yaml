@@ -1,4 +1,7 @@
-# aos_train_planner (docs/planner.md). Defaults are the paper's values where it gives them.
+# aos_train_planner (docs/planner.md): the config of the default planner models/planner.bin.
+# The paper's values (PlannerConfig's defaults, docs/planner.md) except two A2C settings chosen
+# on val ("Training objectives"): the timeout comes at the evaluation's T = 30 instead of
+# T_max = 100, and gamma is 0.95 instead of 0.99.
 format_version: 1
 seed: 20211020
 stop_action: false        # true: NC-CSASR (a 9th action "Stop" instead of the controller)
@@ -16,12 +19,12 @@ reward:
   wrong_stop: -1          # stop_action or end_on controller: a stop at IoU <= 0.25
   end_on: truth           # truth: IoU > success_iou ends an episode (paper); controller: the learned controller's stop
   max_steps: 100          # T_max
-  timeout_at: 0           # > 0: the timeout's -1 comes after this many actions instead of T_max
+  timeout_at: 30          # the timeout's -1 after 30 actions (the paper: at T_max)
 a2c:
   envs: 16
   chunks: 2
   rollout: 20             # k-step returns
-  gamma: 0.99
+  gamma: 0.95             # the paper: 0.99
   entropy: 0.01           # alpha
   value: 0.5              # beta
   gae: false

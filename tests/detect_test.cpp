@@ -177,7 +177,8 @@ TEST(Proposals, SmallPartsSeenFromAfarBecomeTheirOwnSegments) {
 // test's hash from a build configured with -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (and the same
 // from the clones, checked when it was set; the hash's offset basis was corrected later,
 // which changed the constant but not the bytes hashed). A deliberate change of the
-// detector changes it: regenerate it that way.
+// detector changes it: regenerate it that way. (Last regenerated for the small-part
+// detector, 3c665a90b2764b41: the baseline and the clones builds both gave this value.)
 TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -209,7 +210,7 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
       if (d) hash.value(d->box.center), hash.value(d->box.size), hash.value(d->confidence);
     }
   }
-  EXPECT_EQ(hash.digest(), 0x858d841efbb1d3feull) << "hash 0x" << std::hex << hash.digest();
+  EXPECT_EQ(hash.digest(), 0xf890ffb52583375bull) << "hash 0x" << std::hex << hash.digest();
 }
 
 TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {

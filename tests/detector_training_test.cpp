@@ -2,6 +2,7 @@
 // count, a model that detects on the views it was fitted on, and config/input errors.
 #include <gtest/gtest.h>
 
+#include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
@@ -91,9 +92,17 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(config_error("labels: {min_coverage: 0.2, ignore_coverage: 0.3}\n"),
             "det.yaml: key 'labels.ignore_coverage': must be <= labels.min_coverage");
   EXPECT_EQ(config_error("views: [1\n").rfind("det.yaml:", 0), 0u);
-  // The shipped config parses and equals the defaults.
+  EXPECT_EQ(config_error("proposals: {small_part_interior_pixels: -2}\n"),
+            "det.yaml: key 'proposals.small_part_interior_pixels': must be in 0..100000, got -2");
+  // The shipped config parses and equals the defaults but for the small-part segments,
+  // which it turns on (off by default, as in the models before them; off, the key stays
+  // out of the canonical text, so those models' config hashes hold).
   const DetectorFitConfig shipped = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector.yaml");
-  EXPECT_EQ(shipped.canonical(), DetectorFitConfig{}.canonical());
+  DetectorFitConfig expected;
+  EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
+  expected.proposals.small_part_interior_pixels = 4;
+  EXPECT_EQ(shipped.canonical(), expected.canonical());
+  EXPECT_EQ(benchmark::hash_hex(shipped.canonical()), "3c665a90b2764b41");
 }
 
 }  // namespace

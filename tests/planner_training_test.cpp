@@ -127,39 +127,44 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
             scratch("missing.bin").string() + ": cannot open for reading");
 }
 
-TEST(PlannerConfigTest, TheShippedYamlIsTheDefaults) {
-  const PlannerConfig shipped = load_planner_config(fs::path(AOS_SOURCE_DIR) / "configs" / "planner.yaml");
-  EXPECT_EQ(shipped.canonical(), PlannerConfig{}.canonical());
-  EXPECT_EQ(shipped.network.visual, 512);
-  EXPECT_EQ(shipped.network.word, 512);
-  EXPECT_EQ(shipped.network.time, 32);
-  EXPECT_EQ(shipped.reward.max_steps, 100);
-  EXPECT_EQ(shipped.reward.cost_weight, 1e-3);
-  EXPECT_EQ(shipped.a2c.gamma, 0.99);
-  EXPECT_EQ(shipped.a2c.entropy, 0.01);
-  EXPECT_EQ(shipped.a2c.value, 0.5);
-  EXPECT_GE(shipped.a2c.envs, 16);
-  EXPECT_EQ(shipped.encoder, plan::kDefaultEncoderVersion);
+TEST(PlannerConfigTest, TheDefaultsAreThePapersAndTheShippedYamlDiffersInTwoA2cSettings) {
+  const PlannerConfig paper;
+  EXPECT_EQ(paper.network.visual, 512);
+  EXPECT_EQ(paper.network.word, 512);
+  EXPECT_EQ(paper.network.time, 32);
+  EXPECT_EQ(paper.reward.max_steps, 100);
+  EXPECT_EQ(paper.reward.timeout_at, 0);
+  EXPECT_EQ(paper.reward.cost_weight, 1e-3);
+  EXPECT_EQ(paper.a2c.gamma, 0.99);
+  EXPECT_EQ(paper.a2c.entropy, 0.01);
+  EXPECT_EQ(paper.a2c.value, 0.5);
+  EXPECT_GE(paper.a2c.envs, 16);
+  EXPECT_EQ(paper.encoder, plan::kDefaultEncoderVersion);
+  EXPECT_EQ(load_planner_config(fs::path(AOS_SOURCE_DIR) / "configs" / "planner_paper.yaml").canonical(), paper.canonical());
+  // configs/planner.yaml, the default planner's: the timeout at T = 30 and gamma 0.95
+  // (chosen on val, docs/planner.md), everything else the paper's.
+  PlannerConfig shipped = load_planner_config(fs::path(AOS_SOURCE_DIR) / "configs" / "planner.yaml");
+  EXPECT_EQ(shipped.reward.timeout_at, 30);
+  EXPECT_EQ(shipped.a2c.gamma, 0.95);
+  shipped.reward.timeout_at = 0;
+  shipped.a2c.gamma = 0.99;
+  EXPECT_EQ(shipped.canonical(), paper.canonical());
 }
 
-TEST(PlannerConfigTest, TheShippedPlannersCarryTheirConfigsHashes) {
+TEST(PlannerConfigTest, TheShippedPlannersCarryTheirConfigsAndDetectorsHashes) {
   const fs::path root(AOS_SOURCE_DIR);
-  const std::string detector_hash = plan::load_planner_model(root / "models" / "planner.bin").detector_model_hash;
-  for (const auto& [model, config] : {std::pair{"planner.bin", "planner.yaml"}, {"planner_t30.bin", "planner_t30.yaml"}}) {
-    const plan::PlannerModel m = plan::load_planner_model(root / "models" / model);
-    const PlannerConfig c = load_planner_config(root / "configs" / config);
-    EXPECT_EQ(m.config_hash, benchmark::hash_hex(c.canonical())) << model;
-    EXPECT_EQ(m.detector_model_hash, detector_hash) << model;
-    EXPECT_EQ(m.stage, "a2c") << model;
-    EXPECT_EQ(m.env_steps, c.a2c.env_steps) << model;
-  }
-  // The variant differs from the paper's config in the two A2C settings only.
-  PlannerConfig t30 = load_planner_config(root / "configs" / "planner_t30.yaml");
-  EXPECT_EQ(t30.reward.timeout_at, 30);
-  EXPECT_EQ(t30.a2c.gamma, 0.95);
-  t30.reward.timeout_at = 0;
-  t30.a2c.gamma = 0.99;
-  EXPECT_EQ(t30.canonical(), PlannerConfig{}.canonical());
+  const std::string detector_hash = plan::file_hash(root / "models" / "detector.json");
+  const plan::PlannerModel m = plan::load_planner_model(root / "models" / "planner.bin");
+  const PlannerConfig c = load_planner_config(root / "configs" / "planner.yaml");
+  EXPECT_EQ(m.config_hash, benchmark::hash_hex(c.canonical()));
+  EXPECT_EQ(m.stage, "a2c");
+  EXPECT_EQ(m.env_steps, c.a2c.env_steps);
+  EXPECT_EQ(m.detector_model_hash, detector_hash);
+  // The pretrained planner it started from: the paper's config, the same detector.
+  const plan::PlannerModel bc = plan::load_planner_model(root / "models" / "planner_bc.bin");
+  EXPECT_EQ(bc.stage, "dagger");
+  EXPECT_EQ(bc.config_hash, benchmark::hash_hex(load_planner_config(root / "configs" / "planner_paper.yaml").canonical()));
+  EXPECT_EQ(bc.detector_model_hash, detector_hash);
 }
 
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {

@@ -1,6 +1,6 @@
-# aos_train_planner: the shipped CSASR variant models/planner_t30.bin (docs/planner.md, "Training
-# objectives"). The paper's config (configs/planner.yaml) except two A2C settings, chosen on val:
-# the timeout comes at the evaluation's T = 30 instead of T_max = 100, and gamma is 0.95.
+# aos_train_planner (docs/planner.md): the paper's values where it gives them (PlannerConfig's defaults).
+# The pretraining of the shipped planners (models/planner_bc.bin) uses this config; the default
+# planner's A2C (models/planner.bin) uses configs/planner.yaml, which differs in two A2C settings.
 format_version: 1
 seed: 20211020
 stop_action: false        # true: NC-CSASR (a 9th action "Stop" instead of the controller)
@@ -18,12 +18,12 @@ reward:
   wrong_stop: -1          # stop_action or end_on controller: a stop at IoU <= 0.25
   end_on: truth           # truth: IoU > success_iou ends an episode (paper); controller: the learned controller's stop
   max_steps: 100          # T_max
-  timeout_at: 30          # the timeout's -1 after 30 actions (the paper: at T_max)
+  timeout_at: 0           # > 0: the timeout's -1 comes after this many actions instead of T_max
 a2c:
   envs: 16
   chunks: 2
   rollout: 20             # k-step returns
-  gamma: 0.95             # the paper: 0.99
+  gamma: 0.99
   entropy: 0.01           # alpha
   value: 0.5              # beta
   gae: false
