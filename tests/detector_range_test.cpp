@@ -102,8 +102,12 @@ TEST(DetectorRange, ViewsAreTheSameWhateverTheThreadsAndEndAtTheOracleView) {
       const RangeView& v = one[k];
       EXPECT_EQ(v.target, samples[i].target);
       // The stages nest: a classified target was segmented, a box overlapping it was detected.
-      if (v.classified) EXPECT_TRUE(v.segmented);
-      if (v.iou > 0.0f) EXPECT_TRUE(v.detected);
+      if (v.classified) {
+        EXPECT_TRUE(v.segmented);
+      }
+      if (v.iou > 0.0f) {
+        EXPECT_TRUE(v.detected);
+      }
       EXPECT_GE(v.visible_fraction, 0.0f);
       EXPECT_LE(v.visible_fraction, 1.0f);
       (v.source == RangeViewSource::kPath ? path : v.source == RangeViewSource::kWalk ? walk : facing).push_back(v);

@@ -29,12 +29,10 @@ struct PoseOf {
   RangeViewSource source;
 };
 
-// A free pose drawn uniformly over the room's floor plan, turned to the target: yaw snapped
-// to the agent's 45 deg steps, the horizon that best centres it. nullopt when 200 draws
-// find no free position.
+// A free pose drawn uniformly over the room's floor plan, turned to the target
+// (sim::face_target). nullopt when 200 draws find no free position.
 std::optional<sim::AgentPose> random_pose_facing_target(const sim::Scene& scene, const geometry::FreeSpace& free_space,
                                                         const sim::AgentOptions& agent, Random& rng) {
-  constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
   const Eigen::Vector3d c = scene.object(scene.target_instance).box.center;
   const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
   for (int attempt = 0; attempt < 200; ++attempt) {
@@ -42,10 +40,7 @@ std::optional<sim::AgentPose> random_pose_facing_target(const sim::Scene& scene,
     q.x = rng.uniform(plan.min().x(), plan.max().x());
     q.z = rng.uniform(plan.min().y(), plan.max().y());
     if (!free_space.is_free({q.x, q.z})) continue;
-    const double yaw = std::atan2(c.x() - q.x, c.z() - q.z) * kDegPerRad;
-    q.yaw_deg = std::fmod(std::round(yaw / 45.0) * 45.0 + 360.0, 360.0);
-    const double pitch = std::atan2(agent.camera_height_m - c.y(), std::hypot(c.x() - q.x, c.z() - q.z)) * kDegPerRad;
-    q.horizon_deg = static_cast<int>(std::clamp(std::round(pitch / 30.0) * 30.0, -30.0, 60.0));
+    sim::face_target(q, c, std::hypot(c.x() - q.x, c.z() - q.z), agent);
     return q;
   }
   return std::nullopt;
@@ -102,15 +97,6 @@ double percent(int n, int d) { return d > 0 ? 100.0 * n / d : 0.0; }
 
 }  // namespace
 
-const char* range_view_source_name(RangeViewSource s) {
-  switch (s) {
-    case RangeViewSource::kPath: return "path";
-    case RangeViewSource::kWalk: return "walk";
-    case RangeViewSource::kFacing: return "facing";
-  }
-  return "?";
-}
-
 VisibleClass visible_class(float fraction) {
   if (fraction <= 0.0f) return VisibleClass::kNone;
   return fraction < 0.5f ? VisibleClass::kPartly : VisibleClass::kHalf;
@@ -137,18 +123,17 @@ std::vector<RangeView> evaluate_range_views(const detect::DetectorModel& model,
         const auto poses = range_poses(s, *scene, sim::EnvGroundTruth::free_space(env), options, env.options().agent, rng);
         const sim::SceneObject& target = scene->object(scene->target_instance);
         const int target_class = detect::class_index(s.target);
-        std::optional<sim::TargetViews> views;
+        const sim::TargetViews views(*scene, env.options().camera, {}, env.options().agent);
         std::vector<std::uint16_t> instances;
         auto& out = per_sample[static_cast<size_t>(i)];
         for (const PoseOf& p : poses) {
           const sim::Observation o = env.reset(scene, p.pose);
-          if (!views) views.emplace(*scene, o.intrinsics);
           RangeView v;
           v.sample = i;
           v.target = s.target;
           v.source = p.source;
           v.distance_m = static_cast<float>(std::hypot(target.box.center.x() - o.pose.x, target.box.center.z() - o.pose.z));
-          v.visible_fraction = static_cast<float>(views->visible_fraction(o.pose));
+          v.visible_fraction = static_cast<float>(views.visible_fraction(o.pose));
           detector.analyse(o);
           const int n = static_cast<int>(detector.proposals().proposals().size());
           const auto labels = label_proposals(detector.proposals(), sim::EnvGroundTruth::instance_image(env), *scene,
@@ -168,7 +153,6 @@ std::vector<RangeView> evaluate_range_views(const detect::DetectorModel& model,
           if (const auto d = detector.detect_in_analysed(s.target)) {
             v.detected = true;
             v.iou = static_cast<float>(geometry::box_iou_exact(d->box, target.box).iou);
-            v.confidence = d->confidence;
           }
           out.push_back(v);
         }

@@ -31,7 +31,6 @@ struct RangeViewOptions {
 };
 
 enum class RangeViewSource : std::uint8_t { kPath, kWalk, kFacing };
-const char* range_view_source_name(RangeViewSource s);
 
 struct RangeView {
   int sample = 0;  ///< Index into the evaluated samples.
@@ -46,7 +45,6 @@ struct RangeView {
   bool seen = false;      ///< A proposal whose most likely class is the target's has a box overlapping it (IoU > 0).
   bool detected = false;  ///< The detector returned a box for the target.
   float iou = 0.0f;       ///< Exact IoU of that box with the target (0 without one).
-  float confidence = 0.0f;
 };
 
 /// Renders and scores every view of every sample on `threads` workers; the result does not

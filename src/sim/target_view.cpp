@@ -40,6 +40,14 @@ double TargetViews::visible_fraction_from(const Eigen::Isometry3d& X_WC) const {
   return geometry::visible_fraction(caster_, samples_, scene_.target_instance, X_WC, camera_);
 }
 
+void face_target(AgentPose& pose, const Eigen::Vector3d& target, double horizontal_distance, const AgentOptions& agent) {
+  // Snapped to the 45-degree yaws the agent can reach.
+  const double yaw = std::atan2(target.x() - pose.x, target.z() - pose.z) * 180.0 / kPi;
+  pose.yaw_deg = std::fmod(std::round(yaw / 45.0) * 45.0 + 360.0, 360.0);
+  const double pitch = std::atan2(agent.camera_height_m - target.y(), horizontal_distance) * 180.0 / kPi;
+  pose.horizon_deg = static_cast<int>(std::clamp(std::round(pitch / 30.0) * 30.0, -30.0, 60.0));
+}
+
 std::optional<TargetViews::Best> TargetViews::best_view(const geometry::FreeSpace& free_space) const {
   std::optional<Best> best;
   for (const Best& b : good_views(free_space, -1.0)) {
@@ -60,12 +68,7 @@ std::vector<TargetViews::Best> TargetViews::good_views(const geometry::FreeSpace
       pose.x = c.x() + r * std::sin(a);
       pose.z = c.z() + r * std::cos(a);
       if (!free_space.is_free({pose.x, pose.z})) continue;
-      // Face the target, snapped to the 45-degree yaws the agent can reach.
-      const double yaw = std::atan2(c.x() - pose.x, c.z() - pose.z) * 180.0 / kPi;
-      pose.yaw_deg = std::fmod(std::round(yaw / 45.0) * 45.0 + 360.0, 360.0);
-      // The horizon that best centres the target vertically.
-      const double pitch = std::atan2(agent_.camera_height_m - c.y(), r) * 180.0 / kPi;
-      pose.horizon_deg = static_cast<int>(std::clamp(std::round(pitch / 30.0) * 30.0, -30.0, 60.0));
+      face_target(pose, c, r, agent_);
       const double f = visible_fraction(pose);
       if (f >= min_fraction) views.push_back(Best{pose, f});
     }

@@ -26,6 +26,11 @@ struct TargetViewOptions {
 };
 
 /// Precomputed ray caster and target samples for one scene.
+/// Turns `pose` (its x, z kept) to face `target`: yaw snapped to the agent's 45 deg steps,
+/// the horizon that best centres the target vertically, `horizontal_distance` away.
+void face_target(AgentPose& pose, const Eigen::Vector3d& target, double horizontal_distance,
+                 const AgentOptions& agent = {});
+
 class TargetViews {
  public:
   TargetViews(const Scene& scene, const geometry::PinholeCamera& camera, TargetViewOptions options = {},
