@@ -120,6 +120,61 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.out.find("policy learned, detector learned, stop learned (learned agent: no ground truth)"),
             std::string::npos) << o.out;
+  // The same row by name, from a models folder holding these files: the same episodes, and
+  // the report says which method and files it was.
+  fs::create_directories(dir / "m");
+  fs::copy_file(kDetector, dir / "m" / "detector.json");
+  fs::copy_file(dir / "a.bin", dir / "m" / "planner.bin");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + kDetector + " --planner-model " + path("a.bin") + " --episodes " + path("r.jsonl"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --method csasr --models " + path("m") +
+           " --out " + path("m.json") + " --episodes " + path("m.jsonl"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(o.out.rfind("method csasr: split test, policy learned, detector learned, stop learned", 0), 0u) << o.out;
+  EXPECT_EQ(slurp(dir / "m.jsonl"), slurp(dir / "r.jsonl"));
+  const std::string method_report = slurp(dir / "m.json");
+  EXPECT_EQ(method_report.rfind("{\n \"method\": \"csasr\",\n \"split\": \"test\"", 0), 0u) << method_report;
+  EXPECT_NE(method_report.find("\"planner\": {\n   \"path\": \"" + path("m") + "/planner.bin\",\n   \"hash\": \""),
+            std::string::npos) << method_report;
+  // gt-csasr is the same planner with the truth's stop, labelled a diagnostic.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --method gt-csasr --models " + path("m"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("stop gt (ORACLE DIAGNOSTIC: reads ground truth)"), std::string::npos) << o.out;
+  // A method whose model is not in the folder, a checkpoint in a model's place, and an A2C
+  // planner where the NC-CSASR one (with its stop action) should be.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method asr --models " + path("m"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("m") + "/asr.bin: cannot open for reading\n");
+  fs::copy_file(dir / "s.bin.ckpt", dir / "m" / "asr.bin");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method asr --models " + path("m"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("m") + "/asr.bin: not a planner model: it is a planner checkpoint ('AOSPCKP1', "
+                   "not 'AOSPLNR1')\n");
+  fs::copy_file(dir / "a.bin", dir / "m" / "nc_csasr.bin");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method nc-csasr --models " + path("m"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop policy: " + path("m") + "/nc_csasr.bin has no stop action (trained with "
+                   "stop_action: false)\n");
+  // --method and the flags it sets are exclusive; names are checked.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method csasr --planner-model " + path("a.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --method csasr sets the policy, detector, stop and models itself: drop --planner-model "
+                   "(or drop --method)\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method CSASR");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err.rfind("aos_eval: unknown method 'CSASR' (known: nd, ra, oracle, csasr, asr, nc-csasr, gt-csasr, ", 0), 0u)
+      << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1);
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --models " + path("m"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --models: applies to --method only (else --detector-model, --planner-model)\n");
+  o = eval("--list-methods --models " + path("m"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("\ncsasr "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(path("m") + "/planner.bin\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(path("m") + "/lambda/lambda_1e-2.bin (missing)\n"), std::string::npos) << o.out;
+
   // The planner's features come from its own detector: another detector file is refused.
   write("other_detector.json", slurp(kDetector) + "\n");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "

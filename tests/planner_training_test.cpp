@@ -14,6 +14,7 @@
 #include "src/common/error.h"
 #include "src/common/text_file.h"
 #include "train/planner_config.h"
+#include "src/plan/methods.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
@@ -91,7 +92,8 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   f.header = m.header();
   f.arrays.emplace_back("parameters", m.parameters);
   plan::write_float_array_file(path, "AOSPCKP1", f);
-  EXPECT_NE(expect_input_error([&] { plan::load_planner_model(path); }).find("not a planner model"), std::string::npos);
+  EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
+            p + ": not a planner model: it is a planner checkpoint ('AOSPCKP1', not 'AOSPLNR1')");
   // A well-formed file with the wrong parameter count, version or shape.
   f.arrays[0].second.pop_back();
   plan::write_float_array_file(path, "AOSPLNR1", f);
@@ -165,6 +167,45 @@ TEST(PlannerConfigTest, TheShippedPlannersCarryTheirConfigsAndDetectorsHashes) {
   EXPECT_EQ(bc.stage, "dagger");
   EXPECT_EQ(bc.config_hash, benchmark::hash_hex(load_planner_config(root / "configs" / "planner_paper.yaml").canonical()));
   EXPECT_EQ(bc.detector_model_hash, detector_hash);
+}
+
+// Every named method's config is the default planner's with its one setting changed, and
+// the method's model (where shipped) carries that config's hash and the shipped detector's.
+TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatchesItsModel) {
+  const fs::path root(AOS_SOURCE_DIR);
+  const PlannerConfig csasr = load_planner_config(root / "configs" / "planner.yaml");
+  const std::string detector_hash = plan::file_hash(root / "models" / "detector.json");
+  int checked_models = 0;
+  for (const plan::Method& method : plan::methods()) {
+    if (method.policy != "learned") {
+      EXPECT_TRUE(method.planner_model.empty() && method.config.empty()) << method.name;
+      continue;
+    }
+    SCOPED_TRACE(method.name);
+    PlannerConfig c = load_planner_config(root / method.config);
+    if (method.name == "asr") {
+      EXPECT_EQ(c.reward.cost_weight, 0.0);
+      c.reward.cost_weight = csasr.reward.cost_weight;
+    } else if (method.name.rfind("lambda-", 0) == 0) {
+      EXPECT_EQ(c.reward.cost_weight, std::stod(method.name.substr(7)));
+      c.reward.cost_weight = csasr.reward.cost_weight;
+    } else if (method.name == "nc-csasr") {
+      EXPECT_TRUE(c.stop_action);
+      EXPECT_EQ(method.stop, "policy");
+      c.stop_action = false;
+    } else if (method.name == "bc") {
+      continue;  // the paper's config (TheDefaultsAreThePapersAndTheShippedYamlDiffersInTwoA2cSettings)
+    }
+    EXPECT_EQ(c.canonical(), csasr.canonical());
+    const fs::path model_path = root / "models" / method.planner_model;
+    if (!fs::exists(model_path)) continue;
+    const plan::PlannerModel m = plan::load_planner_model(model_path);
+    EXPECT_EQ(m.config_hash, benchmark::hash_hex(load_planner_config(root / method.config).canonical()));
+    EXPECT_EQ(m.detector_model_hash, detector_hash);
+    EXPECT_EQ(m.stop_action, method.stop == "policy");
+    ++checked_models;
+  }
+  EXPECT_GE(checked_models, 3);  // csasr, gt-csasr and lambda-1e-3 share planner.bin
 }
 
 TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {

@@ -132,6 +132,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
 std::string report_json(const std::string& split, const EvaluationOptions& options,
                         const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets) {
   nlohmann::ordered_json j;
+  if (!options.method.empty()) j["method"] = options.method;
   j["split"] = split;
   j["policy"] = options.policy;
   j["detector"] = options.detector;
@@ -169,6 +170,11 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
     metrics[std::to_string(T)] = at;
   }
   j["metrics"] = metrics;
+  if (!options.model_files.empty()) {
+    nlohmann::ordered_json models = nlohmann::ordered_json::object();
+    for (const ModelFileRecord& m : options.model_files) models[m.role] = {{"path", m.path}, {"hash", m.hash}};
+    j["models"] = models;
+  }
   return j.dump(1) + "\n";
 }
 

@@ -22,7 +22,15 @@ struct AgentParts {
   std::unique_ptr<Policy> policy;
 };
 
+/// A model file an evaluation read, recorded in its report.
+struct ModelFileRecord {
+  std::string role;  ///< "detector" or "planner".
+  std::string path;
+  std::string hash;  ///< FNV-1a 64 of the file's bytes, 16 hex digits.
+};
+
 struct EvaluationOptions {
+  std::string method;              ///< The method name the run was set up from (empty: set by hand).
   std::string policy = "random";   ///< none (ND: the start view only) | random | oracle | learned
   std::string detector = "gt";     ///< gt (oracle diagnostic) | learned
   std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned) |
@@ -33,6 +41,7 @@ struct EvaluationOptions {
   std::string planner_actions = "sample";  ///< sample (a ~ pi) | greedy
   double planner_temperature = 1.0;        ///< sample: softmax(logits / temperature)
   int threads = 2;
+  std::vector<ModelFileRecord> model_files;  ///< Recorded in the report ("models").
   /// Makes the learned detector and controller (set by the tool for "learned": this
   /// library does not know how they are built). Called once per worker thread.
   std::function<AgentParts()> make_learned;
@@ -56,11 +65,13 @@ void check_evaluation_options(const EvaluationOptions& options);
 /// the gt detector, or "learned" without make_learned.
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options);
 
-/// The JSON report: {"split", "policy", "detector", "stop", "oracle_diagnostic", "episodes",
-/// "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|<category>: {"R", "MIoU", "MEL", "SPL",
-/// "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci", "SPL_ci", "stop_error_rate_ci",
-/// "episodes"}}}}, R, MIoU, SPL and the stop error rate in percent; a category ("Box", ...)
-/// only when it has episodes.
+/// The JSON report (docs/formats.md, "Evaluation report"): {["method"], "split", "policy",
+/// "detector", "stop", "stop_threshold", ["planner_actions", "planner_temperature"],
+/// "oracle_diagnostic", "episodes", "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|
+/// <category>: {"R", "MIoU", "MEL", "SPL", "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci",
+/// "SPL_ci", "stop_error_rate_ci", "episodes"}}}, ["models": {role: {"path", "hash"}}]}; R,
+/// MIoU, SPL and the stop error rate in percent; a category ("Box", ...) only when it has
+/// episodes; the bracketed keys only when set.
 std::string report_json(const std::string& split, const EvaluationOptions& options,
                         const std::vector<EpisodeRecord>& records, const std::vector<int>& budgets);
 

@@ -13,19 +13,27 @@
 #include "src/benchmark/evaluation.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
-#include "src/detect/detector.h"
-#include "src/plan/planner_model.h"
-#include "src/plan/planner_policy.h"
+#include "src/plan/methods.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
-  std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes;
-  std::string detector_model = "models/detector.json", planner_model = "models/planner.bin";
-  bool by_category = false;
+  std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
+      models_dir = "models";
+  bool by_category = false, list_methods = false;
+  aos::plan::AgentFiles files;
+  std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark");
   app.add_option("--split", split, "val or test (default val)")->check(CLI::IsMember({"train", "val", "test"}));
+  app.add_option("--method", method_name,
+                 "A row of the paper's tables by name (nd, ra, csasr, asr, nc-csasr, gt-csasr, oracle, lambda-1e-4, "
+                 "...; --list-methods): sets policy, detector, stop and models");
+  app.add_flag("--list-methods", list_methods, "Print every --method name, what it is and its model file, and stop");
+  app.add_option("--models", models_dir, "--method: the folder of the shipped models (default models)");
+  // Setting the parts by hand (exclusive with --method).
+  const std::vector<std::string> by_hand = {"--policy", "--detector", "--stop", "--stop-threshold", "--detector-model",
+                                            "--planner-model", "--planner-actions", "--planner-temperature"};
   app.add_option("--policy", options.policy,
                  "none (ND: start view only), random, oracle (diagnostic) or learned (the trained planner)");
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
@@ -50,39 +58,31 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (list_methods) {
+      std::cout << aos::plan::method_listing(models_dir);
+      return 0;
+    }
+    if (benchmark_dir.empty()) throw aos::InputError("--benchmark: required (the folder made by aos_make_benchmark)");
+    if (!method_name.empty()) {
+      for (const std::string& flag : by_hand) {
+        if (app.count(flag) > 0) {
+          throw aos::InputError("--method " + method_name + " sets the policy, detector, stop and models itself: drop " +
+                                flag + " (or drop --method)");
+        }
+      }
+      const aos::plan::Method& method = aos::plan::find_method(method_name);
+      aos::plan::apply_method(method, &options);
+      files = aos::plan::method_files(method, models_dir);
+    } else {
+      if (app.count("--models") > 0) {
+        throw aos::InputError("--models: applies to --method only (else --detector-model, --planner-model)");
+      }
+      files.detector_model = detector_model;
+      files.planner_model = planner_model;
+    }
     aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
-    std::shared_ptr<const aos::detect::DetectorModel> model;
-    if (options.detector == "learned" || options.stop == "learned" || options.policy == "learned") {
-      model = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_model));
-      options.make_learned = [model] {
-        aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model);
-        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
-      };
-    }
-    if (options.policy == "learned") {
-      auto planner = std::make_shared<const aos::plan::PlannerModel>(aos::plan::load_planner_model(planner_model));
-      const std::string detector_hash = aos::plan::file_hash(detector_model);
-      if (planner->detector_model_hash != detector_hash) {
-        throw aos::InputError(planner_model + ": field 'detector_model_hash': " + planner->detector_model_hash +
-                              ", but --detector-model " + detector_model + " hashes to " + detector_hash +
-                              " (the planner's features come from the detector it was trained with)");
-      }
-      if (options.stop == "policy" && !planner->stop_action) {
-        throw aos::InputError("--stop policy: " + planner_model + " has no stop action (trained with stop_action: false)");
-      }
-      const aos::plan::ActionChoice choice{options.planner_actions == "greedy", options.planner_temperature};
-      options.make_policy = [planner, model, choice] {
-        return std::make_unique<aos::plan::PlannerPolicy>(planner, model, choice);
-      };
-      // Detector, controller and planner share one frame analysis per step.
-      options.make_learned = [planner, model, choice] {
-        auto shared = std::make_shared<aos::detect::ObjectDetector>(model);
-        aos::detect::LearnedAgentParts parts = aos::detect::make_learned_detector_and_stop(model, shared);
-        return aos::benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                          std::make_unique<aos::plan::PlannerPolicy>(planner, shared, choice)};
-      };
-    }
+    aos::plan::attach_learned_agent(files, &options);
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
     const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
     std::vector<aos::benchmark::Sample> samples;
@@ -99,8 +99,9 @@ int main(int argc, char** argv) {
     const bool diagnostic = aos::benchmark::is_oracle_diagnostic(options.detector) ||
                             aos::benchmark::is_oracle_diagnostic(options.stop) ||
                             aos::benchmark::is_oracle_diagnostic(options.policy);
-    std::printf("split %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s\n\n%s", split.c_str(),
-                options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
+    const std::string method_text = options.method.empty() ? "" : "method " + options.method + ": ";
+    std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s\n\n%s", method_text.c_str(),
+                split.c_str(), options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
                 diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
                 records.size(), seconds,
                 aos::benchmark::metrics_table(records, budgets, by_category).c_str());

@@ -1,7 +1,9 @@
 # aos_plan: the planner at inference: observation features, the networks (each layer keeps
-# its backward pass beside the forward), model files and the policy the runner calls.
+# its backward pass beside the forward), model files, the policy the runner calls and the
+# named methods of the paper's tables.
 # Acting (aos_eval, the Python module) links this, never aos_train.
 add_library(aos_plan STATIC
+  methods.cpp
   planner_encoder.cpp
   planner_model.cpp
   planner_network.cpp

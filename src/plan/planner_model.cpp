@@ -44,6 +44,18 @@ void write_float_array_file(const std::filesystem::path& path, const std::string
   write_file_atomically(path, out);
 }
 
+std::string_view float_array_file_kind(std::string_view magic) {
+  // Every policy's model and checkpoint files, so that loading one as another names both.
+  static constexpr std::pair<std::string_view, std::string_view> kKinds[] = {
+      {"AOSPLNR1", "planner model"},
+      {"AOSPCKP1", "planner checkpoint"},
+  };
+  for (const auto& [m, kind] : kKinds) {
+    if (m == magic) return kind;
+  }
+  return {};
+}
+
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic) {
   return parse_float_array_file(read_text_file(path), path.string(), magic);
 }
@@ -52,8 +64,11 @@ FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string&
   auto fail = [&](const std::string& problem) -> void { throw InputError(source + ": " + problem); };
   if (bytes.size() < 8 + 8 + 8) fail("too short to be a planner file (" + std::to_string(bytes.size()) + " bytes)");
   if (bytes.compare(0, 8, magic) != 0) {
-    fail("not a " + std::string(magic == "AOSPLNR1" ? "planner model" : "planner checkpoint") +
-         " (it does not start with '" + magic + "')");
+    const std::string_view found = float_array_file_kind(bytes.substr(0, 8));
+    fail("not a " + std::string(float_array_file_kind(magic)) +
+         (found.empty() ? " (it does not start with '" + magic + "')"
+                        : ": it is a " + std::string(found) + " ('" + std::string(bytes.substr(0, 8)) + "', not '" +
+                              magic + "')"));
   }
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);

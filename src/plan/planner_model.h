@@ -30,6 +30,10 @@ struct FloatArrayFile {
   const std::vector<float>& array(const std::string& name, const std::string& source) const;
 };
 
+/// What a file of this magic holds ("planner model", "planner checkpoint", ...), empty
+/// when the magic is not one of AOS's.
+std::string_view float_array_file_kind(std::string_view magic);
+
 /// @throws InputError naming the path when it cannot be written.
 void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f);
 /// @throws InputError "PATH: problem" for a missing file, a wrong magic, a truncated or

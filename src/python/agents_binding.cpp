@@ -13,6 +13,7 @@
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
 #include "src/python/bindings.h"
+#include "src/plan/methods.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 
@@ -134,6 +135,23 @@ class Planner {
 }  // namespace
 
 void bind_agents(py::module_& m) {
+  m.def(
+      "methods",
+      [] {
+        py::list out;
+        for (const plan::Method& method : plan::methods()) {
+          py::dict d;
+          d["name"] = method.name, d["row"] = method.row, d["description"] = method.description;
+          d["policy"] = method.policy, d["detector"] = method.detector, d["stop"] = method.stop;
+          d["planner_model"] = method.planner_model.empty() ? py::object(py::none()) : py::str(method.planner_model);
+          d["config"] = method.config.empty() ? py::object(py::none()) : py::str(method.config);
+          d["same_as"] = method.same_as.empty() ? py::object(py::none()) : py::str(method.same_as);
+          out.append(d);
+        }
+        return out;
+      },
+      "Every named method of aos_eval --method: name, row, description, policy, detector, stop, planner_model "
+      "(relative to the models folder), config, same_as.");
   py::class_<Detector>(m, "Detector")
       .def(py::init<const std::string&>(), py::arg("model") = "models/detector.json")
       .def("detect", &Detector::detect, py::arg("observation"),
@@ -141,6 +159,18 @@ void bind_agents(py::module_& m) {
   py::class_<Planner>(m, "Planner")
       .def(py::init<const std::string&, const std::string&, bool>(), py::arg("model") = "models/planner.bin",
            py::arg("detector_model") = "models/detector.json", py::arg("greedy") = false)
+      .def_static(
+          "from_method",
+          [](const std::string& name, const std::string& models, bool greedy) {
+            const plan::Method& method = plan::find_method(name);
+            if (method.planner_model.empty()) {
+              throw InputError("method '" + name + "' has no planner (policy " + method.policy + ")");
+            }
+            const plan::AgentFiles files = plan::method_files(method, models);
+            return std::make_unique<Planner>(files.planner_model.string(), files.detector_model.string(), greedy);
+          },
+          py::arg("method"), py::arg("models") = "models", py::arg("greedy") = false,
+          "The planner of a named method (aos.methods(); aos_eval --method), from the models folder.")
       .def("begin_episode", &Planner::begin_episode, py::arg("seed") = 0)
       .def("act", &Planner::act, py::arg("observation"),
            "The next action index (8 = Stop for a planner trained with a stop action).")

@@ -116,6 +116,38 @@ def test_the_shipped_learned_agent_is_callable(source_dir):
         detector.detect({"target": "Box"})
 
 
+def test_methods_name_the_rows_and_load_their_planners(source_dir, tmp_path):
+    import os
+    import shutil
+    names = [m["name"] for m in aos.methods()]
+    for name in ("nd", "ra", "oracle", "csasr", "asr", "nc-csasr", "gt-csasr", "lambda-1e-4", "lambda-1e-2",
+                 "lambda-1e-1", "lambda-1e-3"):
+        assert name in names
+    by_name = {m["name"]: m for m in aos.methods()}
+    assert by_name["ra"]["policy"] == "random" and by_name["ra"]["planner_model"] is None
+    assert by_name["nc-csasr"]["stop"] == "policy" and by_name["gt-csasr"]["stop"] == "gt"
+    assert by_name["lambda-1e-3"]["same_as"] == "csasr"
+    assert by_name["lambda-1e-3"]["planner_model"] == by_name["csasr"]["planner_model"] == "planner.bin"
+    models = os.path.join(source_dir, "models")
+    planner = aos.Planner.from_method("csasr", models=models)
+    assert not planner.stop_action
+    env = aos.Env()
+    obs, _ = env.reset(room=26, seed=3, target="GarbageCan")
+    planner.begin_episode(seed=1)
+    reference = aos.Planner(os.path.join(models, "planner.bin"), os.path.join(models, "detector.json"))
+    reference.begin_episode(seed=1)
+    assert planner.act(obs) == reference.act(obs)
+    with pytest.raises(ValueError, match="unknown method 'nope' \\(known: nd, ra, "):
+        aos.Planner.from_method("nope", models=models)
+    with pytest.raises(ValueError, match="method 'ra' has no planner \\(policy random\\)"):
+        aos.Planner.from_method("ra", models=models)
+    # A checkpoint where a model should be: one message naming both kinds.
+    shutil.copy(os.path.join(models, "detector.json"), tmp_path / "detector.json")
+    (tmp_path / "planner.bin").write_bytes(b"AOSPCKP1" + bytes(64))
+    with pytest.raises(ValueError, match="not a planner model: it is a planner checkpoint"):
+        aos.Planner.from_method("csasr", models=str(tmp_path))
+
+
 def test_the_docs_random_agent_example_runs(tiny_benchmark, source_dir):
     import os
     import subprocess

@@ -10,10 +10,10 @@ import os
 import numpy as np
 
 from . import _core
-from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners
+from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners, methods
 
 __all__ = ["ACTIONS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample", "box_corners",
-           "iou", "metrics", "spaces"]
+           "iou", "methods", "metrics", "spaces"]
 
 SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
 

@@ -1,0 +1,156 @@
+#include "src/plan/methods.h"
+
+#include <algorithm>
+#include <memory>
+
+#include "src/common/error.h"
+#include "src/detect/detector.h"
+#include "src/detect/detector_model.h"
+#include "src/plan/planner_model.h"
+#include "src/plan/planner_policy.h"
+
+namespace aos::plan {
+
+namespace {
+
+Method planner_method(std::string name, std::string row, std::string description, std::string model,
+                      std::string config, std::string stop = "learned") {
+  Method m;
+  m.name = std::move(name), m.row = std::move(row), m.description = std::move(description);
+  m.policy = "learned", m.stop = std::move(stop);
+  m.planner_model = std::move(model), m.config = std::move(config);
+  return m;
+}
+
+Method plain_method(std::string name, std::string row, std::string description, std::string policy) {
+  Method m;
+  m.name = std::move(name), m.row = std::move(row), m.description = std::move(description);
+  m.policy = std::move(policy);
+  return m;
+}
+
+std::vector<Method> make_methods() {
+  std::vector<Method> all;
+  all.push_back(plain_method("nd", "ND", "no search: the learned detector and stop on the start view alone", "none"));
+  all.push_back(plain_method("ra", "RA", "uniformly random actions, the learned detector and stop", "random"));
+  all.push_back(plain_method("oracle", "oracle policy",
+                             "the A* path to the best viewpoint (reads ground truth), the learned detector and stop: "
+                             "the upper reference",
+                             "oracle"));
+  all.push_back(planner_method("csasr", "CSASR",
+                               "the default planner: A2C on the cost-sensitive active search reward (lambda 1e-3) "
+                               "from the imitation pretraining; the learned detector and stop",
+                               "planner.bin", "configs/planner.yaml"));
+  all.push_back(planner_method("asr", "ASR", "CSASR's training without the step cost (lambda 0)", "asr.bin",
+                               "configs/planner_asr.yaml"));
+  all.push_back(planner_method("nc-csasr", "NC-CSASR",
+                               "no controller: the planner's own 9th action Stop ends the search (stop_action: true)",
+                               "nc_csasr.bin", "configs/planner_nc_csasr.yaml", "policy"));
+  all.push_back(planner_method("gt-csasr", "GT-CSASR",
+                               "CSASR's planner with the ground-truth stop (reads ground truth: the stop's bound)",
+                               "planner.bin", "configs/planner.yaml", "gt"));
+  all.push_back(planner_method("bc", "BC + DAgger",
+                               "the imitation pretraining alone (the start of every A2C run), before any reward",
+                               "planner_bc.bin", "configs/planner_paper.yaml"));
+  for (const char* lambda : {"1e-4", "1e-2", "1e-1"}) {
+    all.push_back(planner_method(std::string("lambda-") + lambda, std::string("lambda = ") + lambda,
+                                 std::string("CSASR's training with the step cost weight lambda = ") + lambda,
+                                 std::string("lambda/lambda_") + lambda + ".bin",
+                                 std::string("configs/lambda/planner_lambda_") + lambda + ".yaml"));
+  }
+  Method alias = all[3];
+  alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
+  alias.description = "the paper's lambda: the same row as csasr";
+  all.push_back(alias);
+  return all;
+}
+
+}  // namespace
+
+const std::vector<Method>& methods() {
+  static const std::vector<Method> all = make_methods();
+  return all;
+}
+
+const Method& find_method(std::string_view name) {
+  for (const Method& m : methods()) {
+    if (m.name == name) return m;
+  }
+  std::string known;
+  for (const Method& m : methods()) known += (known.empty() ? "" : ", ") + m.name;
+  throw InputError("unknown method '" + std::string(name) + "' (known: " + known + "; aos_eval --list-methods)");
+}
+
+std::string method_listing(const std::filesystem::path& models_dir) {
+  auto pad = [](const std::string& text, size_t width) { return text + std::string(width - text.size(), ' '); };
+  size_t name_width = 4, row_width = 3, parts_width = 11;
+  auto parts_of = [](const Method& m) { return m.policy + " / " + m.stop; };
+  for (const Method& m : methods()) {
+    name_width = std::max(name_width, m.name.size());
+    row_width = std::max(row_width, m.row.size());
+    parts_width = std::max(parts_width, parts_of(m).size());
+  }
+  std::string out = pad("name", name_width + 2) + pad("row", row_width + 2) + pad("policy / stop", parts_width + 2) +
+                    "planner model (detector: " + (models_dir / "detector.json").string() + ")\n";
+  for (const Method& m : methods()) {
+    std::string model = "-";
+    if (!m.planner_model.empty()) {
+      const std::filesystem::path p = models_dir / m.planner_model;
+      model = p.string() + (std::filesystem::exists(p) ? "" : " (missing)");
+    }
+    out += pad(m.name, name_width + 2) + pad(m.row, row_width + 2) + pad(parts_of(m), parts_width + 2) + model + "\n";
+    out += std::string(name_width + 2, ' ') + m.description + "\n";
+  }
+  return out;
+}
+
+AgentFiles method_files(const Method& method, const std::filesystem::path& models_dir) {
+  AgentFiles files;
+  files.detector_model = models_dir / "detector.json";
+  files.planner_model = method.planner_model.empty() ? std::filesystem::path() : models_dir / method.planner_model;
+  return files;
+}
+
+void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
+  options->method = method.name;
+  options->policy = method.policy;
+  options->detector = method.detector;
+  options->stop = method.stop;
+}
+
+void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
+  const bool learned_policy = options->policy == "learned";
+  if (options->detector != "learned" && options->stop != "learned" && !learned_policy) return;
+  const std::string detector_path = files.detector_model.string();
+  auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
+  const std::string detector_hash = file_hash(files.detector_model);
+  options->model_files = {{"detector", detector_path, detector_hash}};
+  options->make_learned = [model] {
+    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model);
+    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
+  };
+  if (!learned_policy) return;
+
+  const std::string planner_path = files.planner_model.string();
+  auto planner = std::make_shared<const PlannerModel>(load_planner_model(files.planner_model));
+  if (planner->detector_model_hash != detector_hash) {
+    throw InputError(planner_path + ": field 'detector_model_hash': " + planner->detector_model_hash + ", but " +
+                     detector_path + " hashes to " + detector_hash +
+                     " (the planner's features come from the detector it was trained with)");
+  }
+  if (options->stop == "policy" && !planner->stop_action) {
+    throw InputError("--stop policy: " + planner_path + " has no stop action (trained with stop_action: false)");
+  }
+  options->model_files.push_back({"planner", planner_path, file_hash(files.planner_model)});
+  const ActionChoice choice{options->planner_actions == "greedy", options->planner_temperature};
+  options->make_policy = [planner, model, choice] { return std::make_unique<PlannerPolicy>(planner, model, choice); };
+  // Detector, controller and planner share one frame analysis per step.
+  options->make_learned = [planner, model, choice] {
+    auto shared = std::make_shared<detect::ObjectDetector>(model);
+    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
+                                 std::make_unique<PlannerPolicy>(planner, shared, choice)};
+  };
+}
+
+}  // namespace aos::plan
