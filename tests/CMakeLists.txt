@@ -21,8 +21,9 @@ target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV
 target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
-add_executable(benchmark_tests benchmark_metrics_test.cpp benchmark_oracle_test.cpp benchmark_samples_test.cpp)
-target_link_libraries(benchmark_tests PRIVATE aos_benchmark GTest::gtest_main aos_warnings)
+add_executable(benchmark_tests benchmark_metrics_test.cpp benchmark_oracle_test.cpp benchmark_samples_test.cpp
+                               episode_figure_test.cpp)
+target_link_libraries(benchmark_tests PRIVATE aos_benchmark GTest::gtest_main ${OpenCV_LIBS} aos_warnings)
 target_compile_definitions(benchmark_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AOS_REFERENCE_BLAS_DIR="${AOS_REFERENCE_BLAS_DIR}" AOS_REFERENCE_LAPACK_DIR="${AOS_REFERENCE_LAPACK_DIR}")
 gtest_discover_tests(benchmark_tests DISCOVERY_TIMEOUT 60)
@@ -72,7 +73,7 @@ target_compile_options(planner_alloc_tests PRIVATE -include ${PROJECT_SOURCE_DIR
 gtest_discover_tests(planner_alloc_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(planner_cli_tests aos_train_planner_cli_test.cpp)
-target_link_libraries(planner_cli_tests PRIVATE GTest::gtest_main aos_warnings)
+target_link_libraries(planner_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json aos_warnings)
 target_include_directories(planner_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(planner_cli_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                      AOS_TRAIN_PLANNER_BINARY="$<TARGET_FILE:aos_train_planner>"

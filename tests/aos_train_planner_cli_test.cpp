@@ -7,6 +7,8 @@
 #include <chrono>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/cli_test_support.h"
 
 namespace aos::testing_support {
@@ -137,6 +139,24 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   EXPECT_EQ(method_report.rfind("{\n \"method\": \"csasr\",\n \"split\": \"test\"", 0), 0u) << method_report;
   EXPECT_NE(method_report.find("\"planner\": {\n   \"path\": \"" + path("m") + "/planner.bin\",\n   \"hash\": \""),
             std::string::npos) << method_report;
+  // Pictures of its searches (Figure 7): one PNG per chosen episode, named in figures.json.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --method csasr --models " + path("m") +
+           " --figures " + path("fig") + " --figure-episodes 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const nlohmann::json figures = nlohmann::json::parse(slurp(dir / "fig" / "figures.json"));
+  EXPECT_EQ(figures["budget"], 30);
+  ASSERT_EQ(figures["episodes"].size(), 2u);
+  for (const auto& e : figures["episodes"]) {
+    EXPECT_GT(fs::file_size(dir / "fig" / e["png"].get<std::string>()), 10000u) << e;
+  }
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method csasr --models " + path("m") +
+           " --figure-episodes 2");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --figure-episodes: applies with --figures DIR only\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --method csasr --models " + path("m") + " --figures " +
+           path("fig") + " --figure-episodes 0");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --figure-episodes: must be in 1..100, got 0\n");
   // gt-csasr is the same planner with the truth's stop, labelled a diagnostic.
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --method gt-csasr --models " + path("m"));
   ASSERT_EQ(o.code, 0) << o.err;

@@ -9,16 +9,47 @@
 #include <iostream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
+#include "src/benchmark/episode_figure.h"
 #include "src/benchmark/episode_log.h"
 #include "src/benchmark/evaluation.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/plan/methods.h"
 
+namespace {
+
+// The paper's Figure 7 for the chosen episodes, and figures.json naming them.
+void write_figures(const std::filesystem::path& dir, int count, int budget,
+                   const std::vector<aos::benchmark::Sample>& samples,
+                   const std::vector<aos::benchmark::EpisodeRecord>& records) {
+  const std::vector<size_t> chosen = aos::benchmark::figure_episodes(records, count, budget);
+  aos::benchmark::EpisodeFigureOptions figure;
+  figure.budget = budget;
+  nlohmann::ordered_json index;
+  index["budget"] = budget;
+  index["episodes"] = nlohmann::ordered_json::array();
+  for (const size_t i : chosen) {
+    const auto png = aos::benchmark::episode_figure_png(samples[i], records[i], figure);
+    const std::string name = records[i].sample_id + ".png";
+    aos::write_file_atomically(dir / name, std::string(png.begin(), png.end()));
+    const aos::benchmark::EpisodeOutcome out = aos::benchmark::evaluate(records[i], budget);
+    index["episodes"].push_back({{"sample_id", records[i].sample_id}, {"target", records[i].target},
+                                 {"difficulty", records[i].difficulty}, {"success", out.success},
+                                 {"steps", out.length}, {"png", name}});
+  }
+  aos::write_file_atomically(dir / "figures.json", index.dump(1) + "\n");
+  std::fprintf(stderr, "aos_eval: drew %zu searches in %s\n", chosen.size(), dir.string().c_str());
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
-      models_dir = "models";
+      models_dir = "models", figures_dir;
+  int figure_count = 6;
   bool by_category = false, list_methods = false;
   aos::plan::AgentFiles files;
   std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
@@ -52,6 +83,11 @@ int main(int argc, char** argv) {
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
   app.add_option("--threads", options.threads, "Worker threads (results do not depend on it)");
+  app.add_option("--figures", figures_dir,
+                 "Draw searches here (the paper's Figure 7): key frames with the predicted box and the top-down map, "
+                 "one PNG per chosen episode, and figures.json naming them");
+  app.add_option("--figure-episodes", figure_count,
+                 "--figures: how many episodes (default 6: a successful search of each target category first)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -93,6 +129,16 @@ int main(int argc, char** argv) {
     // Before the run: an output that cannot be written fails now, not after it.
     if (!report.empty()) aos::check_output_writable(report);
     if (!episodes.empty()) aos::check_output_writable(episodes);
+    if (app.count("--figure-episodes") > 0 && figures_dir.empty()) {
+      throw aos::InputError("--figure-episodes: applies with --figures DIR only");
+    }
+    if (figure_count < 1 || figure_count > 100) {
+      throw aos::InputError("--figure-episodes: must be in 1..100, got " + std::to_string(figure_count));
+    }
+    if (!figures_dir.empty()) {
+      std::filesystem::create_directories(figures_dir);
+      aos::check_output_writable(std::filesystem::path(figures_dir) / "figures.json");
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const auto records = aos::benchmark::run_samples(samples, options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -108,6 +154,7 @@ int main(int argc, char** argv) {
     if (!report.empty()) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));
     }
+    if (!figures_dir.empty()) write_figures(figures_dir, figure_count, budgets.back(), samples, records);
     if (!episodes.empty()) {
       std::string lines;
       for (const auto& r : records) lines += aos::benchmark::episode_json_line(r) + "\n";

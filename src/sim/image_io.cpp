@@ -51,13 +51,16 @@ std::vector<std::uint8_t> encode_instance_png(std::span<const std::uint16_t> ids
   return encode(image);
 }
 
-std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vector<AgentPose>& path,
-                                             double hfov_deg, int ppm) {
+TopdownMap draw_topdown(const Scene& scene, const std::vector<AgentPose>& path, double hfov_deg, int ppm) {
   const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
   const double x0 = plan.min().x(), z0 = plan.min().y(), x1 = plan.max().x(), z1 = plan.max().y();
   const double margin = 0.3;
   const int w = static_cast<int>((x1 - x0 + 2 * margin) * ppm), h = static_cast<int>((z1 - z0 + 2 * margin) * ppm);
-  cv::Mat image(h, w, CV_8UC3, cv::Scalar(60, 60, 60));
+  TopdownMap map;
+  map.width = w, map.height = h, map.x0 = x0 - margin, map.z0 = z0 - margin, map.pixels_per_metre = ppm;
+  map.bgr.assign(static_cast<size_t>(3 * w * h), 0);
+  cv::Mat image(h, w, CV_8UC3, map.bgr.data());
+  image.setTo(cv::Scalar(60, 60, 60));
   auto px = [&](double x, double z) {
     return cv::Point(static_cast<int>(std::lround((x - x0 + margin) * ppm)),
                      static_cast<int>(std::lround((z - z0 + margin) * ppm)));
@@ -103,7 +106,13 @@ std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vect
     cv::circle(image, px(path.front().x, path.front().z), ppm / 8, cv::Scalar(0, 160, 0), -1, cv::LINE_AA);
     cv::circle(image, eye, static_cast<int>(0.2 * ppm), cv::Scalar(230, 120, 0), 2, cv::LINE_AA);
   }
-  return encode(image);
+  return map;
+}
+
+std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vector<AgentPose>& path,
+                                             double hfov_deg, int ppm) {
+  TopdownMap map = draw_topdown(scene, path, hfov_deg, ppm);
+  return encode(cv::Mat(map.height, map.width, CV_8UC3, map.bgr.data()));
 }
 
 std::string scene_json(const Scene& scene) {

@@ -20,9 +20,21 @@ std::vector<std::uint8_t> encode_depth_png(std::span<const float> depth_m, int w
 /// 16-bit PNG of instance ids.
 std::vector<std::uint8_t> encode_instance_png(std::span<const std::uint16_t> ids, int width, int height);
 
+/// The floor plan from above as 8-bit B G R pixels (row-major), with the mapping from the
+/// world to its pixels for drawing on it: pixel (u, v) = ((x - x0) * ppm, (z - z0) * ppm).
+struct TopdownMap {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> bgr;
+  double x0 = 0.0, z0 = 0.0;
+  int pixels_per_metre = 60;
+};
+
 /// Floor plan from above (image x = world x, image y = world z): floor, furniture
 /// footprints, small objects, the target highlighted in red, the agent's path and the
 /// view cone of its last pose.
+TopdownMap draw_topdown(const Scene& scene, const std::vector<AgentPose>& path, double hfov_deg,
+                        int pixels_per_metre = 60);
+/// draw_topdown as a PNG.
 std::vector<std::uint8_t> encode_topdown_png(const Scene& scene, const std::vector<AgentPose>& path,
                                              double hfov_deg, int pixels_per_metre = 60);
 
