@@ -82,6 +82,11 @@ target_compile_definitions(planner_cli_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_S
 add_dependencies(planner_cli_tests aos_train_planner aos_make_benchmark aos_eval)
 gtest_discover_tests(planner_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
+# scripts/reproduce --quick twice on the 30-per-split benchmark: the same tables (docs/results.md's maker).
+add_test(NAME Reproduce.QuickTablesTwiceTheSame
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(Reproduce.QuickTablesTwiceTheSame PROPERTIES TIMEOUT 900)
+
 # Benchmarks (not run by ctest; run by hand: build/tests/bench/...).
 find_package(benchmark REQUIRED)
 add_executable(iou_bench bench/iou_bench.cpp)

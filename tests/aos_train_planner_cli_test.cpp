@@ -194,6 +194,24 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   EXPECT_NE(o.out.find("\ncsasr "), std::string::npos) << o.out;
   EXPECT_NE(o.out.find(path("m") + "/planner.bin\n"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find(path("m") + "/lambda/lambda_1e-2.bin (missing)\n"), std::string::npos) << o.out;
+  o = eval("--list-methods --json --models " + path("m"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const nlohmann::json listed = nlohmann::json::parse(o.out);
+  ASSERT_GE(listed.size(), 12u);
+  EXPECT_EQ(listed[0]["name"], "nd");
+  EXPECT_TRUE(listed[0]["planner_model"].is_null());
+  bool seen_csasr = false;
+  for (const auto& m : listed) {
+    if (m["name"] != "csasr") continue;
+    seen_csasr = true;
+    EXPECT_EQ(m["planner_model"], path("m") + "/planner.bin");
+    EXPECT_EQ(m["model_present"], true);
+    EXPECT_EQ(m["config"], "configs/planner.yaml");
+  }
+  EXPECT_TRUE(seen_csasr);
+  o = eval("--json");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --json: applies to --list-methods only\n");
 
   // The planner's features come from its own detector: another detector file is refused.
   write("other_detector.json", slurp(kDetector) + "\n");

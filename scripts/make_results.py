@@ -1,0 +1,304 @@
+#!/usr/bin/python3
+"""Writes docs/results.md: the paper's Tables 1-4 with our rows beside the paper's.
+
+    scripts/make_results.py --reports DIR --methods METHODS.json --out docs/results.md
+        [--paper docs/paper_tables.json] [--timings TIMINGS.json] [--command TEXT]
+        [--commit HASH] [--figures-dir docs/figures] [--benchmark-note TEXT]
+
+DIR holds one `aos_eval --out` report per method, DIR/<method>.json, all of one split;
+METHODS.json is `aos_eval --list-methods --json`. Everything in the tables comes from
+those reports; the timings (a JSON list of [stage, seconds]) go in the last section only,
+so that two runs give the same file apart from that section. Written atomically.
+"""
+import argparse
+import json
+import os
+import sys
+import tempfile
+
+# Which of our methods fills which row of the paper's tables; a row whose method is not
+# (yet) an aos_eval method, or whose model is not shipped, says so.
+TABLE1 = [("nd", "ND"), ("ra", "RA"), ("csasr", "CSASR")]
+TABLE2 = [("ra", "RA"), ("nav", "Nav"), ("dqn", "DQN"), ("td-rl", "TD-RL"), ("dnn-rl", "DNN-RL"), ("cmp", "CMP"),
+          ("csasr", "CSASR")]
+TABLE2_BEYOND = [("nd", "ND"), ("frontier", "frontier exploration"), ("bc", "BC + DAgger (CSASR's pretraining)"),
+                 ("oracle", "oracle policy (reads ground truth)")]
+TABLE3 = [("asr", "ASR"), ("lambda-1e-4", "CSASR lambda=1e-4"), ("csasr", "CSASR lambda=1e-3"),
+          ("lambda-1e-2", "CSASR lambda=1e-2"), ("lambda-1e-1", "CSASR lambda=1e-1")]
+TABLE4 = [("nc-csasr", "NC-CSASR"), ("csasr", "CSASR"), ("gt-csasr", "GT-CSASR")]
+CATEGORIES = ["Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue"]
+
+
+def fail(message):
+    sys.exit(f"make_results: {message}")
+
+
+def load_json(path, what):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        fail(f"{path}: not a readable {what} ({e})")
+
+
+class Reports:
+    def __init__(self, folder, methods):
+        self.methods = {m["name"]: m for m in methods}
+        self.reports = {}
+        for name in self.methods:
+            path = os.path.join(folder, name + ".json")
+            if os.path.exists(path):
+                self.reports[name] = load_json(path, "aos_eval report")
+        splits = {r["split"] for r in self.reports.values()}
+        if len(splits) != 1:
+            fail(f"{folder}: expected the reports of one split, found {sorted(splits) or 'none'}")
+        self.split = splits.pop()
+        episodes = {r["episodes"] for r in self.reports.values()}
+        if len(episodes) != 1:
+            fail(f"{folder}: the reports cover different episode counts {sorted(episodes)}")
+        self.episodes = episodes.pop()
+
+    def get(self, name):
+        return self.reports.get(name)
+
+    def missing(self, name):
+        """Why a row has no report: not a method yet, or its model is not shipped."""
+        m = self.methods.get(name)
+        if m is None:
+            return "not re-implemented yet"
+        if not m["model_present"]:
+            return f"model not shipped ({m['planner_model']})"
+        return "not evaluated"
+
+    def cell(self, name, T, subset, field):
+        return self.reports[name]["metrics"][str(T)][subset][field]
+
+
+def fmt(v):
+    return f"{v:.2f}"
+
+
+def fmt_r(report_cell):
+    lo, hi = report_cell["R_ci"]
+    return f"{report_cell['R']:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def paper_row(paper, table, row):
+    return paper[table]["rows"].get(row)
+
+
+def table1(out, reports, paper):
+    out.append("## Table 1: R and MIoU per difficulty at T = 30\n")
+    out.append("| method | source | easy R | easy MIoU | moderate R | moderate MIoU | hard R | hard MIoU |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    for name, row in TABLE1:
+        r = reports.get(name)
+        if r:
+            cells = []
+            for d in ("easy", "moderate", "hard"):
+                c = r["metrics"]["30"][d]
+                cells += [fmt_r(c), fmt(c["MIoU"])]
+            out.append(f"| {row} | ours (`{name}`) | " + " | ".join(cells) + " |")
+        else:
+            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | | | |")
+        p = paper_row(paper, "table1", row)
+        out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+    out.append("")
+
+
+def budget_cells(r):
+    cells = []
+    for T in (10, 20, 30):
+        c = r["metrics"][str(T)]["all"]
+        cells += [fmt_r(c), fmt(c["MIoU"]), fmt(c["MEL"])]
+    return cells
+
+
+def budget_table(out, reports, paper, table, rows, ours_only=()):
+    out.append("| method | source | R@10 | MIoU@10 | MEL@10 | R@20 | MIoU@20 | MEL@20 | R@30 | MIoU@30 | MEL@30 |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, row in rows:
+        r = reports.get(name)
+        if r:
+            out.append(f"| {row} | ours (`{name}`) | " + " | ".join(budget_cells(r)) + " |")
+        else:
+            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | | | | | | |")
+        p = paper_row(paper, table, row)
+        if p:
+            out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+    for name, row in ours_only:
+        r = reports.get(name)
+        if r:
+            out.append(f"| {row} | ours only (`{name}`) | " + " | ".join(budget_cells(r)) + " |")
+        else:
+            out.append(f"| {row} | ours only (`{name}`) | {reports.missing(name)} | | | | | | | | |")
+    out.append("")
+
+
+def within(r, ref, T=30):
+    """True when r's R@T lies inside ref's 95 % interval and ref's inside r's."""
+    a, b = r["metrics"][str(T)]["all"], ref["metrics"][str(T)]["all"]
+    return b["R_ci"][0] <= a["R"] <= b["R_ci"][1] and a["R_ci"][0] <= b["R"] <= a["R_ci"][1]
+
+
+def table3_note(out, reports):
+    csasr = reports.get("csasr")
+    rows = [(name, row) for name, row in TABLE3 if name != "csasr" and reports.get(name)]
+    if not csasr or not rows:
+        out.append("The sweep is not complete: the rows without a report above have no shipped model yet.\n")
+        return
+    inside = [row for name, row in rows if within(reports.get(name), csasr)]
+    outside = [(row, reports.cell(name, 30, "all", "R")) for name, row in rows if not within(reports.get(name), csasr)]
+    c = csasr["metrics"]["30"]["all"]
+    text = (f"Against CSASR (lambda = 1e-3: R@30 {fmt_r(c)}), measured on this split with the same pretraining, "
+            f"budget and seed: ")
+    if inside:
+        text += ("inside each other's 95 % intervals at R@30, so lambda makes no measurable difference there: "
+                 + ", ".join(inside) + ". ")
+    if outside:
+        text += "Outside the interval: " + ", ".join(f"{row} ({fmt(v)} %)" for row, v in outside) + ". "
+    missing = [row for name, row in TABLE3 if not reports.get(name)]
+    if missing:
+        text += "Not measured (no shipped model): " + ", ".join(missing) + "."
+    out.append(text.strip() + "\n")
+
+
+def table4(out, reports, paper):
+    out.append("## Table 4: the stop, at T = 30\n")
+    out.append("| method | source | R@30 | MIoU@30 | MEL@30 | stop error rate |")
+    out.append("|---|---|---|---|---|---|")
+    for name, row in TABLE4:
+        r = reports.get(name)
+        if r:
+            c = r["metrics"]["30"]["all"]
+            out.append(f"| {row} | ours (`{name}`) | {fmt_r(c)} | {fmt(c['MIoU'])} | {fmt(c['MEL'])} | "
+                       f"{fmt(c['stop_error_rate'])} |")
+        else:
+            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | |")
+        p = paper_row(paper, "table4", row)
+        out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+    out.append("")
+    nc, csasr, gt = reports.get("nc-csasr"), reports.get("csasr"), reports.get("gt-csasr")
+    if nc and csasr:
+        a, b = nc["metrics"]["30"]["all"], csasr["metrics"]["30"]["all"]
+        order = ("inside each other's intervals" if within(nc, csasr) else
+                 "above CSASR" if a["R"] > b["R"] else "below CSASR")
+        out.append(
+            f"Where the ordering differs from the paper's: the paper's NC-CSASR (a Stop action learned by A2C "
+            f"alone) fails almost always (R@30 7.27 % against CSASR's 65.65 %, stop error 46.41 %). Ours reaches "
+            f"R@30 {fmt(a['R'])} % against CSASR's {fmt(b['R'])} % ({order}), with a stop error of "
+            f"{fmt(a['stop_error_rate'])} % against {fmt(b['stop_error_rate'])} %: far from the paper's "
+            f"collapse. What differs from the paper's setting (design facts, not a measured "
+            f"cause): ours starts from CSASR's imitation pretraining (the Stop row added to it), its Stop is "
+            f"rewarded by the box's IoU where it stops (`reward.wrong_stop`, docs/planner.md), and the "
+            f"controller's predicted IoU is one of the planner's inputs, so the policy sees what the controller "
+            f"would decide. The paper says nothing of pretraining for NC-CSASR; an NC-CSASR run without it "
+            f"(A2C from scratch) is what would measure that part, and it has not been run on this detector.")
+        if gt:
+            g = gt["metrics"]["30"]["all"]
+            out.append("")
+            out.append(f"GT-CSASR (the same planner with the truth's stop) bounds what a better controller could "
+                       f"add: R@30 {fmt(g['R'])} % against {fmt(b['R'])} %, so the learned stop costs "
+                       f"{fmt(g['R'] - b['R'])} points here (the paper: 3.11).")
+        out.append("")
+
+
+def per_category(out, reports):
+    rows = [(name, reports.get(name)) for name in ("csasr", "oracle", "ra") if reports.get(name)]
+    if not rows:
+        return
+    out.append("## Per target category, R@30\n")
+    out.append("| method | " + " | ".join(CATEGORIES) + " |")
+    out.append("|---|" + "---|" * len(CATEGORIES))
+    for name, r in rows:
+        at = r["metrics"]["30"]
+        out.append(f"| `{name}` | " + " | ".join(fmt(at[c]["R"]) if c in at else "-" for c in CATEGORIES) + " |")
+    if reports.get("csasr") and reports.get("oracle"):
+        a, o = reports.get("csasr")["metrics"]["30"], reports.get("oracle")["metrics"]["30"]
+        out.append("| `csasr` / `oracle` | " + " | ".join(
+            f"{a[c]['R'] / o[c]['R']:.2f}" if c in a and c in o and o[c]["R"] > 0 else "-" for c in CATEGORIES) + " |")
+    out.append("")
+
+
+def figures(out, figures_dir, results_dir):
+    rel = os.path.relpath(figures_dir, results_dir)
+    listed = [
+        ("searches.png", "Figure 7: searches of CSASR on the split (key frames with the predicted box, the map)"),
+        ("controller_iou.png", "Figure 6: the controller's predicted IoU against the true IoU over one search"),
+        ("recall_vs_T.png", "R@T against the budget T for every method, with 95 % intervals"),
+        ("lambda_sweep.png", "Table 3 as a plot: R@30 and MEL@30 against lambda"),
+        ("learning_curves.png", "learning curves of the shipped planners' A2C runs"),
+        ("detector_range.png", "the detector's recall against the distance to the target (val views)"),
+    ]
+    out.append("## Figures\n")
+    for name, what in listed:
+        if os.path.exists(os.path.join(figures_dir, name)):
+            out.append(f"{what[0].upper() + what[1:]} (`{rel}/{name}`):\n")
+            out.append(f"![{what}]({rel}/{name})\n")
+    search = os.path.join(figures_dir, "search", "figures.json")
+    if os.path.exists(search):
+        index = load_json(search, "figures index")
+        out.append("Every search drawn: " + ", ".join(
+            f"[{e['sample_id']}]({rel}/search/{e['png']}) ({e['target']}, {'success' if e['success'] else 'failure'})"
+            for e in index["episodes"]))
+    out.append("")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reports", required=True)
+    parser.add_argument("--methods", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--paper", default=os.path.join(os.path.dirname(__file__), "..", "docs", "paper_tables.json"))
+    parser.add_argument("--timings")
+    parser.add_argument("--command", default="scripts/reproduce")
+    parser.add_argument("--commit", default="unknown")
+    parser.add_argument("--figures-dir")
+    parser.add_argument("--benchmark-note", default="")
+    args = parser.parse_args()
+
+    methods = load_json(args.methods, "method list (aos_eval --list-methods --json)")
+    paper = load_json(args.paper, "paper table file")
+    reports = Reports(args.reports, methods)
+    out = ["# Results: the paper's tables on the AOS benchmark", ""]
+    out.append(
+        f"Generated by `{args.command}` at commit `{args.commit}`: the {reports.split} split, {reports.episodes} "
+        f"episodes per row, the shipped models (`aos_eval --method NAME`, docs/benchmark.md \"Methods by name\"). "
+        f"{args.benchmark_note}".strip())
+    out.append("")
+    out.append(
+        "R, MIoU and SPL in %, MEL in steps; [a, b] is the 95 % bootstrap interval of R. Our benchmark is the "
+        "procedural one of docs/benchmark.md, not the paper's AI2-THOR scenes, and our detector is stronger than "
+        "the paper's from random views, so the paper's figures stand beside ours for the layout and the ordering, "
+        "not as targets. Every learned row uses the learned detector and stop controller (`models/detector.json`); "
+        "rows marked as reading ground truth are diagnostics.")
+    out.append("")
+    table1(out, reports, paper)
+    out.append("## Table 2: R, MIoU and MEL at T = 10, 20, 30\n")
+    budget_table(out, reports, paper, "table2", TABLE2, TABLE2_BEYOND)
+    out.append("## Table 3: the step cost weight lambda\n")
+    budget_table(out, reports, paper, "table3", TABLE3)
+    table3_note(out, reports)
+    table4(out, reports, paper)
+    per_category(out, reports)
+    if args.figures_dir:
+        figures(out, args.figures_dir, os.path.dirname(os.path.abspath(args.out)))
+    if args.timings:
+        timings = load_json(args.timings, "timings file")
+        out.append("## How long each stage took (wall time, this run)\n")
+        out.append("| stage | seconds |")
+        out.append("|---|---|")
+        for stage, seconds in timings:
+            out.append(f"| {stage} | {seconds:.0f} |")
+        out.append("")
+
+    text = "\n".join(out)
+    folder = os.path.dirname(os.path.abspath(args.out))
+    fd, tmp = tempfile.mkstemp(suffix=".md", dir=folder)
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, args.out)
+
+
+if __name__ == "__main__":
+    main()
