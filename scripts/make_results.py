@@ -229,6 +229,7 @@ def figures(out, figures_dir, results_dir):
         ("lambda_sweep.png", "Table 3 as a plot: R@30 and MEL@30 against lambda"),
         ("learning_curves.png", "learning curves of the shipped planners' A2C runs"),
         ("detector_range.png", "the detector's recall against the distance to the target (val views)"),
+        ("calibration.png", "the stop controller's predicted IoU against the true IoU (val, oracle final views)"),
     ]
     out.append("## Figures\n")
     for name, what in listed:

@@ -3,7 +3,7 @@
 
     scripts/plot_results.py --reports DIR --methods METHODS.json --out-dir docs/figures
         [--episodes LOG.jsonl --searches DIR/figures.json] [--curves LABEL=CSV ...]
-        [--searches-png]
+        [--detector-report REPORT.json]
 
 - recall_vs_T.png: R@T against T for every method with a report in DIR (DIR/<method>.json,
   `aos_eval --T 5,10,...,30 --out`), 95 % interval bands.
@@ -14,6 +14,8 @@
   steps that have a detection, the controller's predicted IoU and the true IoU of the detection at every step of the
   episode log, the 0.25 threshold and the stop.
 - searches.png: the first searches of --searches (the PNGs aos_eval --figures drew) stacked.
+- calibration.png: with --detector-report (aos_fit_detector --evaluate --report), the stop
+  controller's predicted IoU against the true IoU of each view's detection.
 Every file is written atomically; PNG metadata carries no date, so equal inputs give equal
 bytes with the same matplotlib.
 """
@@ -204,6 +206,31 @@ def searches_png(searches, path, count=3):
     return True
 
 
+def calibration(report_path, path):
+    report = load_json(report_path, "detector evaluation report")
+    views = [v for v in report.get("views", []) if v["detected"]]
+    if not views:
+        return False
+    fig, ax = plt.subplots(figsize=(5.8, 5.4))
+    ax.scatter([v["iou"] for v in views], [v["confidence"] for v in views], s=6, alpha=0.35, color="tab:blue",
+               label=f"one detection per view ({len(views)})")
+    ax.plot([0, 1], [0, 1], color="black", linewidth=1, label="predicted = true")
+    ax.axhline(0.25, color="tab:red", linestyle="--", linewidth=1, label="stop threshold (predicted 0.25)")
+    ax.axvline(0.25, color="tab:green", linestyle=":", linewidth=1, label="success (true IoU 0.25)")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(-0.1, 1)
+    ax.set_xlabel("true IoU of the detection with the target's box")
+    ax.set_ylabel("stop controller's predicted IoU")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    a = report["subsets"]["all"]
+    ax.set_title(f"{report['split']} split, oracle final views: recall@0.25 {a['recall_at_0.25']:.1f} %, "
+                 f"stop agreement {a['stop_agreement']:.1f} %", fontsize=9)
+    fig.tight_layout()
+    save(fig, path)
+    return True
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reports", required=True)
@@ -212,6 +239,7 @@ def main():
     parser.add_argument("--episodes", help="the episode log of the searches drawn (Figure 6)")
     parser.add_argument("--searches", help="figures.json written by aos_eval --figures")
     parser.add_argument("--curves", nargs="*", default=[], help="LABEL=CURVES.csv ...")
+    parser.add_argument("--detector-report", help="aos_fit_detector --evaluate --report REPORT.json (calibration)")
     args = parser.parse_args()
     methods = [m for m in load_json(args.methods, "method list") if not m["same_as"]]
     reports = {}
@@ -223,6 +251,8 @@ def main():
         fail(f"{args.reports}: no reports")
     recall_vs_T(reports, methods, os.path.join(args.out_dir, "recall_vs_T.png"))
     lambda_sweep(reports, os.path.join(args.out_dir, "lambda_sweep.png"))
+    if args.detector_report:
+        calibration(args.detector_report, os.path.join(args.out_dir, "calibration.png"))
     if args.curves:
         learning_curves(args.curves, os.path.join(args.out_dir, "learning_curves.png"))
     if args.searches:

@@ -17,7 +17,7 @@ done
 # Our CSASR row has numbers (R@10 with its interval), the paper's row beside it.
 grep -Eq '^\| CSASR \| ours \(`csasr`\) \| [0-9]+\.[0-9]{2} \[[0-9.]+, [0-9.]+\] \|' "$md" || fail "no CSASR row"
 grep -q '^| | paper | 34.12 | 21.43 | 7.23 |' "$md" || fail "no paper row for Table 2's CSASR"
-for f in recall_vs_T.png controller_iou.png searches.png detector_range.png search/figures.json; do
+for f in recall_vs_T.png controller_iou.png searches.png detector_range.png calibration.png search/figures.json; do
   [ -s "$work/a/figures/$f" ] || fail "figures/$f missing"
 done
 grep -q '"method": "csasr"' "$work/a/reports/csasr.json" || fail "the csasr report does not name its method"
