@@ -18,7 +18,8 @@ def test_reset_and_step_follow_the_gymnasium_contract():
     assert obs["target"] == "HousePlant"
     assert obs["intrinsics"][0, 0] == pytest.approx(32.0)  # 90 deg: fx = width / 2
     assert env.observation_space.contains(obs)
-    assert info == {"success": True, "collided": False, "failed": False, "step": 0}
+    assert info == {"success": True, "collided": False, "failed": False, "step": 0, "room": 5, "scene_seed": 42,
+                    "target": "HousePlant", "sample_id": None}
     result = env.step("RotateLeft")
     assert len(result) == 5
     obs2, reward, terminated, truncated, info = result
@@ -101,7 +102,7 @@ def test_ground_truth_only_behind_its_flag_and_the_papers_reward():
     rewards = [blind.step("RotateLeft")[1:4] for _ in range(3)]
     assert [r[2] for r in rewards] == [False, False, True]
     assert rewards[-1][0] == pytest.approx(-1.001)
-    with pytest.raises(ValueError, match="max_steps"):
+    with pytest.raises(ValueError, match=r"the episode has ended \(truncated\); call reset"):
         blind.step("RotateLeft")
 
 

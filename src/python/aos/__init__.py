@@ -12,7 +12,7 @@ import numpy as np
 from . import _core
 from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners, methods
 
-__all__ = ["ACTIONS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample", "box_corners",
+__all__ = ["ACTIONS", "SPLIT_ROOMS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample", "box_corners",
            "iou", "methods", "metrics", "spaces"]
 
 SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
@@ -51,6 +51,9 @@ def metrics(episodes, budgets=(10, 30)):
 class _Box:
     """A plain stand-in for gymnasium.spaces.Box when gymnasium is not installed."""
 
+    def __contains__(self, x):
+        return self.contains(x)
+
     def __init__(self, low, high, shape, dtype):
         self.low, self.high, self.shape, self.dtype = low, high, tuple(shape), np.dtype(dtype)
 
@@ -65,12 +68,31 @@ class _Box:
 class _Discrete:
     def __init__(self, n):
         self.n = n
+        self.shape, self.dtype = (), np.dtype(np.int64)
+        self._rng = None
 
     def contains(self, x):
         return isinstance(x, (int, np.integer)) and 0 <= int(x) < self.n
 
-    def sample(self, rng=None):
-        return int((rng or np.random.default_rng()).integers(self.n))
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def seed(self, seed=None):
+        """Seeds sample() as gymnasium.spaces.Discrete.seed does; returns [seed]."""
+        self._rng = np.random.default_rng(seed)
+        return [seed]
+
+    @property
+    def np_random(self):
+        if self._rng is None:
+            self._rng = np.random.default_rng()
+        return self._rng
+
+    def sample(self, mask=None):
+        if mask is not None:
+            allowed = np.flatnonzero(np.asarray(mask, dtype=np.int8))
+            return np.int64(allowed[self.np_random.integers(len(allowed))]) if len(allowed) else np.int64(0)
+        return np.int64(self.np_random.integers(self.n))
 
     def __repr__(self):
         return f"Discrete({self.n})"
@@ -78,8 +100,10 @@ class _Discrete:
 
 class _Dict(dict):
     def contains(self, x):
-        return isinstance(x, dict) and all(k in x and (not hasattr(s, "contains") or s.contains(x[k]))
-                                           for k, s in self.items())
+        return isinstance(x, dict) and x.keys() == self.keys() and all(s.contains(x[k]) for k, s in self.items())
+
+    def __contains__(self, x):
+        return self.contains(x)
 
 
 class _Text:
@@ -87,7 +111,7 @@ class _Text:
         self.values = tuple(values)
 
     def contains(self, x):
-        return x in self.values
+        return isinstance(x, str) and x in self.values
 
     def __repr__(self):
         return f"Text({self.values})"
@@ -114,22 +138,41 @@ def spaces(width=300, height=300):
     return discrete(len(ACTIONS)), observation
 
 
-class Env:
+# Rooms of each split (configs/benchmark.yaml: train 1-20, val 21-25, test 26-30).
+SPLIT_ROOMS = {"train": tuple(range(1, 21)), "val": tuple(range(21, 26)), "test": tuple(range(26, 31))}
+
+try:  # With gymnasium installed, Env is a gymnasium.Env (check_env, wrappers, make("AOS-v0")).
+    import gymnasium as _gymnasium
+    _EnvBase = _gymnasium.Env
+except ImportError:
+    _gymnasium = None
+    _EnvBase = object
+
+
+class Env(_EnvBase):
     """The simulator with Gymnasium's reset/step contract (docs/python.md).
 
     Env(width=300, height=300, hfov_deg=90, detector=None, ground_truth=False, copy=False,
-        max_steps=100, cost_weight=1e-3, benchmark=None)
+        max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array")
 
-    - reset(room=, seed=, target=, start=None) or reset(sample=Sample or id) -> (obs, info)
+    - reset(*, seed=None, options=None) -> (obs, info): a random episode (room, scene seed,
+      target; the start pose the scene seed's) drawn from split= (the rooms of "train",
+      "val" or "test", or the samples of an aos.Benchmark or a list of Samples) by the
+      Env's own generator np_random, seeded by seed= as Gymnasium defines it. options may
+      name the episode instead: {"room", "seed" (the scene's), "target", "start"} or
+      {"sample": Sample or id}.
+    - reset(room=, seed=, target=, start=None) or reset(sample=Sample or id): the keyword
+      forms; with room= or sample= given, seed= is the scene seed (not the generator's).
     - step(action) -> (obs, reward, terminated, truncated, info); action an index 0..7 or a
-      name ("MoveAhead", ...).
+      name ("MoveAhead", ...). After terminated or truncated, step() raises until reset().
     obs: {"rgb" (H, W, 3) uint8, "depth" (H, W) float32 metres (0 = nothing), "pose"
     [x, z, yaw_deg, horizon_deg], "intrinsics" 3 x 3 K, "camera_pose" 4 x 4 X_WC, "target"}.
     With copy=False (the default) rgb and depth are views of the simulator's buffers: valid
     until the next step() or reset() of this Env, which overwrite them; copy=True returns
     copies. info: "collided" (a refused move), "failed" (a refused look), "success" (the
-    action was done), "step"; with ground_truth=True also "instance" (H, W) uint16 ids and
-    "target_box" (7 floats), for training labels only.
+    action was done), "step"; reset's info also "room", "scene_seed", "target" and
+    "sample_id" (None unless a sample); with ground_truth=True also "instance" (H, W)
+    uint16 ids and "target_box" (7 floats), for training labels only.
 
     Reward (paper Eq. 1-2) needs a prediction: with detector= (a callable obs -> box or
     None, or an aos.Detector) each step scores the detector's box on the new frame:
@@ -138,16 +181,20 @@ class Env:
     and terminated stays False; env.reward(box) scores any box at the current step.
     """
 
-    metadata = {"render_modes": ["rgb_array"]}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    spec = None
 
     def __init__(self, width=300, height=300, hfov_deg=90.0, detector=None, ground_truth=False, copy=False,
-                 max_steps=100, cost_weight=1e-3, benchmark=None):
+                 max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array"):
         if max_steps < 1:
             raise ValueError(f"max_steps: must be >= 1, got {max_steps}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: must be None or 'rgb_array' (no window is offered), got {render_mode!r}")
         self._sim = _core.Simulator(width, height, hfov_deg)
         self.width, self.height = width, height
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
+        self.render_mode = render_mode
         if isinstance(detector, Detector):
             native = detector
             detector = lambda obs: native.detect(obs)[0]  # noqa: E731
@@ -155,14 +202,57 @@ class Env:
             raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
         self._detector = detector
         self._benchmark = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
+        self._rooms, self._samples = self._episode_source(split)
         self.action_space, self.observation_space = spaces(width, height)
+        self._np_random = None
         self._t = 0
+        self._ended = None  # None before the first reset, then False, "terminated" or "truncated"
+
+    @staticmethod
+    def _episode_source(split):
+        if isinstance(split, str):
+            if split not in SPLIT_ROOMS:
+                raise ValueError(f"split: must be 'train', 'val', 'test', an aos.Benchmark or a list of Samples, "
+                                 f"got {split!r}")
+            return SPLIT_ROOMS[split], None
+        samples = list(split)
+        if not samples or not all(isinstance(x, Sample) for x in samples):
+            raise ValueError("split: an aos.Benchmark or a list of Samples must hold at least one Sample")
+        return None, samples
 
     # -- Gymnasium API ------------------------------------------------------------------
-    def reset(self, *, room=None, seed=None, target=None, start=None, sample=None, options=None):
+    @property
+    def np_random(self):
+        """The generator of random episodes (numpy Generator), seeded by reset(seed=)."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value):
+        self._np_random = value
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, *, seed=None, options=None, room=None, target=None, start=None, sample=None):
+        options = dict(options or {})
+        unknown = set(options) - {"room", "seed", "target", "start", "sample"}
+        if unknown:
+            raise ValueError(f"options: unknown key(s) {sorted(unknown)} (room, seed, target, start, sample)")
+        named = room is not None or sample is not None or target is not None or start is not None
+        scene_seed = None
+        if named:  # the keyword form: seed= is the scene's
+            scene_seed = seed
+        elif seed is not None:
+            self._np_random = np.random.default_rng(seed)
         if options:
-            room, seed, target = options.get("room", room), options.get("seed", seed), options.get("target", target)
-            start, sample = options.get("start", start), options.get("sample", sample)
+            if named:
+                raise ValueError("reset: name the episode either by keywords or by options=, not both")
+            room, scene_seed = options.get("room"), options.get("seed")
+            target, start, sample = options.get("target"), options.get("start"), options.get("sample")
+        sample_id = None
         if sample is not None:
             if isinstance(sample, str):
                 if self._benchmark is None:
@@ -170,10 +260,12 @@ class Env:
                 sample = self._benchmark.sample(sample)
             if room is not None or target is not None or start is not None:
                 raise ValueError("reset: give either sample= or room=/seed=/target=/start=, not both")
-            room, seed, target, start = sample.room, sample.seed, sample.target, sample.start
+            room, scene_seed, target, start, sample_id = sample.room, sample.seed, sample.target, sample.start, sample.id
+        elif room is None and target is None and start is None and scene_seed is None:
+            room, scene_seed, target, start, sample_id = self._random_episode()
         if room is None or target is None:
-            raise ValueError("reset: room= and target= are required (or sample=)")
-        seed = 0 if seed is None else seed
+            raise ValueError("reset: room= and target= are required together (or sample=, or neither)")
+        scene_seed = 0 if scene_seed is None else scene_seed
         if isinstance(start, str):
             start = _core.parse_start(start)
         elif start is not None and not isinstance(start, AgentPose):
@@ -181,13 +273,28 @@ class Env:
             if int(horizon) != horizon:
                 raise ValueError(f"start: horizon_deg must be a whole number of degrees, got {horizon}")
             start = AgentPose(float(x), float(z), float(yaw), int(horizon))
-        self._sim.reset(int(room), int(seed), str(target), start)
+        self._sim.reset(int(room), int(scene_seed), str(target), start)
         self._t = 0
-        return self._observation(), self._info(True, False, False)
+        self._ended = False
+        info = self._info(True, False, False)
+        info.update(room=int(room), scene_seed=int(scene_seed), target=str(target), sample_id=sample_id)
+        return self._observation(), info
+
+    def _random_episode(self):
+        rng = self.np_random
+        if self._samples is not None:
+            s = self._samples[int(rng.integers(len(self._samples)))]
+            return s.room, s.seed, s.target, s.start, s.id
+        room = self._rooms[int(rng.integers(len(self._rooms)))]
+        scene_seed = int(rng.integers(0, 2**31))
+        target = TARGETS[int(rng.integers(len(TARGETS)))]
+        return room, scene_seed, target, None, None
 
     def step(self, action):
-        if self._t >= self.max_steps:
-            raise ValueError(f"step: the episode ended at max_steps = {self.max_steps}; call reset()")
+        if self._ended is None:
+            raise ValueError("step: call reset() first")
+        if self._ended:
+            raise ValueError(f"step: the episode has ended ({self._ended}); call reset()")
         index = _core.action_index(action) if isinstance(action, str) else action
         if not isinstance(index, (int, np.integer)):
             raise ValueError(f"action: must be an index 0..7 or an action name, got {action!r}")
@@ -201,6 +308,8 @@ class Env:
         truncated = not terminated and self._t >= self.max_steps
         if truncated and self._detector is not None:
             reward -= 1.0
+        if terminated or truncated:
+            self._ended = "terminated" if terminated else "truncated"
         info = self._info(success, collided, failed)
         return obs, float(reward), bool(terminated), bool(truncated), info
 
@@ -213,6 +322,9 @@ class Env:
         return r
 
     def render(self):
+        """The current RGB frame (a copy) with render_mode "rgb_array"; None without a render mode."""
+        if self.render_mode is None:
+            return None
         return np.array(self._sim.rgb())
 
     def close(self):
@@ -247,3 +359,7 @@ class Env:
             info["instance"] = instance.copy() if self.copy else instance
             info["target_box"] = self._sim.target_box_array()
         return info
+
+
+if _gymnasium is not None and "AOS-v0" not in _gymnasium.registry:
+    _gymnasium.register(id="AOS-v0", entry_point="aos:Env")
