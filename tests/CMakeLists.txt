@@ -135,7 +135,7 @@ gtest_discover_tests(detect_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # The Python package's pytest suites (docs/python.md), one ctest entry per file.
 if(AOS_BUILD_PYTHON)
-  foreach(suite test_env test_gym_contract test_iou_metrics)
+  foreach(suite test_env test_gym_contract test_iou_metrics test_vector_env)
     add_test(NAME Python.${suite}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${suite}.py)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT

@@ -9,6 +9,7 @@ pybind11_add_module(aos_python MODULE NO_EXTRAS
   geometry_binding.cpp
   module.cpp
   simulator_binding.cpp
+  vector_binding.cpp
 )
 set_target_properties(aos_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/aos
                                             CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

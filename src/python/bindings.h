@@ -14,6 +14,7 @@ void bind_simulator(pybind11::module_& m);
 void bind_geometry(pybind11::module_& m);
 void bind_benchmark(pybind11::module_& m);
 void bind_agents(pybind11::module_& m);
+void bind_vector(pybind11::module_& m);
 
 /// The C++ Env of an aos._core.Simulator (for the learned agents' observations).
 const sim::Env& simulator_env(const pybind11::object& simulator);

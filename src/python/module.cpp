@@ -26,4 +26,5 @@ PYBIND11_MODULE(_core, m) {
   aos::python::bind_geometry(m);
   aos::python::bind_benchmark(m);
   aos::python::bind_agents(m);
+  aos::python::bind_vector(m);
 }

@@ -12,8 +12,8 @@ import numpy as np
 from . import _core
 from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners, methods
 
-__all__ = ["ACTIONS", "SPLIT_ROOMS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample", "box_corners",
-           "iou", "methods", "metrics", "spaces"]
+__all__ = ["ACTIONS", "SPLIT_ROOMS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample",
+           "VectorEnv", "box_corners", "iou", "methods", "metrics", "spaces"]
 
 SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
 
@@ -149,6 +149,30 @@ except ImportError:
     _EnvBase = object
 
 
+def _episode_source(split):
+    """(rooms, None) for a split's name, (None, samples) for a Benchmark or a list of Samples."""
+    if isinstance(split, str):
+        if split not in SPLIT_ROOMS:
+            raise ValueError(f"split: must be 'train', 'val', 'test', an aos.Benchmark or a list of Samples, "
+                             f"got {split!r}")
+        return SPLIT_ROOMS[split], None
+    samples = list(split)
+    if not samples or not all(isinstance(x, Sample) for x in samples):
+        raise ValueError("split: an aos.Benchmark or a list of Samples must hold at least one Sample")
+    return None, samples
+
+
+def _draw_episode(rng, rooms, samples):
+    """(room, scene seed, target, start or None, sample id or None) drawn by rng."""
+    if samples is not None:
+        s = samples[int(rng.integers(len(samples)))]
+        return s.room, s.seed, s.target, s.start, s.id
+    room = rooms[int(rng.integers(len(rooms)))]
+    scene_seed = int(rng.integers(0, 2**31))
+    target = TARGETS[int(rng.integers(len(TARGETS)))]
+    return room, scene_seed, target, None, None
+
+
 class Env(_EnvBase):
     """The simulator with Gymnasium's reset/step contract (docs/python.md).
 
@@ -202,23 +226,11 @@ class Env(_EnvBase):
             raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
         self._detector = detector
         self._benchmark = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
-        self._rooms, self._samples = self._episode_source(split)
+        self._rooms, self._samples = _episode_source(split)
         self.action_space, self.observation_space = spaces(width, height)
         self._np_random = None
         self._t = 0
         self._ended = None  # None before the first reset, then False, "terminated" or "truncated"
-
-    @staticmethod
-    def _episode_source(split):
-        if isinstance(split, str):
-            if split not in SPLIT_ROOMS:
-                raise ValueError(f"split: must be 'train', 'val', 'test', an aos.Benchmark or a list of Samples, "
-                                 f"got {split!r}")
-            return SPLIT_ROOMS[split], None
-        samples = list(split)
-        if not samples or not all(isinstance(x, Sample) for x in samples):
-            raise ValueError("split: an aos.Benchmark or a list of Samples must hold at least one Sample")
-        return None, samples
 
     # -- Gymnasium API ------------------------------------------------------------------
     @property
@@ -281,14 +293,7 @@ class Env(_EnvBase):
         return self._observation(), info
 
     def _random_episode(self):
-        rng = self.np_random
-        if self._samples is not None:
-            s = self._samples[int(rng.integers(len(self._samples)))]
-            return s.room, s.seed, s.target, s.start, s.id
-        room = self._rooms[int(rng.integers(len(self._rooms)))]
-        scene_seed = int(rng.integers(0, 2**31))
-        target = TARGETS[int(rng.integers(len(TARGETS)))]
-        return room, scene_seed, target, None, None
+        return _draw_episode(self.np_random, self._rooms, self._samples)
 
     def step(self, action):
         if self._ended is None:
@@ -360,6 +365,199 @@ class Env(_EnvBase):
             info["target_box"] = self._sim.target_box_array()
         return info
 
+
+class VectorEnv:
+    """num_envs simulators stepped together in C++ threads, Gymnasium 1.x's vector API.
+
+    VectorEnv(num_envs, width=300, height=300, hfov_deg=90, threads=None, split="train",
+              detector=None, max_steps=100, cost_weight=1e-3, ground_truth=False, copy=False)
+
+    - reset(*, seed=None, options=None) -> (obs, infos): every sub-environment draws a random
+      episode from split= (as aos.Env does) with its own generator; seed=S seeds
+      sub-environment i with S + i (a list gives one seed each). options={"reset_mask":
+      (N,) bool} resets only those.
+    - step(actions) -> (obs, rewards, terminated, truncated, infos), arrays of num_envs.
+      Autoreset is Gymnasium's next-step mode: a sub-environment that ended at one step is
+      reset by the next step() call (its action ignored; reward 0, not terminated nor
+      truncated), and steps normally after that.
+    obs: "rgb" (N, H, W, 3) uint8 and "depth" (N, H, W) float32 (read-only views of the
+    native batch buffers, overwritten by the next step() unless copy=True), "pose" (N, 4),
+    "intrinsics" (N, 3, 3), "camera_pose" (N, 4, 4), "target" (a tuple of N names). infos:
+    "success", "collided", "failed", "step" (N,) arrays, each with its "_<key>" mask, and
+    at reset "room", "scene_seed" and "target"; with ground_truth=True also "instance"
+    (N, H, W) and "target_box" (N, 7). The GIL is released while the environments step;
+    results do not depend on threads (default: os.cpu_count()).
+
+    detector=: a callable obs -> box or None, or an aos.Detector, called on each
+    sub-environment's observation after every step; rewards are then the paper's Eq. 1-2
+    as aos.Env computes them (success ends the episode, -1 more at max_steps).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
+
+    def __init__(self, num_envs, width=300, height=300, hfov_deg=90.0, threads=None, split="train", detector=None,
+                 max_steps=100, cost_weight=1e-3, ground_truth=False, copy=False):
+        if max_steps < 1:
+            raise ValueError(f"max_steps: must be >= 1, got {max_steps}")
+        threads = (os.cpu_count() or 1) if threads is None else threads
+        self._batch = _core.SimulatorBatch(int(num_envs), width, height, hfov_deg, int(threads), bool(ground_truth))
+        self.num_envs, self.width, self.height = int(num_envs), width, height
+        self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
+        self.ground_truth, self.copy = bool(ground_truth), bool(copy)
+        if isinstance(detector, Detector):
+            native = detector
+            detector = lambda obs: native.detect(obs)[0]  # noqa: E731
+        if detector is not None and not callable(detector):
+            raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
+        self._detector = detector
+        self._rooms, self._samples = _episode_source(split)
+        self.single_action_space, self.single_observation_space = spaces(width, height)
+        self.action_space = _multi_discrete(self.num_envs)
+        self.render_mode = "rgb_array"
+        self._rngs = [None] * self.num_envs
+        self._t = np.zeros(self.num_envs, np.int64)
+        self._ended = np.zeros(self.num_envs, bool)
+        self._started = False
+        self._intrinsics = np.broadcast_to(self._batch.intrinsics(), (self.num_envs, 3, 3))
+
+    @property
+    def threads(self):
+        return self._batch.threads
+
+    def _rng(self, i):
+        if self._rngs[i] is None:
+            self._rngs[i] = np.random.default_rng()
+        return self._rngs[i]
+
+    def _reset_some(self, which):
+        episodes = [_draw_episode(self._rng(i), self._rooms, self._samples) for i in which]
+        self._batch.reset(list(which), [e[0] for e in episodes], [int(e[1]) for e in episodes],
+                          [e[2] for e in episodes], [e[3] for e in episodes])
+        self._t[which] = 0
+        self._ended[which] = False
+        return episodes
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: expected one int or {self.num_envs} seeds, got {len(seeds)}")
+            self._rngs = [np.random.default_rng(s) for s in seeds]
+        options = dict(options or {})
+        unknown = set(options) - {"reset_mask"}
+        if unknown:
+            raise ValueError(f"options: unknown key(s) {sorted(unknown)} (reset_mask)")
+        mask = np.ones(self.num_envs, bool) if "reset_mask" not in options else np.asarray(options["reset_mask"], bool)
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"options: reset_mask must have shape ({self.num_envs},)")
+        if not self._started and not mask.all():
+            raise ValueError("options: the first reset must reset every sub-environment")
+        which = np.flatnonzero(mask)
+        episodes = self._reset_some(which)
+        self._started = True
+        infos = self._infos(np.ones(self.num_envs, bool), np.zeros(self.num_envs, bool),
+                            np.zeros(self.num_envs, bool), mask)
+        for key, column in (("room", 0), ("scene_seed", 1), ("target", 2)):
+            values = np.zeros(self.num_envs, np.int64) if column < 2 else np.array([""] * self.num_envs, object)
+            values[which] = [e[column] for e in episodes]
+            infos[key], infos["_" + key] = values, mask.copy()
+        return self._observation(), infos
+
+    def step(self, actions):
+        if not self._started:
+            raise ValueError("step: call reset() first")
+        actions = np.asarray(actions)
+        if actions.shape != (self.num_envs,) or not np.issubdtype(actions.dtype, np.integer):
+            raise ValueError(f"actions: expected {self.num_envs} integer actions 0..7, got {actions!r}")
+        if ((actions < 0) | (actions > 7)).any():
+            raise ValueError(f"actions: must be 0..7, got {actions.tolist()}")
+        resetting = self._ended.copy()
+        stepped = np.where(resetting, -1, actions).astype(np.int64)
+        success, collided, failed = self._batch.step(stepped)
+        if resetting.any():
+            self._reset_some(np.flatnonzero(resetting))
+            success = success | resetting
+        self._t[~resetting] += 1
+        obs = self._observation()
+        rewards = np.where(resetting, 0.0, -self.cost_weight)
+        terminated = np.zeros(self.num_envs, bool)
+        if self._detector is not None:
+            live = np.flatnonzero(~resetting)
+            boxes = [self._detector(self._single(obs, i)) for i in live]
+            targets = self._batch.target_boxes()
+            for i, box in zip(live, boxes):
+                if box is not None:
+                    value = _core.iou(box, targets[i], "fast")
+                    if value > SUCCESS_IOU:
+                        rewards[i] += value / 0.5 + 0.5
+                        terminated[i] = True
+        truncated = ~resetting & ~terminated & (self._t >= self.max_steps)
+        if self._detector is not None:
+            rewards[truncated] -= 1.0
+        self._ended = terminated | truncated
+        infos = self._infos(success, collided, failed, np.ones(self.num_envs, bool))
+        return obs, rewards.astype(np.float64), terminated, truncated, infos
+
+    def close(self):
+        pass
+
+    def render(self):
+        """The sub-environments' current RGB frames, (N, H, W, 3) uint8 (a copy)."""
+        return np.array(self._batch.rgb())
+
+    def _observation(self):
+        rgb, depth = self._batch.rgb(), self._batch.depth()
+        if self.copy:
+            rgb, depth = rgb.copy(), depth.copy()
+        return {"rgb": rgb, "depth": depth, "pose": self._batch.poses(), "intrinsics": self._intrinsics.copy(),
+                "camera_pose": self._batch.camera_poses(), "target": tuple(self._batch.targets())}
+
+    @staticmethod
+    def _single(obs, i):
+        return {"rgb": obs["rgb"][i], "depth": obs["depth"][i], "pose": obs["pose"][i],
+                "intrinsics": obs["intrinsics"][i], "camera_pose": obs["camera_pose"][i], "target": obs["target"][i]}
+
+    def _infos(self, success, collided, failed, mask):
+        infos = {}
+        for key, value in (("success", success), ("collided", collided), ("failed", failed),
+                           ("step", self._t.copy())):
+            infos[key], infos["_" + key] = np.asarray(value), mask.copy()
+        if self.ground_truth:
+            instance = self._batch.instance()
+            infos["instance"], infos["_instance"] = (instance.copy() if self.copy else instance), mask.copy()
+            infos["target_box"], infos["_target_box"] = self._batch.target_boxes(), mask.copy()
+        return infos
+
+
+class _MultiDiscrete:
+    """A plain stand-in for gymnasium.spaces.MultiDiscrete([8] * n)."""
+
+    def __init__(self, n):
+        self.nvec = np.full(n, len(ACTIONS), np.int64)
+        self.shape, self.dtype = (n,), np.dtype(np.int64)
+        self._rng = None
+
+    def seed(self, seed=None):
+        self._rng = np.random.default_rng(seed)
+        return [seed]
+
+    def sample(self, mask=None):
+        if self._rng is None:
+            self._rng = np.random.default_rng()
+        return self._rng.integers(0, self.nvec, dtype=np.int64)
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return x.shape == self.shape and np.issubdtype(x.dtype, np.integer) and bool(((x >= 0) & (x < self.nvec)).all())
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+
+def _multi_discrete(n):
+    if _gymnasium is not None:
+        return _gymnasium.spaces.MultiDiscrete([len(ACTIONS)] * n)
+    return _MultiDiscrete(n)
 
 if _gymnasium is not None and "AOS-v0" not in _gymnasium.registry:
     _gymnasium.register(id="AOS-v0", entry_point="aos:Env")
