@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
       models_dir = "models", figures_dir;
   int figure_count = 6;
-  bool by_category = false, list_methods = false;
+  bool by_category = false, list_methods = false, list_json = false;
   aos::plan::AgentFiles files;
   std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
   aos::benchmark::EvaluationOptions options;
@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
                  "A row of the paper's tables by name (nd, ra, csasr, asr, nc-csasr, gt-csasr, oracle, lambda-1e-4, "
                  "...; --list-methods): sets policy, detector, stop and models");
   app.add_flag("--list-methods", list_methods, "Print every --method name, what it is and its model file, and stop");
+  app.add_flag("--json", list_json, "--list-methods: as JSON (for scripts)");
   app.add_option("--models", models_dir, "--method: the folder of the shipped models (default models)");
   // Setting the parts by hand (exclusive with --method).
   const std::vector<std::string> by_hand = {"--policy", "--detector", "--stop", "--stop-threshold", "--detector-model",
@@ -94,8 +95,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (list_json && !list_methods) throw aos::InputError("--json: applies to --list-methods only");
     if (list_methods) {
-      std::cout << aos::plan::method_listing(models_dir);
+      std::cout << (list_json ? aos::plan::method_listing_json(models_dir) : aos::plan::method_listing(models_dir));
       return 0;
     }
     if (benchmark_dir.empty()) throw aos::InputError("--benchmark: required (the folder made by aos_make_benchmark)");

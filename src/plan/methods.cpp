@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
@@ -102,6 +104,27 @@ std::string method_listing(const std::filesystem::path& models_dir) {
     out += std::string(name_width + 2, ' ') + m.description + "\n";
   }
   return out;
+}
+
+std::string method_listing_json(const std::filesystem::path& models_dir) {
+  nlohmann::ordered_json all = nlohmann::ordered_json::array();
+  for (const Method& m : methods()) {
+    nlohmann::ordered_json j;
+    j["name"] = m.name, j["row"] = m.row, j["description"] = m.description;
+    j["policy"] = m.policy, j["detector"] = m.detector, j["stop"] = m.stop;
+    if (m.planner_model.empty()) {
+      j["planner_model"] = nullptr;
+      j["model_present"] = true;
+    } else {
+      const std::filesystem::path p = models_dir / m.planner_model;
+      j["planner_model"] = p.string();
+      j["model_present"] = std::filesystem::exists(p);
+    }
+    j["config"] = m.config.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(m.config);
+    j["same_as"] = m.same_as.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(m.same_as);
+    all.push_back(j);
+  }
+  return all.dump(1) + "\n";
 }
 
 AgentFiles method_files(const Method& method, const std::filesystem::path& models_dir) {

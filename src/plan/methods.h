@@ -38,6 +38,11 @@ const Method& find_method(std::string_view name);
 /// file under `models_dir` (marked "missing" when absent) and what it is.
 std::string method_listing(const std::filesystem::path& models_dir);
 
+/// The same as JSON, for scripts: [{"name", "row", "description", "policy", "detector",
+/// "stop", "planner_model" (the path under models_dir, or null), "model_present", "config",
+/// "same_as" (or null)}].
+std::string method_listing_json(const std::filesystem::path& models_dir);
+
 /// The model files an evaluation reads.
 struct AgentFiles {
   std::filesystem::path detector_model = "models/detector.json";
