@@ -141,6 +141,10 @@ if(AOS_BUILD_PYTHON)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;AOS_BIN_DIR=${PROJECT_BINARY_DIR}/bin;AOS_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
+  # pip install --no-build-isolation . into a fresh venv, then the example from outside the tree.
+  add_test(NAME Python.PipInstallsIntoAFreshVenv
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_pip_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(Python.PipInstallsIntoAFreshVenv PROPERTIES TIMEOUT 900)
   # cmake --install into a scratch prefix, then import from there (no PYTHONPATH to the build).
   add_test(NAME Python.InstallsAndImports
            COMMAND sh -c "prefix=$(mktemp -d) && ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix $prefix >/dev/null && cd / && PYTHONPATH=$prefix/${AOS_PYTHON_INSTALL_DIR} ${Python3_EXECUTABLE} -c 'import aos, sys; assert aos.__file__.startswith(sys.argv[1]), aos.__file__; assert aos.iou([0,0,0,1,1,1,0], [0.5,0,0,1,1,1,0]) == 1/3' $prefix; status=$?; rm -rf $prefix; exit $status")

@@ -1,6 +1,7 @@
 """A random agent over a benchmark split with the shipped learned detector and stop
 controller (Algorithm 1): prints R@30. docs/python.md.
-Usage: PYTHONPATH=build/python python3 docs/examples/random_agent.py BENCHMARK_DIR [N]"""
+Usage: python3 docs/examples/random_agent.py BENCHMARK_DIR [N] (after pip install ., from
+any folder; or with PYTHONPATH=build/python from the source tree)"""
 import sys
 
 import numpy as np
@@ -8,7 +9,7 @@ import numpy as np
 import aos
 
 bench = aos.Benchmark(sys.argv[1])
-detector = aos.Detector("models/detector.json")
+detector = aos.Detector()  # the shipped models/detector.json (aos.model_path)
 env = aos.Env(benchmark=bench, ground_truth=True)  # ground truth only to score the result
 rng = np.random.default_rng(0)
 samples = bench.split("test")[: int(sys.argv[2]) if len(sys.argv) > 2 else None]

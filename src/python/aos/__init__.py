@@ -10,12 +10,54 @@ import os
 import numpy as np
 
 from . import _core
-from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Detector, Planner, Sample, box_corners, methods
+from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Sample, box_corners, methods
 
 __all__ = ["ACTIONS", "SPLIT_ROOMS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample",
-           "VectorEnv", "box_corners", "iou", "methods", "metrics", "spaces"]
+           "VectorEnv", "box_corners", "iou", "methods", "metrics", "model_path", "models_dir", "spaces"]
 
 SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
+
+
+def models_dir(folder=None):
+    """The folder of the shipped models: `folder` when given; else ./models when it exists
+    (the source tree), else $AOS_MODELS, else the installed package's aos/models (pip)."""
+    if folder is not None:
+        return os.fspath(folder)
+    candidates = ["models", os.environ.get("AOS_MODELS"), os.path.join(os.path.dirname(__file__), "models")]
+    for c in candidates:
+        if c and os.path.isfile(os.path.join(c, "detector.json")):
+            return c
+    return "models"
+
+
+def model_path(name="detector.json", folder=None):
+    """A shipped model file by name ("detector.json", "planner.bin", "lambda/lambda_1e-2.bin")."""
+    return os.path.join(models_dir(folder), name)
+
+
+class Detector(_core.Detector):
+    """The shipped learned detector and stop controller (docs/python.md, "Learned agent");
+    model=None reads model_path("detector.json")."""
+
+    def __init__(self, model=None):
+        super().__init__(os.fspath(model) if model is not None else model_path("detector.json"))
+
+
+class Planner(_core.Planner):
+    """The shipped learned planner (docs/python.md, "Learned agent"); model=None reads
+    model_path("planner.bin"), detector_model=None the detector beside it."""
+
+    def __init__(self, model=None, detector_model=None, greedy=False):
+        model = os.fspath(model) if model is not None else model_path("planner.bin")
+        if detector_model is None:
+            beside = os.path.join(os.path.dirname(model), "detector.json")
+            detector_model = beside if os.path.isfile(beside) else model_path("detector.json")
+        super().__init__(model, os.fspath(detector_model), greedy)
+
+    @staticmethod
+    def from_method(method, models=None, greedy=False):
+        """The planner of a named method (aos.methods(); aos_eval --method) from the models folder."""
+        return _core.Planner.from_method(method, models_dir(models), greedy)
 
 
 def iou(box_a, box_b, method="exact"):
@@ -219,7 +261,7 @@ class Env(_EnvBase):
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.render_mode = render_mode
-        if isinstance(detector, Detector):
+        if isinstance(detector, _core.Detector):
             native = detector
             detector = lambda obs: native.detect(obs)[0]  # noqa: E731
         if detector is not None and not callable(detector):
@@ -404,7 +446,7 @@ class VectorEnv:
         self.num_envs, self.width, self.height = int(num_envs), width, height
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
-        if isinstance(detector, Detector):
+        if isinstance(detector, _core.Detector):
             native = detector
             detector = lambda obs: native.detect(obs)[0]  # noqa: E731
         if detector is not None and not callable(detector):
