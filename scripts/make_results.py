@@ -153,8 +153,9 @@ def table3_note(out, reports):
     text = (f"Against CSASR (lambda = 1e-3: R@30 {fmt_r(c)}), measured on this split with the same pretraining, "
             f"budget and seed: ")
     if inside:
-        text += ("inside each other's 95 % intervals at R@30, so lambda makes no measurable difference there: "
-                 + ", ".join(inside) + ". ")
+        text += ("inside each other's 95 % intervals at R@30, so lambda makes no measurable difference between them: "
+                 + ", ".join(f"{row} ({fmt(reports.cell(name, 30, 'all', 'R'))} %)" for name, row in rows
+                             if row in inside) + ". ")
     if outside:
         text += "Outside the interval: " + ", ".join(f"{row} ({fmt(v)} %)" for row, v in outside) + ". "
     missing = [row for name, row in TABLE3 if not reports.get(name)]

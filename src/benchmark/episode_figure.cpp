@@ -160,7 +160,13 @@ std::vector<std::uint8_t> episode_figure_png(const Sample& sample, const Episode
       labels.emplace_back(at, std::to_string(i + 1));
     }
   }
-  for (const auto& [at, text] : labels) put_text(topdown, text, at + cv::Point(8, -8), 0.6, kInk, 2);
+  for (const auto& [at, text] : labels) {
+    // Right of the place, or left of it where the map ends.
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.6, 2, &baseline);
+    const int x = at.x + 8 + size.width < topdown.cols ? at.x + 8 : at.x - 8 - size.width;
+    put_text(topdown, text, cv::Point(x, std::max(size.height + 2, at.y - 8)), 0.6, kInk, 2);
+  }
   const int panel_h = fh + kCaption;
   const double scale = static_cast<double>(panel_h) / map.height;
   cv::Mat map_scaled;
