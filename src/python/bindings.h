@@ -19,6 +19,8 @@ void bind_vector(pybind11::module_& m);
 /// The C++ Env of an aos._core.Simulator (for the learned agents' observations).
 const sim::Env& simulator_env(const pybind11::object& simulator);
 
+/// The 3 x 3 K of a camera (fx = fy, principal point at the image centre).
+pybind11::array_t<double> intrinsics_array(const geometry::PinholeCamera& camera);
 /// A yaw box as the 7 floats cx, cy, cz, sx, sy, sz, yaw (aos_iou's --a form).
 pybind11::array_t<double> box_array(const geometry::OrientedBox& box);
 /// A box from 7 (yaw), 10 (quaternion w, x, y, z) or 8 x 3 (corners) floats.

@@ -91,18 +91,7 @@ class Simulator {
     require_ready();
     return env_->pose();
   }
-  // 3x3 K (fx = fy, principal point at the image centre).
-  py::array_t<double> intrinsics() const {
-    const auto& c = env_->options().camera;
-    py::array_t<double> k({3, 3});
-    auto m = k.mutable_unchecked<2>();
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) m(i, j) = 0.0;
-    }
-    m(0, 0) = m(1, 1) = c.focal_px();
-    m(0, 2) = 0.5 * c.width, m(1, 2) = 0.5 * c.height, m(2, 2) = 1.0;
-    return k;
-  }
+  py::array_t<double> intrinsics() const { return intrinsics_array(env_->options().camera); }
   // The camera pose X_WC as a 4x4 matrix.
   py::array_t<double> camera_pose() const {
     require_ready();
@@ -141,6 +130,17 @@ class Simulator {
 };
 
 }  // namespace
+
+py::array_t<double> intrinsics_array(const geometry::PinholeCamera& c) {
+  py::array_t<double> k({3, 3});
+  auto m = k.mutable_unchecked<2>();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m(i, j) = 0.0;
+  }
+  m(0, 0) = m(1, 1) = c.focal_px();
+  m(0, 2) = 0.5 * c.width, m(1, 2) = 0.5 * c.height, m(2, 2) = 1.0;
+  return k;
+}
 
 const sim::Env& simulator_env(const py::object& simulator) { return simulator.cast<const Simulator&>().env(); }
 

@@ -135,18 +135,8 @@ class SimulatorBatch {
   }
 
   int size() const { return n_; }
-  // 3x3 K, the same for every sub-environment (fx = fy, principal point at the centre).
-  py::array_t<double> intrinsics() const {
-    const auto& c = envs_[0]->options().camera;
-    py::array_t<double> k({3, 3});
-    auto m = k.mutable_unchecked<2>();
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) m(i, j) = 0.0;
-    }
-    m(0, 0) = m(1, 1) = c.focal_px();
-    m(0, 2) = 0.5 * c.width, m(1, 2) = 0.5 * c.height, m(2, 2) = 1.0;
-    return k;
-  }
+  // 3x3 K, the same for every sub-environment.
+  py::array_t<double> intrinsics() const { return intrinsics_array(envs_[0]->options().camera); }
   int threads() const { return pool_->threads(); }
 
   // Resets sub-environments which[k] to (rooms[k], seeds[k], targets[k], starts[k]).

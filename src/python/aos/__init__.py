@@ -191,6 +191,16 @@ except ImportError:
     _EnvBase = object
 
 
+def _box_detector(detector):
+    """detector= of Env and VectorEnv as a callable obs -> box or None."""
+    if isinstance(detector, _core.Detector):
+        native = detector
+        return lambda obs: native.detect(obs)[0]
+    if detector is not None and not callable(detector):
+        raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
+    return detector
+
+
 def _episode_source(split):
     """(rooms, None) for a split's name, (None, samples) for a Benchmark or a list of Samples."""
     if isinstance(split, str):
@@ -261,12 +271,7 @@ class Env(_EnvBase):
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.render_mode = render_mode
-        if isinstance(detector, _core.Detector):
-            native = detector
-            detector = lambda obs: native.detect(obs)[0]  # noqa: E731
-        if detector is not None and not callable(detector):
-            raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
-        self._detector = detector
+        self._detector = _box_detector(detector)
         self._benchmark = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
         self._rooms, self._samples = _episode_source(split)
         self.action_space, self.observation_space = spaces(width, height)
@@ -446,12 +451,7 @@ class VectorEnv:
         self.num_envs, self.width, self.height = int(num_envs), width, height
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
-        if isinstance(detector, _core.Detector):
-            native = detector
-            detector = lambda obs: native.detect(obs)[0]  # noqa: E731
-        if detector is not None and not callable(detector):
-            raise ValueError("detector: must be callable (observation -> box or None) or an aos.Detector")
-        self._detector = detector
+        self._detector = _box_detector(detector)
         self._rooms, self._samples = _episode_source(split)
         self.single_action_space, self.single_observation_space = spaces(width, height)
         self.action_space = _multi_discrete(self.num_envs)
