@@ -11,10 +11,10 @@ those reports; the timings (a JSON list of [stage, seconds]) go in the last sect
 so that two runs give the same file apart from that section. Written atomically.
 """
 import argparse
-import json
 import os
-import sys
 import tempfile
+
+from results_io import fail, load_json
 
 # Which of our methods fills which row of the paper's tables; a row whose method is not
 # (yet) an aos_eval method, or whose model is not shipped, says so.
@@ -29,16 +29,6 @@ TABLE4 = [("nc-csasr", "NC-CSASR"), ("csasr", "CSASR"), ("gt-csasr", "GT-CSASR")
 CATEGORIES = ["Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue"]
 
 
-def fail(message):
-    sys.exit(f"make_results: {message}")
-
-
-def load_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, ValueError) as e:
-        fail(f"{path}: not a readable {what} ({e})")
 
 
 class Reports:

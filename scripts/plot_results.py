@@ -23,7 +23,6 @@ import argparse
 import csv
 import json
 import os
-import sys
 import tempfile
 
 import matplotlib
@@ -31,6 +30,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+from results_io import fail, load_json  # noqa: E402
 
 LAMBDAS = [("asr", 0.0), ("lambda-1e-4", 1e-4), ("csasr", 1e-3), ("lambda-1e-2", 1e-2), ("lambda-1e-1", 1e-1)]
 STYLE = {"csasr": ("black", "-", 2.5), "oracle": ("tab:green", "--", 1.5), "ra": ("tab:red", "-", 1.5),
@@ -38,16 +38,6 @@ STYLE = {"csasr": ("black", "-", 2.5), "oracle": ("tab:green", "--", 1.5), "ra":
          "asr": ("tab:orange", "-", 1.5), "bc": ("tab:brown", "-.", 1.5)}
 
 
-def fail(message):
-    sys.exit(f"plot_results: {message}")
-
-
-def load_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, ValueError) as e:
-        fail(f"{path}: not a readable {what} ({e})")
 
 
 def save(fig, path):
