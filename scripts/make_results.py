@@ -77,22 +77,33 @@ def paper_row(paper, table, row):
     return paper[table]["rows"].get(row)
 
 
+def method_rows(out, reports, paper, table, rows, cells_of, columns, source="ours"):
+    """Per (method, paper row): our row (its cells, or why there is none), then the paper's
+    row of `table` when it has one."""
+    for name, row in rows:
+        r = reports.get(name)
+        if r:
+            out.append(f"| {row} | {source} (`{name}`) | " + " | ".join(cells_of(r)) + " |")
+        else:
+            out.append(f"| {row} | {source} (`{name}`) | {reports.missing(name)}" + " |" * columns)
+        p = paper_row(paper, table, row) if table else None
+        if p:
+            out.append("| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+
+
 def table1(out, reports, paper):
     out.append("## Table 1: R and MIoU per difficulty at T = 30\n")
     out.append("| method | source | easy R | easy MIoU | moderate R | moderate MIoU | hard R | hard MIoU |")
     out.append("|---|---|---|---|---|---|---|---|")
-    for name, row in TABLE1:
-        r = reports.get(name)
-        if r:
-            cells = []
-            for d in ("easy", "moderate", "hard"):
-                c = r["metrics"]["30"][d]
-                cells += [fmt_r(c), fmt(c["MIoU"])]
-            out.append(f"| {row} | ours (`{name}`) | " + " | ".join(cells) + " |")
-        else:
-            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | | | |")
-        p = paper_row(paper, "table1", row)
-        out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+
+    def cells(r):
+        cells = []
+        for d in ("easy", "moderate", "hard"):
+            c = r["metrics"]["30"][d]
+            cells += [fmt_r(c), fmt(c["MIoU"])]
+        return cells
+
+    method_rows(out, reports, paper, "table1", TABLE1, cells, 6)
     out.append("")
 
 
@@ -107,21 +118,8 @@ def budget_cells(r):
 def budget_table(out, reports, paper, table, rows, ours_only=()):
     out.append("| method | source | R@10 | MIoU@10 | MEL@10 | R@20 | MIoU@20 | MEL@20 | R@30 | MIoU@30 | MEL@30 |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|")
-    for name, row in rows:
-        r = reports.get(name)
-        if r:
-            out.append(f"| {row} | ours (`{name}`) | " + " | ".join(budget_cells(r)) + " |")
-        else:
-            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | | | | | | |")
-        p = paper_row(paper, table, row)
-        if p:
-            out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
-    for name, row in ours_only:
-        r = reports.get(name)
-        if r:
-            out.append(f"| {row} | ours only (`{name}`) | " + " | ".join(budget_cells(r)) + " |")
-        else:
-            out.append(f"| {row} | ours only (`{name}`) | {reports.missing(name)} | | | | | | | | |")
+    method_rows(out, reports, paper, table, rows, budget_cells, 9)
+    method_rows(out, reports, paper, None, ours_only, budget_cells, 9, source="ours only")
     out.append("")
 
 
@@ -158,16 +156,11 @@ def table4(out, reports, paper):
     out.append("## Table 4: the stop, at T = 30\n")
     out.append("| method | source | R@30 | MIoU@30 | MEL@30 | stop error rate |")
     out.append("|---|---|---|---|---|---|")
-    for name, row in TABLE4:
-        r = reports.get(name)
-        if r:
-            c = r["metrics"]["30"]["all"]
-            out.append(f"| {row} | ours (`{name}`) | {fmt_r(c)} | {fmt(c['MIoU'])} | {fmt(c['MEL'])} | "
-                       f"{fmt(c['stop_error_rate'])} |")
-        else:
-            out.append(f"| {row} | ours (`{name}`) | {reports.missing(name)} | | | |")
-        p = paper_row(paper, "table4", row)
-        out.append(f"| | paper | " + " | ".join(fmt(v) for v in p) + " |")
+    def cells(r):
+        c = r["metrics"]["30"]["all"]
+        return [fmt_r(c), fmt(c["MIoU"]), fmt(c["MEL"]), fmt(c["stop_error_rate"])]
+
+    method_rows(out, reports, paper, "table4", TABLE4, cells, 4)
     out.append("")
     nc, csasr, gt = reports.get("nc-csasr"), reports.get("csasr"), reports.get("gt-csasr")
     if nc and csasr:
