@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -132,6 +134,72 @@ TEST(Renderer, SameSceneSamePoseSameBytes) {
     const auto ia = EnvGroundTruth::instance_image(a), ib = EnvGroundTruth::instance_image(b);
     ASSERT_TRUE(std::equal(ia.begin(), ia.end(), ib.begin()));
   }
+}
+
+// A frame drawn in parts, in any order and on two threads at once, has the bytes of
+// step(): what aos.VectorEnv relies on to share one frame between threads.
+TEST(Renderer, FramesDrawnInPartsHaveTheBytesOfOneDraw) {
+  for (const int size : {300, 97}) {
+    EnvOptions options;
+    options.camera.width = options.camera.height = size;
+    Env whole(options), banded(options);
+    const SceneSpec spec{11, 4, Category::kStatue};
+    whole.reset(spec), banded.reset(spec);
+    int drawn = 0;
+    for (const Action action : {Action::kRotateLeft, Action::kMoveAhead, Action::kLookDown, Action::kMoveAhead,
+                                Action::kRotateRight, Action::kMoveAhead, Action::kLookUp, Action::kMoveBack}) {
+      const StepResult w = whole.step(action);
+      const bool draw = banded.begin_step(action);
+      ASSERT_EQ(draw, w.success);
+      if (draw) {
+        ++drawn;
+        // Three parts, the last first on this thread, one on another.
+        std::thread other([&] { banded.draw_part(1, 3); });
+        banded.draw_part(2, 3);
+        banded.draw_part(0, 3);
+        other.join();
+      }
+      const StepResult b = banded.finish_step();
+      EXPECT_EQ(b.success, w.success);
+      EXPECT_EQ(b.collided, w.collided);
+      ASSERT_TRUE(std::equal(w.observation.rgb.begin(), w.observation.rgb.end(), b.observation.rgb.begin()));
+      ASSERT_TRUE(std::equal(w.observation.depth.begin(), w.observation.depth.end(), b.observation.depth.begin()));
+      const auto iw = EnvGroundTruth::instance_image(whole), ib = EnvGroundTruth::instance_image(banded);
+      ASSERT_TRUE(std::equal(iw.begin(), iw.end(), ib.begin()));
+    }
+    EXPECT_GE(drawn, 6) << size << " px";
+  }
+}
+
+// An Env bound to the caller's memory draws there (the bytes of an unbound Env), its
+// observations view that memory, and binding copies the frame it held.
+TEST(Renderer, BoundFramesAreDrawnIntoTheCallersMemory) {
+  EnvOptions options;
+  options.camera.width = 40, options.camera.height = 30;
+  const size_t pixels = 40 * 30;
+  Env own(options), bound(options);
+  const SceneSpec spec{5, 9, Category::kBox};
+  const Observation start = own.reset(spec);
+  bound.reset(spec);
+  std::vector<std::uint8_t> rgb(3 * pixels, 7);
+  std::vector<float> depth(pixels, -1.0f);
+  std::vector<std::uint16_t> ids(pixels, 9);
+  bound.bind_frame(rgb, depth, ids);
+  auto holds = [&](const Observation& o) {
+    return std::ranges::equal(o.rgb, rgb) && std::ranges::equal(o.depth, depth) &&
+           std::ranges::equal(EnvGroundTruth::instance_image(own), ids);
+  };
+  EXPECT_TRUE(holds(start));
+  int moved = 0;
+  for (const Action action : {Action::kRotateLeft, Action::kMoveAhead, Action::kLookDown, Action::kMoveAhead}) {
+    const StepResult o = own.step(action), b = bound.step(action);
+    moved += o.success;
+    EXPECT_TRUE(holds(o.observation));
+    EXPECT_EQ(b.observation.rgb.data(), rgb.data());
+    EXPECT_EQ(b.observation.depth.data(), depth.data());
+    EXPECT_EQ(EnvGroundTruth::instance_image(bound).data(), ids.data());
+  }
+  EXPECT_GE(moved, 3);
 }
 
 // Every byte of the RGB, depth and instance images of 60 frames (ten rooms, six actions

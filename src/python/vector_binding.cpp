@@ -1,6 +1,6 @@
 // aos._core.SimulatorBatch: N simulators stepped on a pool of worker threads with the GIL
 // released, each writing its frame into one slot of batch buffers (N, H, W, 3) uint8 and
-// (N, H, W) float32 that NumPy views without copying (docs/python.md, "aos.VectorEnv").
+// (N, H, W) float32 that NumPy views without copying (the renderer draws into them) (docs/python.md, "aos.VectorEnv").
 // Every sub-environment is independent, so the frames do not depend on the thread count.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -9,11 +9,11 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <cstring>
 #include <exception>
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -53,8 +53,15 @@ class WorkerPool {
     }
     wake_.notify_all();
     drain();
+    // The last items are still being drawn by other threads: spin briefly before sleeping,
+    // as the workers do, since waking from a condition variable costs tens of microseconds
+    // on a virtual machine, twice a step.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(2000);
+    while (pending_.load(std::memory_order_acquire) != 0 && std::chrono::steady_clock::now() < until) {
+      std::this_thread::yield();
+    }
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
+    done_.wait(lock, [this] { return pending_.load() == 0; });
     work_ = nullptr;
     if (error_) std::rethrow_exception(error_);
   }
@@ -105,7 +112,8 @@ class WorkerPool {
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   const std::function<void(int)>* work_ = nullptr;
-  int n_ = 0, next_ = 0, pending_ = 0;
+  int n_ = 0, next_ = 0;
+  std::atomic<int> pending_{0};  // written under mutex_, read by run()'s spin without it
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<bool> stopping_{false};
   std::exception_ptr error_;
@@ -123,15 +131,25 @@ class SimulatorBatch {
     if (threads < 1 || threads > 256) throw InputError("threads: must be in 1..256, got " + std::to_string(threads));
     sim::EnvOptions options;
     options.camera.width = width, options.camera.height = height, options.camera.hfov_deg = hfov_deg;
-    for (int i = 0; i < n; ++i) envs_.push_back(std::make_unique<sim::Env>(options));
     const size_t pixels = static_cast<size_t>(width) * height;
     rgb_.assign(n * pixels * 3, 0);
     depth_.assign(n * pixels, 0.0f);
     if (ground_truth) instance_.assign(n * pixels, 0);
+    // Each sub-environment draws straight into its slot of the batch buffers.
+    for (int i = 0; i < n; ++i) {
+      envs_.push_back(std::make_unique<sim::Env>(options));
+      envs_.back()->bind_frame(std::span(rgb_).subspan(i * pixels * 3, pixels * 3),
+                               std::span(depth_).subspan(i * pixels, pixels),
+                               ground_truth ? std::span(instance_).subspan(i * pixels, pixels)
+                                            : std::span<std::uint16_t>{});
+    }
     poses_.resize(n), camera_poses_.resize(n, Eigen::Isometry3d::Identity());
     targets_.resize(n, sim::Category::kBox);
     ready_.assign(n, 0);
-    pool_ = std::make_unique<WorkerPool>(std::min(threads, n));
+    draw_.assign(n, 0);
+    pool_ = std::make_unique<WorkerPool>(threads);
+    drawn_.reserve(n);
+    parts_.reserve(static_cast<size_t>(n) + static_cast<size_t>(threads) * threads);
   }
 
   int size() const { return n_; }
@@ -177,18 +195,36 @@ class SimulatorBatch {
       if (a[i] >= 0 && !ready_[i]) throw InputError("step: sub-environment " + std::to_string(i) + " was never reset");
     }
     py::array_t<bool> success(n_), collided(n_), failed(n_);
-    std::vector<char> s(n_, 0), c(n_, 0), f(n_, 0);
     {
       py::gil_scoped_release release;
-      pool_->run(n_, [&](int i) {
-        if (a[i] < 0) return;
-        const sim::StepResult r = envs_[i]->step(static_cast<sim::Action>(a[i]));
-        keep(i, r.observation);
-        s[i] = r.success, c[i] = r.collided, f[i] = r.failed;
+      // Two phases, so that a step is not as slow as its slowest frame: apply the actions
+      // and prepare the frames (one item per sub-environment); then draw the frames that
+      // must be drawn (a refused move draws nothing) straight into their slots, the last
+      // few split between the threads.
+      pool_->run(n_, [&](int i) { draw_[i] = a[i] >= 0 && envs_[i]->begin_step(static_cast<sim::Action>(a[i])); });
+      // Whole frames first (a thread keeps a frame's buffers in its cache), then the last
+      // `threads` frames in one part per thread, which evens out the threads' finish.
+      drawn_.clear();
+      for (int i = 0; i < n_; ++i) {
+        if (draw_[i]) drawn_.push_back(i);
+      }
+      const int threads = pool_->threads(), whole = std::max(0, static_cast<int>(drawn_.size()) - threads);
+      parts_.clear();
+      for (int k = 0; k < static_cast<int>(drawn_.size()); ++k) {
+        const int parts = k < whole ? 1 : threads;
+        for (int p = 0; p < parts; ++p) parts_.push_back({drawn_[k], p, parts});
+      }
+      pool_->run(static_cast<int>(parts_.size()), [&](int k) {
+        const Part& part = parts_[k];
+        envs_[part.env]->draw_part(part.part, part.parts);
       });
     }
     for (int i = 0; i < n_; ++i) {
-      success.mutable_at(i) = s[i], collided.mutable_at(i) = c[i], failed.mutable_at(i) = f[i];
+      const sim::StepResult r = a[i] >= 0 ? envs_[i]->finish_step() : sim::StepResult{};
+      if (a[i] >= 0) poses_[i] = r.observation.pose, camera_poses_[i] = r.observation.X_WC;
+      success.mutable_at(i) = a[i] >= 0 && r.success;
+      collided.mutable_at(i) = a[i] >= 0 && r.collided;
+      failed.mutable_at(i) = a[i] >= 0 && r.failed;
     }
     return py::make_tuple(success, collided, failed);
   }
@@ -251,15 +287,8 @@ class SimulatorBatch {
     return a;
   }
 
-  // Copies a sub-environment's frame into its slots (on a worker thread).
+  // Keeps a sub-environment's pose (its frame is already in its slots).
   void keep(int i, const sim::Observation& o) {
-    const size_t pixels = static_cast<size_t>(width_) * height_;
-    std::memcpy(rgb_.data() + i * pixels * 3, o.rgb.data(), pixels * 3);
-    std::memcpy(depth_.data() + i * pixels, o.depth.data(), pixels * sizeof(float));
-    if (ground_truth_) {
-      const auto ids = sim::EnvGroundTruth::instance_image(*envs_[i]);
-      std::memcpy(instance_.data() + i * pixels, ids.data(), pixels * sizeof(std::uint16_t));
-    }
     poses_[i] = o.pose;
     camera_poses_[i] = o.X_WC;
   }
@@ -275,6 +304,14 @@ class SimulatorBatch {
   std::vector<sim::Category> targets_;
   std::vector<char> ready_;
   std::unique_ptr<WorkerPool> pool_;
+  // The frames to draw in this step, and the items the pool draws them in (reused):
+  // part `part` of `parts` of a frame (Renderer::draw_part).
+  struct Part {
+    int env, part, parts;
+  };
+  std::vector<int> drawn_;
+  std::vector<Part> parts_;
+  std::vector<char> draw_;
 };
 
 }  // namespace

@@ -57,16 +57,32 @@ Observation Env::reset(std::shared_ptr<const Scene> scene, std::optional<AgentPo
 }
 
 StepResult Env::step(Action action) {
+  if (begin_step(action)) draw_part(0, 1);
+  return finish_step();
+}
+
+bool Env::begin_step(Action action) {
   AOS_DEMAND(scene_ != nullptr && "step before reset");
-  const ActionOutcome outcome = apply_action(pose_, action, *free_space_, options_.agent);
-  pose_ = outcome.pose;
-  StepResult result;
+  pending_ = apply_action(pose_, action, *free_space_, options_.agent);
+  pose_ = pending_.pose;
   // A refused action leaves the pose, hence the frame (the renderer is deterministic),
   // unchanged: the buffers already hold it.
-  result.observation = outcome.success ? observe() : current_observation();
-  result.success = outcome.success;
-  result.collided = outcome.collided;
-  result.failed = outcome.failed;
+  if (pending_.success) renderer_->prepare(camera_pose_of(pose_, options_.agent), frame_);
+  return pending_.success;
+}
+
+void Env::draw_part(int part, int parts) { renderer_->draw_part(frame_, part, parts); }
+
+void Env::bind_frame(std::span<std::uint8_t> rgb, std::span<float> depth, std::span<std::uint16_t> instance) {
+  frame_.bind(options_.camera.width, options_.camera.height, rgb, depth, instance);
+}
+
+StepResult Env::finish_step() const {
+  StepResult result;
+  result.observation = current_observation();
+  result.success = pending_.success;
+  result.collided = pending_.collided;
+  result.failed = pending_.failed;
   result.pose = pose_;
   return result;
 }

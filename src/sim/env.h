@@ -58,6 +58,21 @@ class Env {
 
   StepResult step(Action action);
 
+  /// step() in three parts, so that a batch can draw one frame on several threads
+  /// (aos.VectorEnv): begin_step applies the action and, when the pose changed, prepares
+  /// the frame, returning whether it must be drawn; draw_part(k, n) draws part k of n
+  /// (Renderer::draw_part; the parts may be drawn concurrently); finish_step returns what
+  /// step() would have. step() is exactly begin_step, draw_part(0, 1) when needed,
+  /// finish_step.
+  bool begin_step(Action action);
+  void draw_part(int part, int parts);
+  StepResult finish_step() const;
+
+  /// From now on the frames are drawn into the caller's memory (Frame::bind: the camera's
+  /// width * height pixels; `instance` may be empty), which observations then view, so a
+  /// batch of environments fills its batch buffers without a copy (aos.VectorEnv).
+  void bind_frame(std::span<std::uint8_t> rgb, std::span<float> depth, std::span<std::uint16_t> instance = {});
+
   const AgentPose& pose() const { return pose_; }
   const EnvOptions& options() const { return options_; }
 
@@ -72,6 +87,7 @@ class Env {
   std::unique_ptr<Renderer> renderer_;
   Frame frame_;
   AgentPose pose_;
+  ActionOutcome pending_;  // the outcome of the last begin_step
 };
 
 /// Ground truth for labels, rewards and evaluation only; agent code must not use it.

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "src/common/error.h"
 #include "src/common/hot_loops.h"
 
 namespace aos::sim {
@@ -26,6 +27,34 @@ AOS_HOT_LOOPS void depth_from_inverse(const float* __restrict inverse, float* __
 
 }  // namespace
 
+void Frame::resize(int w, int h) {
+  if (width == w && height == h && !rgb.empty()) return;
+  AOS_DEMAND(!bound_ && "a bound frame has the camera's size");
+  const size_t pixels = static_cast<size_t>(w) * h;
+  width = w, height = h;
+  own_rgb_.assign(3 * pixels, 0), own_depth_.assign(pixels, 0.0f), own_instance_.assign(pixels, 0);
+  rgb = own_rgb_, depth = own_depth_, instance = own_instance_;
+}
+
+void Frame::bind(int w, int h, std::span<std::uint8_t> to_rgb, std::span<float> to_depth,
+                 std::span<std::uint16_t> to_instance) {
+  const size_t pixels = static_cast<size_t>(w) * h;
+  AOS_DEMAND(to_rgb.size() == 3 * pixels && to_depth.size() == pixels);
+  AOS_DEMAND(to_instance.empty() || to_instance.size() == pixels);
+  if (width != w || height != h) {
+    bound_ = false;
+    resize(w, h);
+  }
+  std::copy(rgb.begin(), rgb.end(), to_rgb.begin());
+  std::copy(depth.begin(), depth.end(), to_depth.begin());
+  rgb = to_rgb, depth = to_depth;
+  if (!to_instance.empty()) {
+    std::copy(instance.begin(), instance.end(), to_instance.begin());
+    instance = to_instance;
+  }
+  bound_ = true;
+}
+
 Renderer::Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera, RendererOptions options)
     : mesh_(mesh), camera_(camera), options_(options) {
   fx_ = static_cast<float>(camera.focal_px());
@@ -36,18 +65,15 @@ Renderer::Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
+  prepare(X_WC, frame);
+  draw_part(frame, 0, 1);
+}
+
+void Renderer::prepare(const Eigen::Isometry3d& X_WC, Frame& frame) {
   const int w = camera_.width, h = camera_.height;
   const size_t pixels = static_cast<size_t>(w) * h;
-  if (frame.width != w || frame.height != h || frame.rgb.size() != 3 * pixels) {
-    frame.width = w, frame.height = h;
-    frame.rgb.assign(3 * pixels, 0);
-    frame.depth.assign(pixels, 0.0f);
-    frame.instance.assign(pixels, 0);
-  }
+  frame.resize(w, h);
   if (inverse_depth_.size() != pixels) inverse_depth_.assign(pixels, 0.0f);
-  std::fill(inverse_depth_.begin(), inverse_depth_.end(), 0.0f);
-  std::fill(frame.instance.begin(), frame.instance.end(), 0);
-  std::fill(frame.rgb.begin(), frame.rgb.end(), 0);
 
   const Eigen::Isometry3d X_CW = X_WC.inverse();
   const Eigen::Matrix3f R = X_CW.linear().cast<float>();
@@ -76,12 +102,26 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
   std::sort(visible_objects_.begin(), visible_objects_.end(), [&](int a, int b) {
     return mesh_.objects[a].bounds.exteriorDistance(eye) < mesh_.objects[b].bounds.exteriorDistance(eye);
   });
-
   for (const int index : visible_objects_) {
     const RenderObject& o = mesh_.objects[index];
     for (int v = o.first_vertex; v < o.first_vertex + o.vertex_count; ++v) {
       camera_points_[v] = R * mesh_.positions[v] + t;
     }
+  }
+}
+
+void Renderer::draw_part(Frame& frame, int part, int parts) const {
+  AOS_DEMAND(parts >= 1 && part >= 0 && part < parts);
+  const int w = camera_.width, h = camera_.height;
+  const Rows rows{part, parts};
+  for (int y = rows.first_row(); y < h; y = rows.next_row(y)) {
+    const size_t first = static_cast<size_t>(y) * w;
+    std::fill_n(inverse_depth_.begin() + first, w, 0.0f);
+    std::fill_n(frame.instance.begin() + first, w, 0);
+    std::fill_n(frame.rgb.begin() + 3 * first, 3 * w, 0);
+  }
+  for (const int index : visible_objects_) {
+    const RenderObject& o = mesh_.objects[index];
     for (int k = o.first_triangle; k < o.first_triangle + o.triangle_count; ++k) {
       const RenderTriangle& tri = mesh_.triangles[k];
       const Eigen::Vector3f& p0 = camera_points_[tri.v[0]];
@@ -95,17 +135,24 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
         const Eigen::Vector2f& uv = mesh_.pattern_uv[tri.v[i]];
         in[i] = {p.x(), p.y(), p.z(), uv.x(), uv.y()};
       }
-      draw_triangle(tri, in, frame);
+      draw_triangle(tri, in, rows, frame);
     }
   }
-  depth_from_inverse(inverse_depth_.data(), frame.depth.data(), pixels);
+  if (parts == 1) {
+    depth_from_inverse(inverse_depth_.data(), frame.depth.data(), static_cast<size_t>(w) * h);
+  } else {
+    for (int y = rows.first_row(); y < h; y = rows.next_row(y)) {
+      const size_t first = static_cast<size_t>(y) * w;
+      depth_from_inverse(inverse_depth_.data() + first, frame.depth.data() + first, w);
+    }
+  }
 }
 
-void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Frame& frame) {
+void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Rows rows, Frame& frame) const {
   const float near = options_.near_m;
   const bool inside[3] = {in[0].z >= near, in[1].z >= near, in[2].z >= near};
   if (inside[0] && inside[1] && inside[2]) {
-    raster(t, in[0], in[1], in[2], frame);
+    raster(t, in[0], in[1], in[2], rows, frame);
     return;
   }
   if (!inside[0] && !inside[1] && !inside[2]) return;
@@ -121,11 +168,11 @@ void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3],
       out[n++] = {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), near, a.u + s * (b.u - a.u), a.v + s * (b.v - a.v)};
     }
   }
-  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], frame);
+  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], rows, frame);
 }
 
 void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
-                      Frame& frame) {
+                      Rows rows, Frame& frame) const {
   const int w = camera_.width, h = camera_.height;
   // Screen positions and the perspective-correct interpolants 1/z, u/z, v/z.
   double sx[3], sy[3];
@@ -142,8 +189,9 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
   if (std::abs(area) < 1e-12) return;
   const double min_x = std::min({sx[0], sx[1], sx[2]}), max_x = std::max({sx[0], sx[1], sx[2]});
   const double min_y = std::min({sy[0], sy[1], sy[2]}), max_y = std::max({sy[0], sy[1], sy[2]});
-  const int y_begin = std::max(0, static_cast<int>(std::ceil(min_y - 0.5)));
+  const int y_cover = std::max(0, static_cast<int>(std::ceil(min_y - 0.5)));
   const int y_end = std::min(h - 1, static_cast<int>(std::floor(max_y - 0.5)));
+  const int y_begin = rows.first_row_from(y_cover);
   if (y_begin > y_end || max_x < 0.5 || min_x > w - 0.5) return;
   // Barycentric coordinate i = A_i * x + B_i * y + C_i (x, y: pixel-centre coordinates).
   double A[3], B[3], C[3];
@@ -166,7 +214,7 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
   std::uint8_t* rgb = frame.rgb.data();
   std::uint16_t* ids = frame.instance.data();
   float* zbuf = inverse_depth_.data();
-  for (int y = y_begin; y <= y_end; ++y) {
+  for (int y = y_begin; y <= y_end; y = rows.next_row(y)) {
     const double py = y + 0.5;
     double lo = 0.5, hi = w - 0.5;  // pixel-centre range
     bool empty = false;

@@ -4,6 +4,7 @@
 // No allocation per frame: buffers are sized once per camera.
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "geometry/camera.h"
@@ -13,11 +14,32 @@ namespace aos::sim {
 
 /// One frame. Pixel (u, v) is at index v * width + u, u to the right, v down; its centre
 /// is (u + 0.5, v + 0.5) in the pinhole model of geometry::PinholeCamera.
+/// The images are views: of the frame's own buffers, or, after bind(), of memory the caller
+/// owns (aos.VectorEnv's batch slots), which the renderer then writes without a copy.
 struct Frame {
   int width = 0, height = 0;
-  std::vector<std::uint8_t> rgb;        ///< 3 bytes a pixel, R G B.
-  std::vector<float> depth;             ///< Metres along +z of the camera; 0 = nothing.
-  std::vector<std::uint16_t> instance;  ///< Instance id; 0 = nothing.
+  std::span<std::uint8_t> rgb;        ///< 3 bytes a pixel, R G B.
+  std::span<float> depth;             ///< Metres along +z of the camera; 0 = nothing.
+  std::span<std::uint16_t> instance;  ///< Instance id; 0 = nothing.
+
+  Frame() = default;
+  Frame(const Frame&) = delete;  // the views may point into the frame itself
+  Frame& operator=(const Frame&) = delete;
+
+  /// Sizes the images for width x height, zeroed when their size changes. A bound frame
+  /// keeps its memory and must already have that size.
+  void resize(int width, int height);
+  /// Points the images at the caller's memory (width * height pixels each; `instance` may be
+  /// empty to keep the frame's own), copying what they held. The memory must outlive the
+  /// frame or the next bind.
+  void bind(int width, int height, std::span<std::uint8_t> rgb, std::span<float> depth,
+            std::span<std::uint16_t> instance = {});
+
+ private:
+  std::vector<std::uint8_t> own_rgb_;
+  std::vector<float> own_depth_;
+  std::vector<std::uint16_t> own_instance_;
+  bool bound_ = false;
 };
 
 struct RendererOptions {
@@ -30,8 +52,20 @@ class Renderer {
   Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera, RendererOptions options = {});
 
   /// Renders the view from X_WC (camera frame: x right, y down, z forward) into `frame`,
-  /// resizing its buffers only if the camera size changed.
+  /// resizing its buffers only if the camera size changed. The same as prepare(X_WC, frame)
+  /// then draw_part(frame, 0, 1).
   void render(const Eigen::Isometry3d& X_WC, Frame& frame);
+
+  /// A frame in parts, so that several threads can draw one frame (aos.VectorEnv): prepare
+  /// culls, sorts and transforms the mesh (one thread); draw_part(frame, k, n) then fills
+  /// part k of n of `frame` (all three images): the blocks of kRowsPerBlock rows whose
+  /// index is k modulo n. Interleaved, the n parts cost nearly the same whatever the camera
+  /// sees; in blocks, two threads seldom write one cache line. The parts of one prepared
+  /// frame may be drawn concurrently, in any order, and give the bytes of render(): every
+  /// pixel sees the same triangles in the same order with the same arithmetic.
+  static constexpr int kRowsPerBlock = 32;
+  void prepare(const Eigen::Isometry3d& X_WC, Frame& frame);
+  void draw_part(Frame& frame, int part, int parts) const;
 
   const geometry::PinholeCamera& camera() const { return camera_; }
 
@@ -39,16 +73,31 @@ class Renderer {
   struct ClipVertex {
     float x, y, z, u, v;
   };
-  void draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Frame& frame);
-  void raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
-              Frame& frame);
+  // The rows of part `part` of `parts`, walked with first_row() / next_row().
+  struct Rows {
+    int part, parts;
+    int first_row() const { return part * kRowsPerBlock; }
+    // The first of these rows at or after y.
+    int first_row_from(int y) const {
+      const int block = y / kRowsPerBlock, behind = ((part - block) % parts + parts) % parts;
+      return behind == 0 ? y : (block + behind) * kRowsPerBlock;
+    }
+    int next_row(int y) const {
+      ++y;
+      return y % kRowsPerBlock != 0 ? y : y + (parts - 1) * kRowsPerBlock;
+    }
+  };
+  void draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Rows rows, Frame& frame) const;
+  void raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, Rows rows,
+              Frame& frame) const;
 
   const RenderMesh& mesh_;
   geometry::PinholeCamera camera_;
   RendererOptions options_;
   float fx_, cx_, cy_;
   std::vector<Eigen::Vector3f> camera_points_;  // per vertex, reused
-  std::vector<float> inverse_depth_;            // the z-buffer (1/z), reused
+  // The z-buffer (1/z), reused; mutable: draw_rows writes only its own rows of it.
+  mutable std::vector<float> inverse_depth_;
   std::vector<int> visible_objects_;            // reused
 };
 

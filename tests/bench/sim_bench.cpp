@@ -40,6 +40,30 @@ void BM_Step(benchmark::State& state) {
 }
 BENCHMARK(BM_Step)->Arg(300)->Arg(128)->Unit(benchmark::kMicrosecond);
 
+// One frame drawn in state.range(1) parts (Renderer::draw_part) one after another: what splitting a frame
+// between threads (aos.VectorEnv) costs in repeated triangle setup. Compare with bands = 1.
+void BM_StepInBands(benchmark::State& state) {
+  EnvOptions options;
+  options.camera.width = options.camera.height = static_cast<int>(state.range(0));
+  const int bands = static_cast<int>(state.range(1));
+  std::vector<std::unique_ptr<Env>> envs;
+  for (const auto& scene : all_rooms()) {
+    envs.push_back(std::make_unique<Env>(options));
+    envs.back()->reset(scene);
+  }
+  Random rng(3);
+  size_t i = 0;
+  for (auto _ : state) {
+    Env& env = *envs[(i++ / 16) % envs.size()];
+    if (env.begin_step(static_cast<Action>(rng.index(kActionCount)))) {
+      for (int b = 0; b < bands; ++b) env.draw_part(b, bands);
+    }
+    benchmark::DoNotOptimize(env.finish_step().observation.depth.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_StepInBands)->Args({300, 1})->Args({300, 2})->Args({300, 4})->Args({300, 8})->Unit(benchmark::kMicrosecond);
+
 void BM_GenerateScene(benchmark::State& state) {
   std::uint64_t seed = 0;
   for (auto _ : state) {

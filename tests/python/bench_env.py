@@ -8,11 +8,12 @@ info), the same Env stepped through the bare native call (_core.Simulator.step: 
 cost as seen from Python), and two Envs on two Python threads (the GIL is released while
 rendering). Overhead = Env.step time / native step time - 1. Then aos.VectorEnv of 2, 4 and 8
 environments on 1 and 2 threads (env steps per second), against one aos.Env stepping the
-same episodes with the same actions.
+same episodes with the same actions, in alternating rounds (--rounds), medians reported.
 """
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import threading
 import time
@@ -32,11 +33,14 @@ def steps_per_second(step, n):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[300, 128])
+    parser.add_argument("--num-envs", type=int, nargs="+", default=[2, 4, 8])
+    parser.add_argument("--rounds", type=int, default=5, help="alternating rounds of the VectorEnv comparison")
     parser.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     actions = rng.integers(0, 8, size=args.steps)
-    for size in (300, 128):
+    for size in args.sizes:
         env = aos.Env(width=size, height=size, max_steps=10**9)
         env.reset(room=12, seed=3, target="HousePlant")
         python = steps_per_second(lambda k: env.step(int(actions[k])), args.steps)
@@ -61,26 +65,35 @@ def main():
         print(f"{size}x{size}: aos.Env.step {python:8.0f} steps/s, native step {native:8.0f} steps/s "
               f"(Python overhead {100 * (native / python - 1):4.1f} %), two Envs on two threads {two:8.0f} steps/s, "
               f"aos_sim --bench {cpp:8.0f} steps/s")
-        for n in (2, 4, 8):
+        for n in args.num_envs:
             # The reference: one aos.Env stepping the same n episodes (sub-environment i's
             # episode is aos.Env's reset(seed=3 + i)) with the same actions, one after another.
+            # The three are measured in alternation, args.rounds times, and the medians kept:
+            # on a shared virtual machine one run's rate drifts by tens of per cent.
             batches = max(1, args.steps // n)
+            batch = [np.array([actions[(k * n + i) % args.steps] for i in range(n)]) for k in range(batches)]
             single = aos.Env(width=size, height=size, max_steps=10**9)
-            t0 = time.perf_counter()
-            for i in range(n):
-                single.reset(seed=3 + i)
-                for k in range(batches):
-                    single.step(int(actions[(k * n + i) % args.steps]))
-            reference = n * batches / (time.perf_counter() - t0)
-            rates = []
-            for threads in (1, 2):
-                vec = aos.VectorEnv(n, width=size, height=size, threads=threads, max_steps=10**9)
-                vec.reset(seed=3)
-                batch = [np.array([actions[(k * n + i) % args.steps] for i in range(n)]) for k in range(batches)]
-                rates.append(n * steps_per_second(lambda k: vec.step(batch[k]), batches))
-            print(f"{size}x{size}: aos.VectorEnv({n}): threads=1 {rates[0]:8.0f}, threads=2 {rates[1]:8.0f} env steps/s; "
-                  f"one aos.Env on the same episodes {reference:8.0f} steps/s: {rates[1] / reference:4.2f} x")
+            vecs = {t: aos.VectorEnv(n, width=size, height=size, threads=t, max_steps=10**9) for t in (1, 2)}
 
+            def reference():
+                t0 = time.perf_counter()
+                for i in range(n):
+                    single.reset(seed=3 + i)
+                    for k in range(batches):
+                        single.step(int(actions[(k * n + i) % args.steps]))
+                return n * batches / (time.perf_counter() - t0)
+
+            def vector(t):
+                vecs[t].reset(seed=3)
+                return n * steps_per_second(lambda k: vecs[t].step(batch[k]), batches)
+
+            rounds = [(reference(), vector(1), vector(2)) for _ in range(args.rounds)]
+            ref, one, two = (statistics.median(r[j] for r in rounds) for j in range(3))
+            ratio = statistics.median(r[2] / r[0] for r in rounds)
+            print(f"{size}x{size}: aos.VectorEnv({n}): threads=1 {one:8.0f}, threads=2 {two:8.0f} env steps/s; "
+                  f"one aos.Env on the same episodes {ref:8.0f} steps/s: {ratio:4.2f} x "
+                  f"(median of {args.rounds} alternating rounds; range "
+                  f"{min(r[2] / r[0] for r in rounds):4.2f}-{max(r[2] / r[0] for r in rounds):4.2f})")
 
 if __name__ == "__main__":
     main()

@@ -35,13 +35,20 @@ def test_sub_environments_are_the_single_env_with_the_same_seed():
 
 
 def test_results_do_not_depend_on_the_thread_count():
+    # 80 rows: several of the renderer's row blocks, so that the frames split between
+    # threads (the last few of a step) really are drawn in parts.
+    w, h = 48, 80
+
     def run(threads):
-        vec = aos.VectorEnv(4, width=W, height=H, threads=threads)
-        frames = [vec.reset(seed=3)[0]["rgb"].tobytes()]
+        vec = aos.VectorEnv(4, width=w, height=h, threads=threads, ground_truth=True)
+        obs, infos = vec.reset(seed=3)
+        frames = [obs["rgb"].tobytes() + obs["depth"].tobytes() + infos["instance"].tobytes()]
         for k in range(15):
-            frames.append(vec.step(np.array([k % 8, (k + 3) % 8, 5, 0]))[0]["rgb"].tobytes())
+            obs, _, _, _, infos = vec.step(np.array([k % 8, (k + 3) % 8, 5, 0]))
+            frames.append(obs["rgb"].tobytes() + obs["depth"].tobytes() + infos["instance"].tobytes())
         return frames
-    assert run(1) == run(4)
+    one = run(1)
+    assert one == run(2) and one == run(3)
     assert aos.VectorEnv(2, width=W, height=H, threads=2).threads == 2
 
 
