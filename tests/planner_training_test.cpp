@@ -193,6 +193,9 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
       EXPECT_TRUE(c.stop_action);
       EXPECT_EQ(method.stop, "policy");
       c.stop_action = false;
+    } else if (method.name == "nav") {
+      EXPECT_EQ(c.reward.goal, RewardGoal::kNavigation);
+      c.reward.goal = RewardGoal::kSearch;
     } else if (method.name == "bc") {
       continue;  // the paper's config (TheDefaultsAreThePapersAndTheShippedYamlDiffersInTwoA2cSettings)
     }
@@ -236,6 +239,16 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(parse_planner_config("reward: {timeout_at: 0}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
   EXPECT_NE(parse_planner_config("reward: {timeout_at: 30}\n", "p.yaml").canonical().find(" timeout_at=30"),
             std::string::npos);
+  // reward.goal: search (the default) keeps the canonical text; navigation names its settings.
+  EXPECT_EQ(parse_planner_config("reward: {goal: search}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
+  EXPECT_NE(parse_planner_config("reward: {goal: navigation}\n", "p.yaml").canonical().find(
+                " goal=navigation nav_distance=1.5 nav_visible=0.002 nav_reward=1"),
+            std::string::npos);
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {goal: find}\n", "p.yaml"); }),
+            "p.yaml: key 'reward.goal': expected search or navigation, got 'find'");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {goal: navigation, end_on: controller}\n", "p.yaml"); }),
+            "p.yaml: key 'reward.end_on': 'controller' cannot be used with goal: navigation (reaching the target ends "
+            "the episode)");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {timeout_at: 101}\n", "p.yaml"); }),
             "p.yaml: key 'reward.timeout_at': must be at most reward.max_steps (100), got 101");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {end_on: gt}\n", "p.yaml"); }),
@@ -488,6 +501,48 @@ TEST(SearchEnvironmentTest, EndOnControllerEndsWhereTheControllerStopsRightOrWro
   // branches of the stop's reward are exercised (one wrong stop).
   EXPECT_GE(controller_successes, 30);
   EXPECT_GE(wrong_stops, 1);
+}
+
+// reward.goal navigation (the Nav baseline): an episode ends, paid nav_reward, at the first
+// view within nav_distance of the target's centre with at least nav_visible of the frame on
+// it, computed here from the ground truth independently; the detector's IoU plays no part.
+TEST(SearchEnvironmentTest, NavigationEndsAtTheFirstViewThatReachesTheTarget) {
+  RewardConfig nav;
+  nav.goal = RewardGoal::kNavigation;
+  const float cost = static_cast<float>(nav.cost_weight * nav.step_cost);
+  int reached = 0, reached_without_box = 0;
+  for (int index = 0; index < 30; ++index) {
+    const benchmark::Sample s = train_sample(index);
+    SearchEnvironment env(shipped_detector(), nav, false);
+    env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+    auto reaches = [&] {
+      const sim::Env& e = env.env();
+      const Eigen::Vector3d c = sim::EnvGroundTruth::target(e).box.center;
+      const Eigen::Vector3d eye = sim::camera_pose_of(e.pose(), e.options().agent).translation();
+      const auto ids = sim::EnvGroundTruth::instance_image(e);
+      const long on = std::count(ids.begin(), ids.end(), sim::EnvGroundTruth::scene(e).target_instance);
+      return std::hypot(c.x() - eye.x(), c.z() - eye.z()) <= 1.5 && on > 0 && on >= 0.002 * ids.size();
+    };
+    ASSERT_EQ(env.search_is_over(), reaches());
+    for (int t = 0; t < 20; ++t) {
+      const int a = t < static_cast<int>(s.oracle_actions.size()) ? static_cast<int>(s.oracle_actions[static_cast<size_t>(t)])
+                                                                 : static_cast<int>(sim::Action::kMoveAhead);
+      const SearchStep st = env.step(a);
+      ASSERT_EQ(env.target_reached(), reaches()) << s.id << " t " << t;
+      EXPECT_EQ(st.done, env.target_reached() || t + 1 == nav.max_steps);
+      if (!st.done) {
+        EXPECT_EQ(st.reward, cost);
+        continue;
+      }
+      EXPECT_TRUE(st.success);
+      EXPECT_EQ(st.reward, cost + 1.0f);
+      ++reached;
+      reached_without_box += env.current_iou() <= 0.25;
+      break;
+    }
+  }
+  EXPECT_GE(reached, 10);
+  EXPECT_GE(reached_without_box, 1);  // reaching is not finding the box
 }
 
 TEST(SearchEnvironmentTest, ARefusedActionKeepsTheFrameAndFlagsTheFeatures) {

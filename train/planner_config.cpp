@@ -29,6 +29,10 @@ std::string PlannerConfig::canonical() const {
   // key existed still describe them.
   if (reward.end_on == EpisodeEnd::kController) s << " end_on=controller";
   if (reward.timeout_at > 0) s << " timeout_at=" << reward.timeout_at;
+  if (reward.goal == RewardGoal::kNavigation) {
+    s << " goal=navigation nav_distance=" << reward.nav_distance << " nav_visible=" << reward.nav_visible
+      << " nav_reward=" << reward.nav_reward;
+  }
   s << "\n";
   auto opt = [&](const OptimizerOptions& o) {
     s << " optimizer " << o.method << " " << o.learning_rate << " " << o.beta1 << " " << o.beta2 << " " << o.epsilon
@@ -113,6 +117,19 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                            r.fail(kk, "expected truth or controller, got '" + e + "'");
                          }
                        }},
+                      {"goal", [&](const YAML::Node& v, const std::string& kk) {
+                         const std::string g = r.get<std::string>(v, kk);
+                         if (g == "search") {
+                           c.reward.goal = RewardGoal::kSearch;
+                         } else if (g == "navigation") {
+                           c.reward.goal = RewardGoal::kNavigation;
+                         } else {
+                           r.fail(kk, "expected search or navigation, got '" + g + "'");
+                         }
+                       }},
+                      {"nav_distance", real(c.reward.nav_distance, 0.0, 100.0)},
+                      {"nav_visible", real(c.reward.nav_visible, 0.0, 1.0)},
+                      {"nav_reward", real(c.reward.nav_reward, -100.0, 100.0)},
                       {"max_steps", integer(c.reward.max_steps, 2, 10000)},
                       {"timeout_at", integer(c.reward.timeout_at, 0, 10000)}});
        }},
@@ -149,6 +166,9 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
   });
   if (c.stop_action && c.reward.end_on == EpisodeEnd::kController) {
     r.fail("reward.end_on", "'controller' cannot be used with stop_action: true (the planner's Stop ends the episode)");
+  }
+  if (c.reward.goal == RewardGoal::kNavigation && c.reward.end_on == EpisodeEnd::kController) {
+    r.fail("reward.end_on", "'controller' cannot be used with goal: navigation (reaching the target ends the episode)");
   }
   if (c.reward.timeout_at > c.reward.max_steps) {
     r.fail("reward.timeout_at", "must be at most reward.max_steps (" + std::to_string(c.reward.max_steps) + "), got " +

@@ -22,6 +22,16 @@ enum class EpisodeEnd {
   kController,
 };
 
+/// What a training episode's success is (YAML reward.goal).
+enum class RewardGoal {
+  /// The paper's active search reward: the learned detector's box at IoU > success_iou.
+  kSearch,
+  /// The Nav baseline (paper [26], docs/baselines.md): reaching a view of the target, the
+  /// camera within nav_distance of its box's centre with at least nav_visible of the
+  /// frame's pixels on it, paid nav_reward. The detector plays no part in the reward.
+  kNavigation,
+};
+
 /// Paper Eq. (1)-(2): R_a = IoU / 0.5 + 0.5 when the learned detector's box has IoU > 0.25
 /// (the episode ends), 0 otherwise, -1 when T_max is reached; r = R_a + lambda * R_c.
 struct RewardConfig {
@@ -37,6 +47,10 @@ struct RewardConfig {
   /// IoU <= 0.25.
   double wrong_stop = -1.0;
   EpisodeEnd end_on = EpisodeEnd::kTruth;  ///< YAML reward.end_on: truth | controller.
+  RewardGoal goal = RewardGoal::kSearch;   ///< YAML reward.goal: search | navigation.
+  double nav_distance = 1.5;  ///< Metres, camera to the target box's centre (AI2-THOR's visibility range).
+  double nav_visible = 0.002;  ///< Fraction of the frame's pixels on the target (180 of 300 x 300).
+  double nav_reward = 1.0;     ///< R_a of reaching it.
 };
 
 struct A2cConfig {

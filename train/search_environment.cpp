@@ -1,5 +1,8 @@
 #include "train/search_environment.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "geometry/box_iou.h"
 #include "src/common/error.h"
 
@@ -21,9 +24,19 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     detection_ = detector_.detect_in_analysed(target_);
     // Ground truth for the reward only; the fast IoU agrees with the exact one to 1e-9.
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
+    if (reward_.goal == RewardGoal::kNavigation) reached_ = view_reaches_target(o);
   }
   if (encoder_version_ >= 2) memory_.record(o, detection_);
   plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
+}
+
+bool SearchEnvironment::view_reaches_target(const sim::Observation& o) const {
+  const Eigen::Vector3d d = target_box_.center - o.X_WC.translation();
+  if (std::hypot(d.x(), d.z()) > reward_.nav_distance) return false;
+  const std::uint16_t id = sim::EnvGroundTruth::scene(env_).target_instance;
+  const auto ids = sim::EnvGroundTruth::instance_image(env_);
+  const auto on_target = std::count(ids.begin(), ids.end(), id);
+  return static_cast<double>(on_target) >= reward_.nav_visible * static_cast<double>(ids.size()) && on_target > 0;
 }
 
 void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene) {
@@ -45,7 +58,7 @@ SearchStep SearchEnvironment::step(int action) {
   out.reward = static_cast<float>(reward_.cost_weight * reward_.step_cost);
   if (action == sim::kActionCount) {  // Stop
     out.done = true;
-    out.success = iou_ > reward_.success_iou;
+    out.success = goal_met();
     out.reward += static_cast<float>(out.success ? found_reward() : reward_.wrong_stop);
     return out;
   }
@@ -58,7 +71,7 @@ SearchStep SearchEnvironment::step(int action) {
     // The truth rule ends only on a good box; the controller's stop (Algorithm 1) may be
     // wrong, and then earns wrong_stop.
     out.done = true;
-    out.success = iou_ > reward_.success_iou;
+    out.success = goal_met();
     out.reward += static_cast<float>(out.success ? found_reward() : reward_.wrong_stop);
   } else if (t_ >= (reward_.timeout_at > 0 ? reward_.timeout_at : reward_.max_steps)) {
     out.done = true;
@@ -72,7 +85,7 @@ bool SearchEnvironment::controller_stops() const {
 }
 
 bool SearchEnvironment::search_is_over() const {
-  return reward_.end_on == EpisodeEnd::kController ? controller_stops() : iou_ > reward_.success_iou;
+  return reward_.end_on == EpisodeEnd::kController ? controller_stops() : goal_met();
 }
 
 EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_samples)

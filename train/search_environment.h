@@ -48,6 +48,8 @@ class SearchEnvironment {
   int steps_taken() const { return t_; }
   /// Exact IoU of the current detection with the truth (0 without one).
   double current_iou() const { return iou_; }
+  /// reward.goal navigation: the current view reaches the target (RewardGoal::kNavigation).
+  bool target_reached() const { return reached_; }
   /// The learned controller would stop at the current frame (predicted IoU > success_iou).
   bool controller_stops() const;
   /// The current frame would end the episode by the configured rule (reward.end_on; with
@@ -60,7 +62,11 @@ class SearchEnvironment {
 
  private:
   void observe(const sim::Observation& o, bool same_frame);
-  double found_reward() const { return iou_ / 0.5 + 0.5; }  ///< R_a of a success (Eq. 1).
+  bool view_reaches_target(const sim::Observation& o) const;
+  /// The training episode's success by reward.goal: the box (IoU > success_iou) or the view.
+  bool goal_met() const { return reward_.goal == RewardGoal::kNavigation ? reached_ : iou_ > reward_.success_iou; }
+  /// R_a of a success (Eq. 1, or nav_reward).
+  double found_reward() const { return reward_.goal == RewardGoal::kNavigation ? reward_.nav_reward : iou_ / 0.5 + 0.5; }
 
   RewardConfig reward_;
   bool stop_action_ = false;
@@ -74,6 +80,7 @@ class SearchEnvironment {
   plan::EncodedObservation features_;
   std::optional<detect::Detection> detection_;
   double iou_ = 0.0;
+  bool reached_ = false;
   int t_ = 0;
 };
 

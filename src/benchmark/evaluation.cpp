@@ -55,8 +55,11 @@ EpisodeSpec episode_spec(const Sample& s) {
 
 void check_evaluation_options(const EvaluationOptions& options) {
   if (options.policy != "random" && options.policy != "oracle" && options.policy != "none" &&
-      options.policy != "learned") {
-    throw InputError("--policy: unknown policy '" + options.policy + "' (none, random, oracle, learned)");
+      options.policy != "learned" && options.policy != "frontier") {
+    throw InputError("--policy: unknown policy '" + options.policy + "' (none, random, oracle, learned, frontier)");
+  }
+  if (options.policy == "frontier" && options.detector != "learned") {
+    throw InputError("--policy frontier needs --detector learned: it approaches what the learned detector reports");
   }
   if (options.detector != "gt" && options.detector != "learned") {
     throw InputError("--detector: unknown detector '" + options.detector + "' (gt, learned)");
@@ -93,7 +96,8 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
   check_evaluation_options(options);
   const bool learned = options.detector == "learned" || options.stop == "learned";
   if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
-  if (options.policy == "learned" && !options.make_policy) throw InputError("the learned planner is not available in this tool");
+  const bool made_policy = options.policy == "learned" || options.policy == "frontier";
+  if (made_policy && !options.make_policy) throw InputError("the " + options.policy + " policy is not available in this tool");
   RunnerOptions runner = options.runner;
   if (options.policy == "none") runner.max_steps = 1;
   std::vector<EpisodeRecord> records(samples.size());
@@ -109,8 +113,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
                                            : options.stop == "policy" ? make_never_stop()
                                                                       : make_gt_stop(env);
     std::unique_ptr<Policy> policy = options.policy == "oracle"    ? std::unique_ptr<Policy>(new OraclePolicy(samples))
-                                     : options.policy == "learned" ? (parts.policy ? std::move(parts.policy)
-                                                                                   : options.make_policy())
+                                     : made_policy ? (parts.policy ? std::move(parts.policy) : options.make_policy())
                                                                    : make_random_policy();
     for (size_t i; (i = next++) < samples.size();) {
       try {

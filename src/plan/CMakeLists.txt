@@ -3,6 +3,7 @@
 # named methods of the paper's tables.
 # Acting (aos_eval, the Python module) links this, never aos_train.
 add_library(aos_plan STATIC
+  frontier_policy.cpp
   methods.cpp
   planner_encoder.cpp
   planner_model.cpp

@@ -8,6 +8,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "src/plan/frontier_policy.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 
@@ -60,6 +61,15 @@ std::vector<Method> make_methods() {
                                  std::string("lambda/lambda_") + lambda + ".bin",
                                  std::string("configs/lambda/planner_lambda_") + lambda + ".yaml"));
   }
+  // The paper's competitors (docs/baselines.md), models in models/baselines/.
+  all.push_back(plain_method("frontier", "frontier exploration",
+                             "classical frontier exploration on an occupancy map from depth and pose (no learning in "
+                             "the policy), approaching what the learned detector reports; the learned stop",
+                             "frontier"));
+  all.push_back(planner_method("nav", "Nav",
+                               "the Nav baseline [26]: CSASR's network and training with a navigation reward "
+                               "(reaching a view of the target) instead of the active search reward",
+                               "baselines/nav.bin", "configs/baselines/nav.yaml"));
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
   alias.description = "the paper's lambda: the same row as csasr";
@@ -143,7 +153,8 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
 
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
   const bool learned_policy = options->policy == "learned";
-  if (options->detector != "learned" && options->stop != "learned" && !learned_policy) return;
+  const bool frontier = options->policy == "frontier";
+  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier) return;
   const std::string detector_path = files.detector_model.string();
   auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
   const std::string detector_hash = file_hash(files.detector_model);
@@ -152,6 +163,17 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
   };
+  if (frontier) {
+    // The frontier policy approaches the learned detector's reports: one frame analysis.
+    options->make_policy = [model] { return std::make_unique<FrontierPolicy>(std::make_shared<detect::ObjectDetector>(model)); };
+    options->make_learned = [model] {
+      auto shared = std::make_shared<detect::ObjectDetector>(model);
+      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
+                                   std::make_unique<FrontierPolicy>(shared)};
+    };
+    return;
+  }
   if (!learned_policy) return;
 
   const std::string planner_path = files.planner_model.string();

@@ -1,0 +1,133 @@
+// The frontier-exploration baseline (src/plan/frontier_policy.h): its map agrees with the
+// room's true geometry, it maps a room faster than random actions, it seldom
+// walks into an obstacle (and learns from a bump), it is deterministic, and with the learned
+// detector and stop it finds more targets than random actions on the same episodes.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/evaluation.h"
+#include "src/benchmark/sample.h"
+#include "src/common/error.h"
+#include "src/detect/detector.h"
+#include "src/detect/detector_model.h"
+#include "src/plan/frontier_policy.h"
+#include "src/plan/methods.h"
+
+namespace aos::plan {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::shared_ptr<const detect::DetectorModel> shipped_detector() {
+  static const auto model = std::make_shared<const detect::DetectorModel>(
+      detect::read_detector_model(fs::path(AOS_SOURCE_DIR) / "models" / "detector.json"));
+  return model;
+}
+
+benchmark::Sample sample(int split, int index) {
+  const benchmark::BenchmarkConfig config;
+  return benchmark::make_sample(config, config.splits[static_cast<size_t>(split)], index);
+}
+
+int known_cells(const FrontierPolicy& p) {
+  int n = 0;
+  for (const std::uint8_t c : p.map()) n += c != FrontierPolicy::kUnknown;
+  return n;
+}
+
+// Steps `policy` (or random actions when null) for `steps` steps from the sample's start;
+// returns the map of a frontier policy that watched every frame.
+struct Walk {
+  int known = 0, occupied = 0, occupied_near_obstacles = 0, refused = 0;
+  std::vector<sim::Action> actions;
+};
+Walk walk(const benchmark::Sample& s, bool frontier, int steps) {
+  sim::Env env;
+  sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  FrontierPolicy policy(std::make_shared<detect::ObjectDetector>(shipped_detector()));
+  policy.begin_episode(s.id, 7);
+  Random rng(11);
+  Walk w;
+
+  for (int t = 1; t <= steps; ++t) {
+    const sim::Action chosen = policy.act(o, s.target, t);  // integrates the frame
+    const sim::Action a = frontier ? chosen : static_cast<sim::Action>(rng.index(6));
+    const sim::StepResult r = env.step(a);
+    w.refused += !r.success;
+    if (std::getenv("AOS_DEBUG_FRONTIER")) {
+      std::printf("%s t%d %s %s pose %.2f %.2f %.0f %d\n", s.id.c_str(), t, std::string(sim::action_name(a)).c_str(),
+                  r.success ? "ok" : "REFUSED", o.pose.x, o.pose.z, o.pose.yaw_deg, o.pose.horizon_deg);
+    }
+    w.actions.push_back(a);
+    o = r.observation;
+
+  }
+  const geometry::FreeSpace& truth = sim::EnvGroundTruth::free_space(env);
+  for (int cz = 0; cz < 256; ++cz) {
+    for (int cx = 0; cx < 256; ++cx) {
+      const std::uint8_t c = policy.map()[static_cast<size_t>(cz) * 256 + cx];
+      if (c != FrontierPolicy::kOccupied) continue;
+      ++w.occupied;
+      // Occupied cells are at an obstacle: an agent's disc (0.2 m) there is not free.
+      const Eigen::Vector2d centre = policy.cell_centre({cx, cz});
+      EXPECT_EQ(policy.cell_of(centre.x(), centre.y()), Eigen::Vector2i(cx, cz));
+      w.occupied_near_obstacles += !truth.is_free(centre);
+    }
+  }
+  w.known = known_cells(policy);
+  return w;
+}
+
+TEST(FrontierPolicyTest, TheMapMatchesTheRoomAndFrontiersMapItFasterThanRandomActions) {
+  int frontier_known = 0, random_known = 0;
+  for (int index = 0; index < 4; ++index) {
+    const benchmark::Sample s = sample(1, index);  // val
+    const Walk f = walk(s, true, 25);
+    SCOPED_TRACE(s.id);
+    ASSERT_GT(f.occupied, 50);
+    EXPECT_GE(f.occupied_near_obstacles, 0.97 * f.occupied) << f.occupied_near_obstacles << " of " << f.occupied;
+    // The plan never walks into what the map holds as an obstacle; the map does not see
+    // everything (low objects below the view), so a few refusals remain possible.
+    EXPECT_LE(f.refused, 3);
+    // In 10 steps the frontiers have mapped more of the room than random actions (after
+    // 25 both have seen most of a room of ~40 m^2, 4,000 cells; measured 1.39x in all).
+    frontier_known += walk(s, true, 10).known, random_known += walk(s, false, 10).known;
+  }
+  EXPECT_GT(frontier_known, 1.2 * random_known) << frontier_known << " against " << random_known;
+}
+
+TEST(FrontierPolicyTest, EpisodesAreDeterministic) {
+  const benchmark::Sample s = sample(1, 5);
+  EXPECT_EQ(walk(s, true, 20).actions, walk(s, true, 20).actions);
+}
+
+// With the learned detector and stop (aos_eval --method frontier): more successes at T = 30
+// than random actions on the same 40 val episodes.
+TEST(FrontierPolicyTest, FindsMoreTargetsThanRandomActions) {
+  std::vector<benchmark::Sample> val;
+  for (int i = 0; i < 40; ++i) val.push_back(sample(1, i));
+  auto successes = [&](const std::string& method) {
+    benchmark::EvaluationOptions options;
+    apply_method(find_method(method), &options);
+    attach_learned_agent(method_files(find_method(method), fs::path(AOS_SOURCE_DIR) / "models"), &options);
+    int n = 0;
+    for (const benchmark::EpisodeRecord& r : benchmark::run_samples(val, options)) n += benchmark::evaluate(r, 30).success;
+    return n;
+  };
+  const int frontier = successes("frontier"), random = successes("ra");
+  EXPECT_GT(frontier, random + 4) << frontier << " against " << random;
+}
+
+TEST(FrontierPolicyTest, NeedsTheLearnedDetector) {
+  benchmark::EvaluationOptions options;
+  options.policy = "frontier";
+  options.stop = "gt";
+  EXPECT_THROW(benchmark::check_evaluation_options(options), InputError);
+}
+
+}  // namespace
+}  // namespace aos::plan
