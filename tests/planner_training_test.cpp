@@ -177,6 +177,10 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
   const std::string detector_hash = plan::file_hash(root / "models" / "detector.json");
   int checked_models = 0;
   for (const plan::Method& method : plan::methods()) {
+    if (method.policy == "dnn-rl") {  // a config of its own (DnnRlConfig), checked in its own test
+      EXPECT_EQ(method.config, "configs/baselines/dnn_rl.yaml");
+      continue;
+    }
     if (method.policy != "learned") {
       EXPECT_TRUE(method.planner_model.empty() && method.config.empty()) << method.name;
       continue;

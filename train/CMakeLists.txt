@@ -3,6 +3,7 @@
 # only). The planner at inference is aos_plan (src/plan/).
 add_library(aos_train STATIC
   a2c.cpp
+  baselines/dnn_rl_training.cpp
   detector_config.cpp
   detector_evaluation.cpp
   detector_range.cpp

@@ -50,6 +50,8 @@ class SearchEnvironment {
   double current_iou() const { return iou_; }
   /// reward.goal navigation: the current view reaches the target (RewardGoal::kNavigation).
   bool target_reached() const { return reached_; }
+  /// The learned controller's predicted IoU of the current detection (0 without one).
+  float detection_confidence() const { return detection_ ? detection_->confidence : 0.0f; }
   /// The learned controller would stop at the current frame (predicted IoU > success_iou).
   bool controller_stops() const;
   /// The current frame would end the episode by the configured rule (reward.end_on; with

@@ -18,6 +18,10 @@ add_executable(aos_fit_detector aos_fit_detector.cpp)
 target_link_libraries(aos_fit_detector PRIVATE aos_train CLI11::CLI11 aos_warnings)
 set_target_properties(aos_fit_detector PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(aos_train_baseline aos_train_baseline.cpp)
+target_link_libraries(aos_train_baseline PRIVATE aos_train CLI11::CLI11 aos_warnings)
+set_target_properties(aos_train_baseline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 add_executable(aos_train_planner aos_train_planner.cpp)
 target_link_libraries(aos_train_planner PRIVATE aos_train CLI11::CLI11 aos_warnings)
 set_target_properties(aos_train_planner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

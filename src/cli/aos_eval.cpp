@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
                                             "--planner-model", "--planner-actions", "--planner-temperature"};
   app.add_option("--policy", options.policy,
                  "none (ND: start view only), random, oracle (diagnostic), learned (the trained planner) or frontier "
-                 "(frontier exploration, needs --detector learned)");
+                 "(frontier exploration) or dnn-rl (next-best-view); the last two need --detector learned");
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
   app.add_option("--stop", options.stop,
                  "gt (oracle diagnostic), learned (needs --detector learned) or policy (the planner's stop action)");

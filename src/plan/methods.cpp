@@ -8,6 +8,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "src/plan/dnn_rl_policy.h"
 #include "src/plan/frontier_policy.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
@@ -70,6 +71,12 @@ std::vector<Method> make_methods() {
                                "the Nav baseline [26]: CSASR's network and training with a navigation reward "
                                "(reaching a view of the target) instead of the active search reward",
                                "baselines/nav.bin", "configs/baselines/nav.yaml"));
+  Method dnn_rl = plain_method("dnn-rl", "DNN-RL",
+                                "the DNN-RL baseline [2]: next-best-view selection, a network scoring each action by "
+                                "the detector-confidence gain of a rendered look-ahead, greedy at test time",
+                                "dnn-rl");
+  dnn_rl.planner_model = "baselines/dnn_rl.bin", dnn_rl.config = "configs/baselines/dnn_rl.yaml";
+  all.push_back(dnn_rl);
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
   alias.description = "the paper's lambda: the same row as csasr";
@@ -153,8 +160,8 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
 
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
   const bool learned_policy = options->policy == "learned";
-  const bool frontier = options->policy == "frontier";
-  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier) return;
+  const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl";
+  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl) return;
   const std::string detector_path = files.detector_model.string();
   auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
   const std::string detector_hash = file_hash(files.detector_model);
@@ -171,6 +178,25 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
       detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
       return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
                                    std::make_unique<FrontierPolicy>(shared)};
+    };
+    return;
+  }
+  if (dnn_rl) {
+    const std::string path = files.planner_model.string();
+    auto scorer = std::make_shared<const NbvModel>(load_nbv_model(files.planner_model));
+    if (scorer->detector_model_hash != detector_hash) {
+      throw InputError(path + ": field 'detector_model_hash': " + scorer->detector_model_hash + ", but " +
+                       detector_path + " hashes to " + detector_hash + " (its labels came from the detector it names)");
+    }
+    options->model_files.push_back({"dnn-rl", path, file_hash(files.planner_model)});
+    options->make_policy = [scorer, model] {
+      return std::make_unique<DnnRlPolicy>(scorer, std::make_shared<detect::ObjectDetector>(model));
+    };
+    options->make_learned = [scorer, model] {
+      auto shared = std::make_shared<detect::ObjectDetector>(model);
+      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
+                                   std::make_unique<DnnRlPolicy>(scorer, shared)};
     };
     return;
   }

@@ -49,6 +49,7 @@ std::string_view float_array_file_kind(std::string_view magic) {
   static constexpr std::pair<std::string_view, std::string_view> kKinds[] = {
       {"AOSPLNR1", "planner model"},
       {"AOSPCKP1", "planner checkpoint"},
+      {"AOSNBV01", "DNN-RL next-best-view model"},
   };
   for (const auto& [m, kind] : kKinds) {
     if (m == magic) return kind;

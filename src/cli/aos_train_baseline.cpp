@@ -1,0 +1,71 @@
+// aos_train_baseline: train one of the paper's competitors that is not an A2C planner
+// (docs/baselines.md). Today: --method dnn-rl (next-best-view labels from rendered
+// look-aheads on train rooms, then the scorer's fit). The A2C baselines (nav) train with
+// aos_train_planner and their own config.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/sample.h"
+#include "src/common/error.h"
+#include "src/detect/detector_model.h"
+#include "src/plan/planner_model.h"
+#include "train/baselines/dnn_rl_training.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"aos_train_baseline: train a competitor of the paper's Table 2 (docs/baselines.md)."};
+  std::string method, benchmark_dir, config_path, detector_path = "models/detector.json", out;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--method", method, "The baseline: dnn-rl")->required();
+  app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark (its train split)")->required();
+  app.add_option("--config", config_path, "Training config (default configs/baselines/<method>.yaml)");
+  app.add_option("--detector-model", detector_path, "The learned detector (default models/detector.json)");
+  app.add_option("--out", out, "Model file to write (default models/baselines/<method>.bin)");
+  app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (method != "dnn-rl") throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl)");
+    if (config_path.empty()) config_path = "configs/baselines/dnn_rl.yaml";
+    if (out.empty()) out = "models/baselines/dnn_rl.bin";
+    const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
+    auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
+    const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
+    std::vector<aos::benchmark::Sample> train;
+    for (const auto& s : aos::benchmark::read_samples(samples_path)) {
+      if (s.split == "train") train.push_back(s);
+    }
+    if (train.empty()) throw aos::InputError(samples_path.string() + ": no samples in split 'train'");
+    const std::string config_hash = aos::benchmark::hash_hex(config.canonical());
+    std::printf("dnn-rl: config %s (hash %s), detector %s, %zu train samples, %d threads\n", config_path.c_str(),
+                config_hash.c_str(), detector_path.c_str(), train.size(), threads);
+    std::fflush(stdout);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto samples = aos::train::label_next_best_views(config, detector, train, threads);
+    const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s)\n", samples.size(), config.episodes,
+                label_s, samples.size() / label_s);
+    std::fflush(stdout);
+    aos::plan::NbvModel model = aos::train::fit_next_best_view(config, samples, [](const std::string& line) {
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+    });
+    model.config_hash = config_hash;
+    model.detector_model_hash = aos::plan::file_hash(detector_path);
+    if (std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+    aos::plan::save_nbv_model(out, model);
+    std::printf("dnn-rl: wrote %s (%zu parameters, %.0f s in all)\n", out.c_str(), model.parameters.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return 0;
+  } catch (const aos::InputError& e) {
+    std::cerr << "aos_train_baseline: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "aos_train_baseline: " << e.what() << "\n";
+    return 1;
+  }
+}
