@@ -129,6 +129,29 @@ def within(r, ref, T=30):
     return b["R_ci"][0] <= a["R"] <= b["R_ci"][1] and a["R_ci"][0] <= b["R"] <= a["R_ci"][1]
 
 
+def table2_note(out, reports):
+    """CSASR against each competitor that has a report, at T = 10 and 30 (docs/baselines.md)."""
+    csasr = reports.get("csasr")
+    rivals = [(name, row) for name, row in TABLE2 + TABLE2_BEYOND
+              if name not in ("csasr", "nd", "bc", "oracle") and reports.get(name)]
+    if not csasr or not rivals:
+        return
+    parts = []
+    for name, row in rivals:
+        gaps = []
+        for T in (10, 30):
+            ours, theirs = reports.cell("csasr", T, "all", "R"), reports.cell(name, T, "all", "R")
+            lo, hi = csasr["metrics"][str(T)]["all"]["R_ci"]
+            where = "inside" if lo <= theirs <= hi else "outside"
+            gaps.append(f"{ours - theirs:+.2f} at R@{T} ({where} CSASR's interval)")
+        parts.append(f"{row}: " + ", ".join(gaps))
+    text = "CSASR minus each competitor, same detector, stop and episodes: " + "; ".join(parts) + "."
+    missing = [row for name, row in TABLE2 if not reports.get(name)]
+    if missing:
+        text += " Not re-implemented yet: " + ", ".join(missing) + "."
+    out.append(text + " What each keeps of its paper: docs/baselines.md.\n")
+
+
 def table3_note(out, reports):
     csasr = reports.get("csasr")
     rows = [(name, row) for name, row in TABLE3 if name != "csasr" and reports.get(name)]
@@ -261,6 +284,7 @@ def main():
     table1(out, reports, paper)
     out.append("## Table 2: R, MIoU and MEL at T = 10, 20, 30\n")
     budget_table(out, reports, paper, "table2", TABLE2, TABLE2_BEYOND)
+    table2_note(out, reports)
     out.append("## Table 3: the step cost weight lambda\n")
     budget_table(out, reports, paper, "table3", TABLE3)
     table3_note(out, reports)

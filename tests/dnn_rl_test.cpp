@@ -189,5 +189,17 @@ TEST(DnnRlTest, BadConfigKeysAndValuesNameTheKey) {
   EXPECT_EQ(shipped.canonical(), DnnRlConfig{}.canonical());  // the file states the defaults
 }
 
+// The shipped model (when present) carries its config's hash and the shipped detector's.
+TEST(DnnRlTest, TheShippedModelCarriesItsConfigsAndDetectorsHashes) {
+  const fs::path root(AOS_SOURCE_DIR);
+  const fs::path path = root / "models" / "baselines" / "dnn_rl.bin";
+  if (!fs::exists(path)) GTEST_SKIP() << path << " is not shipped";
+  const plan::NbvModel m = plan::load_nbv_model(path);
+  EXPECT_EQ(m.config_hash,
+            benchmark::hash_hex(load_dnn_rl_config(root / "configs" / "baselines" / "dnn_rl.yaml").canonical()));
+  EXPECT_EQ(m.detector_model_hash, plan::file_hash(root / "models" / "detector.json"));
+  EXPECT_GT(m.states, 10000);
+}
+
 }  // namespace
 }  // namespace aos::train

@@ -1,5 +1,7 @@
 #include "src/plan/dnn_rl_policy.h"
 
+#include <cmath>
+
 #include "src/common/error.h"
 #include "src/plan/planner_model.h"
 
@@ -96,6 +98,9 @@ NbvModel load_nbv_model(const std::filesystem::path& path) {
   if (static_cast<int>(m.parameters.size()) != needed) {
     throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
                      " values, the network's shape needs " + std::to_string(needed));
+  }
+  for (const float v : m.parameters) {
+    if (!std::isfinite(v)) throw InputError(source + ": array 'parameters' holds a non-finite value");
   }
   return m;
 }

@@ -106,6 +106,7 @@ Observation Env::current_observation() const {
 }
 
 const Scene& EnvGroundTruth::scene(const Env& env) { return *env.scene_; }
+std::shared_ptr<const Scene> EnvGroundTruth::shared_scene(const Env& env) { return env.scene_; }
 const geometry::FreeSpace& EnvGroundTruth::free_space(const Env& env) { return *env.free_space_; }
 std::span<const std::uint16_t> EnvGroundTruth::instance_image(const Env& env) { return env.frame_.instance; }
 const SceneObject& EnvGroundTruth::target(const Env& env) { return env.scene_->object(env.scene_->target_instance); }

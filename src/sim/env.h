@@ -94,6 +94,9 @@ class Env {
 class EnvGroundTruth {
  public:
   static const Scene& scene(const Env& env);
+  /// The scene, shared: for what must outlive the environment's next reset (a renderer of
+  /// its mesh).
+  static std::shared_ptr<const Scene> shared_scene(const Env& env);
   static const geometry::FreeSpace& free_space(const Env& env);
   /// Instance ids of the last rendered frame (same layout as Observation::depth).
   static std::span<const std::uint16_t> instance_image(const Env& env);

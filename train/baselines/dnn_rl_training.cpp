@@ -87,10 +87,12 @@ NbvLookAhead::NbvLookAhead(std::shared_ptr<const detect::DetectorModel> model) :
 NbvLookAhead::~NbvLookAhead() = default;
 
 std::optional<float> NbvLookAhead::confidence_after(const sim::Env& env, sim::Action action, sim::Category target) {
-  const sim::Scene& scene = sim::EnvGroundTruth::scene(env);
-  if (scene_ != &scene) {
-    renderer_ = std::make_unique<sim::Renderer>(scene.mesh, env.options().camera);
-    scene_ = &scene;
+  // The renderer keeps a reference to the mesh: hold the scene it belongs to, so that a
+  // new scene at the freed one's address is not mistaken for it.
+  if (scene_ != sim::EnvGroundTruth::shared_scene(env)) {
+    renderer_.reset();
+    scene_ = sim::EnvGroundTruth::shared_scene(env);
+    renderer_ = std::make_unique<sim::Renderer>(scene_->mesh, env.options().camera);
   }
   const sim::ActionOutcome out =
       sim::apply_action(env.pose(), action, sim::EnvGroundTruth::free_space(env), env.options().agent);

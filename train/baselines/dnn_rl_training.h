@@ -63,7 +63,7 @@ class NbvLookAhead {
 
  private:
   detect::ObjectDetector detector_;
-  const sim::Scene* scene_ = nullptr;
+  std::shared_ptr<const sim::Scene> scene_;
   std::unique_ptr<sim::Renderer> renderer_;
   sim::Frame frame_;
 };
