@@ -35,7 +35,13 @@ from results_io import fail, load_json  # noqa: E402
 LAMBDAS = [("asr", 0.0), ("lambda-1e-4", 1e-4), ("csasr", 1e-3), ("lambda-1e-2", 1e-2), ("lambda-1e-1", 1e-1)]
 STYLE = {"csasr": ("black", "-", 2.5), "oracle": ("tab:green", "--", 1.5), "ra": ("tab:red", "-", 1.5),
          "nd": ("tab:gray", ":", 1.5), "gt-csasr": ("tab:green", ":", 1.5), "nc-csasr": ("tab:blue", "-", 1.5),
-         "asr": ("tab:orange", "-", 1.5), "bc": ("tab:brown", "-.", 1.5)}
+         "asr": ("tab:orange", "-", 1.5), "bc": ("tab:brown", "-.", 1.5),
+         # The competitors (docs/baselines.md): dashed, colours no row of ours uses.
+         "frontier": ("tab:purple", "--", 1.5), "nav": ("tab:cyan", "--", 1.5), "dnn-rl": ("tab:olive", "--", 1.5),
+         "dqn": ("tab:pink", "--", 1.5), "td-rl": ("gold", "--", 1.5), "cmp": ("navy", "--", 1.5)}
+# The lambda sweep's rows: thin, shades of grey-blue, so that the competitors stand out.
+for _name, _colour in (("lambda-1e-4", "#9ecae1"), ("lambda-1e-2", "#6baed6"), ("lambda-1e-1", "#3182bd")):
+    STYLE[_name] = (_colour, "-", 1.0)
 
 
 
