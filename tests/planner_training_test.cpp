@@ -177,8 +177,8 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
   const std::string detector_hash = plan::file_hash(root / "models" / "detector.json");
   int checked_models = 0;
   for (const plan::Method& method : plan::methods()) {
-    if (method.policy == "dnn-rl") {  // a config of its own (DnnRlConfig), checked in its own test
-      EXPECT_EQ(method.config, "configs/baselines/dnn_rl.yaml");
+    if (method.policy == "dnn-rl" || method.policy == "dqn") {  // configs of their own, checked in their tests
+      EXPECT_EQ(method.config, "configs/baselines/" + std::string(method.policy == "dqn" ? "dqn" : "dnn_rl") + ".yaml");
       continue;
     }
     if (method.policy != "learned") {

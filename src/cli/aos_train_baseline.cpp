@@ -1,7 +1,7 @@
 // aos_train_baseline: train one of the paper's competitors that is not an A2C planner
-// (docs/baselines.md). Today: --method dnn-rl (next-best-view labels from rendered
-// look-aheads on train rooms, then the scorer's fit). The A2C baselines (nav) train with
-// aos_train_planner and their own config.
+// (docs/baselines.md): --method dnn-rl (next-best-view labels from rendered look-aheads on
+// train rooms, then the scorer's fit) or dqn (Q-learning with replay; --resume from its
+// checkpoint). The A2C baselines (nav) train with aos_train_planner and their own config.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -16,12 +16,15 @@
 #include "src/detect/detector_model.h"
 #include "src/plan/planner_model.h"
 #include "train/baselines/dnn_rl_training.h"
+#include "train/baselines/dqn_training.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"aos_train_baseline: train a competitor of the paper's Table 2 (docs/baselines.md)."};
   std::string method, benchmark_dir, config_path, detector_path = "models/detector.json", out;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--method", method, "The baseline: dnn-rl")->required();
+  bool resume = false;
+  app.add_option("--method", method, "The baseline: dnn-rl or dqn")->required();
+  app.add_flag("--resume", resume, "dqn: continue from <out>.ckpt");
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark (its train split)")->required();
   app.add_option("--config", config_path, "Training config (default configs/baselines/<method>.yaml)");
   app.add_option("--detector-model", detector_path, "The learned detector (default models/detector.json)");
@@ -29,10 +32,14 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
-    if (method != "dnn-rl") throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl)");
-    if (config_path.empty()) config_path = "configs/baselines/dnn_rl.yaml";
-    if (out.empty()) out = "models/baselines/dnn_rl.bin";
-    const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
+    if (method != "dnn-rl" && method != "dqn") {
+      throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl, dqn)");
+    }
+    if (resume && method != "dqn") throw aos::InputError("--resume: applies to --method dqn only (dnn-rl takes minutes)");
+    const std::string stem = method == "dqn" ? "dqn" : "dnn_rl";
+    if (config_path.empty()) config_path = "configs/baselines/" + stem + ".yaml";
+    if (out.empty()) out = "models/baselines/" + stem + ".bin";
+    if (std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
     auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
     const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
     std::vector<aos::benchmark::Sample> train;
@@ -40,6 +47,30 @@ int main(int argc, char** argv) {
       if (s.split == "train") train.push_back(s);
     }
     if (train.empty()) throw aos::InputError(samples_path.string() + ": no samples in split 'train'");
+    if (method == "dqn") {
+      const aos::train::DqnConfig config = aos::train::load_dqn_config(config_path);
+      aos::train::DqnTrainingOptions options;
+      options.threads = threads;
+      options.checkpoint = out + ".ckpt";
+      options.resume = resume;
+      options.config_hash = aos::benchmark::hash_hex(config.canonical());
+      options.detector_model_hash = aos::plan::file_hash(detector_path);
+      options.log = [](const std::string& line) {
+        std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+      };
+      std::printf("dqn: config %s (hash %s), detector %s, %zu train samples, %d threads%s\n", config_path.c_str(),
+                  options.config_hash.c_str(), detector_path.c_str(), train.size(), threads, resume ? ", resuming" : "");
+      std::fflush(stdout);
+      const auto t0 = std::chrono::steady_clock::now();
+      const aos::plan::DqnModel model = aos::train::train_dqn(config, detector, train, options);
+      aos::plan::save_dqn_model(out, model);
+      std::printf("dqn: wrote %s (%zu parameters, %lld env steps, %.0f s)\n", out.c_str(), model.parameters.size(),
+                  static_cast<long long>(model.env_steps),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      return 0;
+    }
+    const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
     const std::string config_hash = aos::benchmark::hash_hex(config.canonical());
     std::printf("dnn-rl: config %s (hash %s), detector %s, %zu train samples, %d threads\n", config_path.c_str(),
                 config_hash.c_str(), detector_path.c_str(), train.size(), threads);
@@ -56,7 +87,6 @@ int main(int argc, char** argv) {
     });
     model.config_hash = config_hash;
     model.detector_model_hash = aos::plan::file_hash(detector_path);
-    if (std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
     aos::plan::save_nbv_model(out, model);
     std::printf("dnn-rl: wrote %s (%zu parameters, %.0f s in all)\n", out.c_str(), model.parameters.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -4,6 +4,7 @@
 # Acting (aos_eval, the Python module) links this, never aos_train.
 add_library(aos_plan STATIC
   dnn_rl_policy.cpp
+  dqn_policy.cpp
   frontier_policy.cpp
   methods.cpp
   planner_encoder.cpp

@@ -9,6 +9,7 @@
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
 #include "src/plan/dnn_rl_policy.h"
+#include "src/plan/dqn_policy.h"
 #include "src/plan/frontier_policy.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
@@ -77,6 +78,12 @@ std::vector<Method> make_methods() {
                                 "dnn-rl");
   dnn_rl.planner_model = "baselines/dnn_rl.bin", dnn_rl.config = "configs/baselines/dnn_rl.yaml";
   all.push_back(dnn_rl);
+  Method dqn = plain_method("dqn", "DQN",
+                            "the DQN baseline [4]: a Q-network over stacked frames' features, Q-learning with replay "
+                            "and a target network on the sign of the IoU's change; epsilon 0.05 at test",
+                            "dqn");
+  dqn.planner_model = "baselines/dqn.bin", dqn.config = "configs/baselines/dqn.yaml";
+  all.push_back(dqn);
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
   alias.description = "the paper's lambda: the same row as csasr";
@@ -160,8 +167,11 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
 
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
   const bool learned_policy = options->policy == "learned";
-  const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl";
-  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl) return;
+  const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl",
+             dqn = options->policy == "dqn";
+  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl && !dqn) {
+    return;
+  }
   const std::string detector_path = files.detector_model.string();
   auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
   const std::string detector_hash = file_hash(files.detector_model);
@@ -197,6 +207,22 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
       detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
       return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
                                    std::make_unique<DnnRlPolicy>(scorer, shared)};
+    };
+    return;
+  }
+  if (dqn) {
+    const std::string path = files.planner_model.string();
+    auto q = std::make_shared<const DqnModel>(load_dqn_model(files.planner_model));
+    if (q->detector_model_hash != detector_hash) {
+      throw InputError(path + ": field 'detector_model_hash': " + q->detector_model_hash + ", but " + detector_path +
+                       " hashes to " + detector_hash + " (its features came from the detector it names)");
+    }
+    options->model_files.push_back({"dqn", path, file_hash(files.planner_model)});
+    options->make_policy = [q, model] { return std::make_unique<DqnPolicy>(q, std::make_shared<detect::ObjectDetector>(model)); };
+    options->make_learned = [q, model] {
+      auto shared = std::make_shared<detect::ObjectDetector>(model);
+      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), std::make_unique<DqnPolicy>(q, shared)};
     };
     return;
   }

@@ -50,6 +50,8 @@ std::string_view float_array_file_kind(std::string_view magic) {
       {"AOSPLNR1", "planner model"},
       {"AOSPCKP1", "planner checkpoint"},
       {"AOSNBV01", "DNN-RL next-best-view model"},
+      {"AOSDQN01", "DQN model"},
+      {"AOSDQCK1", "DQN checkpoint"},
   };
   for (const auto& [m, kind] : kKinds) {
     if (m == magic) return kind;

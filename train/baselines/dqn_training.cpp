@@ -1,0 +1,338 @@
+#include "train/baselines/dqn_training.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/common/text_file.h"
+#include "src/plan/planner_model.h"
+#include "train/config_reader.h"
+#include "train/parallel.h"
+#include "train/search_environment.h"
+
+namespace aos::train {
+
+std::string DqnConfig::canonical() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "dqn seed=" << seed << " stack=" << stack << " hidden=" << hidden << " envs=" << envs
+    << " steps_per_iteration=" << steps_per_iteration << " env_steps=" << env_steps << " replay=" << replay
+    << " warmup=" << warmup << " updates_per_iteration=" << updates_per_iteration << " batch=" << batch
+    << " gamma=" << gamma << " epsilon=" << epsilon_start << "," << epsilon_end << "," << epsilon_decay
+    << " target_every=" << target_every << " success_reward=" << success_reward << " timeout_reward=" << timeout_reward
+    << " timeout_at=" << timeout_at << " test_epsilon=" << test_epsilon << " optimizer " << optimizer.method << " "
+    << optimizer.learning_rate << " " << optimizer.beta1 << " " << optimizer.beta2 << " " << optimizer.epsilon << " "
+    << optimizer.max_gradient_norm << "\n";
+  return s.str();
+}
+
+DqnConfig load_dqn_config(const std::filesystem::path& path) { return parse_dqn_config(read_text_file(path), path.string()); }
+
+DqnConfig parse_dqn_config(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  DqnConfig c;
+  const ConfigReader r(source);
+  if (root.IsNull()) return c;
+  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
+  auto integer = [&](int& out, int lo, int hi) {
+    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); });
+  };
+  auto real = [&](double& out, double lo, double hi) {
+    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); });
+  };
+  auto big = [&](std::int64_t& out, long long lo, long long hi) {
+    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) {
+      const long long v = r.get<long long>(n, k);
+      if (v < lo || v > hi) r.fail(k, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+      out = v;
+    });
+  };
+  r.map(root, "", {
+      {"method", [&](const YAML::Node& n, const std::string& k) {
+         const std::string m = r.get<std::string>(n, k);
+         if (m != "dqn") r.fail(k, "expected dqn, got '" + m + "'");
+       }},
+      {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
+      {"network", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"stack", integer(c.stack, 1, 64)}, {"hidden", integer(c.hidden, 1, 4096)}});
+       }},
+      {"reward", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"success", real(c.success_reward, -100.0, 100.0)},
+                      {"timeout", real(c.timeout_reward, -100.0, 100.0)},
+                      {"timeout_at", integer(c.timeout_at, 1, 10000)}});
+       }},
+      {"dqn", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"envs", integer(c.envs, 1, 4096)},
+                      {"steps_per_iteration", integer(c.steps_per_iteration, 1, 10000)},
+                      {"env_steps", big(c.env_steps, 1, 100'000'000'000LL)},
+                      {"replay", integer(c.replay, 1, 100'000'000)},
+                      {"warmup", integer(c.warmup, 0, 100'000'000)},
+                      {"updates_per_iteration", integer(c.updates_per_iteration, 0, 100000)},
+                      {"batch", integer(c.batch, 1, 4096)},
+                      {"gamma", real(c.gamma, 0.0, 1.0)},
+                      {"epsilon_start", real(c.epsilon_start, 0.0, 1.0)},
+                      {"epsilon_end", real(c.epsilon_end, 0.0, 1.0)},
+                      {"epsilon_decay", real(c.epsilon_decay, 0.0, 1.0)},
+                      {"target_every", integer(c.target_every, 1, 100'000'000)},
+                      {"test_epsilon", real(c.test_epsilon, 0.0, 1.0)},
+                      {"checkpoint_every", big(c.checkpoint_every, 1, 100'000'000'000LL)},
+                      {"optimizer", [&](const YAML::Node& v, const std::string& kk) {
+                         r.map(v, kk, {{"method", [&](const YAML::Node& m, const std::string& km) {
+                                          c.optimizer.method = r.get<std::string>(m, km);
+                                          if (c.optimizer.method != "adam" && c.optimizer.method != "rmsprop") {
+                                            r.fail(km, "expected adam or rmsprop, got '" + c.optimizer.method + "'");
+                                          }
+                                        }},
+                                       {"learning_rate", real(c.optimizer.learning_rate, 1e-9, 1.0)},
+                                       {"beta1", real(c.optimizer.beta1, 0.0, 0.999999)},
+                                       {"beta2", real(c.optimizer.beta2, 0.0, 0.999999)},
+                                       {"epsilon", real(c.optimizer.epsilon, 1e-12, 1.0)},
+                                       {"max_gradient_norm", real(c.optimizer.max_gradient_norm, 0.0, 1e6)}});
+                       }}});
+       }},
+  });
+  if (c.warmup > c.replay) r.fail("dqn.warmup", "must be at most dqn.replay (" + std::to_string(c.replay) + ")");
+  return c;
+}
+
+float dqn_reward(const DqnConfig& config, double iou_before, double iou_after, bool success, bool timed_out) {
+  float r = iou_after > iou_before ? 1.0f : iou_after < iou_before ? -1.0f : 0.0f;
+  if (success) r += static_cast<float>(config.success_reward);
+  if (timed_out) r += static_cast<float>(config.timeout_reward);
+  return r;
+}
+
+namespace {
+
+struct Transition {
+  Eigen::VectorXf state, next;
+  int action = 0;
+  float reward = 0.0f;
+  bool terminal = false, success = false;
+};
+
+struct Slot {
+  std::unique_ptr<SearchEnvironment> env;
+  plan::FrameStack frames{3};
+  Random episode_rng{0}, action_rng{0};
+  int target_index = 0;
+  bool fresh = true;  // the next step begins an episode
+};
+
+constexpr char kCheckpointMagic[] = "AOSDQCK1";
+
+}  // namespace
+
+plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
+                         const std::vector<benchmark::Sample>& train, const DqnTrainingOptions& options) {
+  const plan::NbvShape shape = plan::dqn_shape(config.stack, config.hidden);
+  const EpisodeSampler sampler(train);
+  plan::NbvNetwork<float> learner(shape, config.batch), target_net(shape, config.batch);
+  const int n_params = learner.parameter_count();
+  std::vector<float> params(static_cast<size_t>(n_params), 0.0f), target(static_cast<size_t>(n_params)),
+      grad(static_cast<size_t>(n_params));
+  Optimizer optimizer(config.optimizer, n_params);
+  Random init(mix_seed(config.seed, 0x1417));
+  const int in = shape.inputs(), h = shape.hidden, A = shape.actions;
+  for (int i = 0; i < h * in; ++i) params[static_cast<size_t>(i)] = static_cast<float>(init.uniform(-1, 1) * std::sqrt(6.0 / (in + h)));
+  for (int i = 0; i < A * h; ++i) {
+    params[static_cast<size_t>(h * in + h + i)] = static_cast<float>(init.uniform(-1, 1) * std::sqrt(6.0 / (h + A)));
+  }
+  std::int64_t env_steps = 0, updates = 0;
+  Random sample_rng(mix_seed(config.seed, 0x5A3));
+  if (options.resume) {
+    const plan::FloatArrayFile f = plan::read_float_array_file(options.checkpoint, kCheckpointMagic);
+    const std::string source = options.checkpoint.string();
+    if (f.header.value("config_hash", std::string()) != options.config_hash) {
+      throw InputError(source + ": field 'config_hash': " + f.header.value("config_hash", std::string()) +
+                       ", but the config hashes to " + options.config_hash);
+    }
+    if (f.header.value("detector_model_hash", std::string()) != options.detector_model_hash) {
+      throw InputError(source + ": field 'detector_model_hash': another detector than the one given");
+    }
+    params = f.array("parameters", source), target = f.array("target", source);
+    optimizer.first_moment() = f.array("optimizer_m", source);
+    optimizer.second_moment() = f.array("optimizer_v", source);
+    if (params.size() != static_cast<size_t>(n_params)) throw InputError(source + ": array 'parameters': wrong size");
+    optimizer.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
+    env_steps = f.header.at("env_steps").get<std::int64_t>();
+    updates = f.header.at("updates").get<std::int64_t>();
+    sample_rng = Random(f.header.at("sample_rng").get<std::uint64_t>());
+  } else {
+    target = params;
+  }
+  // Environments: their streams continue from the step count, so a resumed run draws
+  // episodes of its own.
+  std::vector<Slot> slots(static_cast<size_t>(config.envs));
+  for (int i = 0; i < config.envs; ++i) {
+    Slot& s = slots[static_cast<size_t>(i)];
+    RewardConfig reward;
+    reward.timeout_at = config.timeout_at;
+    s.env = std::make_unique<SearchEnvironment>(detector, reward, false, 1);
+    s.frames = plan::FrameStack(config.stack);
+    const std::uint64_t base = mix_seed(config.seed, static_cast<std::uint64_t>(i) + 0xD00 + 7919ULL * static_cast<std::uint64_t>(env_steps));
+    s.episode_rng = Random(mix_seed(base, 1)), s.action_rng = Random(mix_seed(base, 2));
+  }
+  const int chunks = std::min(config.envs, std::max(1, options.threads));
+  std::vector<plan::NbvNetwork<float>> actors;
+  for (int c = 0; c < chunks; ++c) actors.emplace_back(shape, 1);
+  std::vector<std::vector<Transition>> fresh(static_cast<size_t>(config.envs));
+  std::vector<Transition> replay;
+  replay.reserve(static_cast<size_t>(config.replay));
+  size_t replay_next = 0;
+  std::vector<double> recent_returns, episode_return(static_cast<size_t>(config.envs), 0.0);
+  int recent_success = 0, recent_count = 0;
+  Eigen::MatrixXf x(in, config.batch), xn(in, config.batch), dq(A, config.batch), next_q(A, config.batch);
+  std::vector<int> batch_action(static_cast<size_t>(config.batch));
+  std::vector<float> batch_reward(static_cast<size_t>(config.batch)), batch_continues(static_cast<size_t>(config.batch));
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t start_steps = env_steps;
+  std::int64_t next_checkpoint = (env_steps / config.checkpoint_every + 1) * config.checkpoint_every;
+  auto save_checkpoint = [&] {
+    if (options.checkpoint.empty()) return;
+    plan::FloatArrayFile f;
+    f.header = {{"kind", "dqn"}, {"config_hash", options.config_hash}, {"detector_model_hash", options.detector_model_hash},
+                {"env_steps", env_steps}, {"updates", updates}, {"optimizer_steps", optimizer.steps()},
+                {"sample_rng", sample_rng.state()}};
+    f.arrays = {{"parameters", params}, {"target", target}, {"optimizer_m", optimizer.first_moment()},
+                {"optimizer_v", optimizer.second_moment()}};
+    plan::write_float_array_file(options.checkpoint, kCheckpointMagic, f);
+  };
+  while (env_steps < config.env_steps) {
+    const double progress = static_cast<double>(env_steps) / static_cast<double>(config.env_steps);
+    const double epsilon =
+        config.epsilon_decay <= 0.0 ? config.epsilon_end
+                                    : config.epsilon_start + (config.epsilon_end - config.epsilon_start) *
+                                                                 std::min(1.0, progress / config.epsilon_decay);
+    // Act: each chunk steps its environments with the current parameters (read only).
+    parallel_for(chunks, chunks, [&](int c, int) {
+      Eigen::MatrixXf in_col(in, 1);
+      for (int i = c; i < config.envs; i += chunks) {
+        Slot& s = slots[static_cast<size_t>(i)];
+        auto& out = fresh[static_cast<size_t>(i)];
+        out.clear();
+        for (int k = 0; k < config.steps_per_iteration; ++k) {
+          if (s.fresh) {
+            begin_training_episode(*s.env, sampler, s.episode_rng);
+            s.frames.clear();
+            plan::EncodedObservation f = plan::EncodedObservation::Zero();
+            f.head(plan::kDqnFrameFeatures) = s.env->features();
+            s.frames.push(f);
+            s.target_index = detect::class_index(s.env->target());
+            s.fresh = false;
+          }
+          Transition tr;
+          s.frames.input(s.target_index, in_col, 0);
+          tr.state = in_col.col(0);
+          const auto& q = actors[static_cast<size_t>(c)].forward(params.data(), in_col);
+          int best = 0;
+          for (int a = 1; a < A; ++a) {
+            if (q(a, 0) > q(best, 0)) best = a;
+          }
+          const double u = s.action_rng.uniform();
+          const int random = s.action_rng.index(A);
+          tr.action = u < epsilon ? random : best;
+          const double before = s.env->current_iou();
+          const SearchStep st = s.env->step(tr.action);
+          const bool timed_out = st.done && !st.success;
+          tr.reward = dqn_reward(config, before, s.env->current_iou(), st.success, timed_out);
+          tr.terminal = st.done;
+          tr.success = st.success;
+          plan::EncodedObservation f = plan::EncodedObservation::Zero();
+          f.head(plan::kDqnFrameFeatures) = s.env->features();
+          s.frames.push(f);
+          s.frames.input(s.target_index, in_col, 0);
+          tr.next = in_col.col(0);
+          out.push_back(std::move(tr));
+          if (st.done) s.fresh = true;
+        }
+      }
+    });
+    // Store in environment order (the bytes do not depend on the chunks).
+    for (int i = 0; i < config.envs; ++i) {
+      for (Transition& tr : fresh[static_cast<size_t>(i)]) {
+        episode_return[static_cast<size_t>(i)] += tr.reward;
+        if (tr.terminal) {
+          recent_returns.push_back(episode_return[static_cast<size_t>(i)]);
+          recent_success += tr.success;
+          ++recent_count;
+          episode_return[static_cast<size_t>(i)] = 0.0;
+        }
+        if (replay.size() < static_cast<size_t>(config.replay)) {
+          replay.push_back(std::move(tr));
+        } else {
+          replay[replay_next] = std::move(tr);
+          replay_next = (replay_next + 1) % replay.size();
+        }
+        ++env_steps;
+      }
+    }
+    // Learn.
+    if (replay.size() >= static_cast<size_t>(std::max(config.warmup, config.batch))) {
+      for (int u = 0; u < config.updates_per_iteration; ++u) {
+        for (int j = 0; j < config.batch; ++j) {
+          const Transition& tr = replay[static_cast<size_t>(sample_rng.index(static_cast<int>(replay.size())))];
+          x.col(j) = tr.state;
+          xn.col(j) = tr.next;
+          batch_action[static_cast<size_t>(j)] = tr.action;
+          batch_reward[static_cast<size_t>(j)] = tr.reward;
+          batch_continues[static_cast<size_t>(j)] = tr.terminal ? 0.0f : 1.0f;
+        }
+        next_q = target_net.forward(target.data(), xn).leftCols(config.batch);
+        const auto& q = learner.forward(params.data(), x);
+        dq.setZero();
+        for (int j = 0; j < config.batch; ++j) {
+          const size_t b = static_cast<size_t>(j);
+          const int a = batch_action[b];
+          const float y = batch_reward[b] + static_cast<float>(config.gamma) * batch_continues[b] * next_q.col(j).maxCoeff();
+          const float e = q(a, j) - y;
+          dq(a, j) = std::clamp(e, -1.0f, 1.0f) / static_cast<float>(config.batch);  // Huber's gradient
+        }
+        std::fill(grad.begin(), grad.end(), 0.0f);
+        learner.backward(params.data(), grad.data(), dq);
+        optimizer.step(params.data(), grad.data());
+        if (++updates % config.target_every == 0) target = params;
+      }
+    }
+    if (env_steps >= next_checkpoint || env_steps >= config.env_steps) {
+      save_checkpoint();
+      next_checkpoint += config.checkpoint_every;
+      if (options.log) {
+        double mean = 0.0;
+        for (const double r : recent_returns) mean += r;
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = static_cast<double>(env_steps - start_steps) / std::max(seconds, 1e-9);
+        std::ostringstream line;
+        line.precision(3);
+        line << "dqn: " << env_steps << "/" << config.env_steps << " env steps, " << updates << " updates, epsilon "
+             << epsilon << ", last " << recent_count << " episodes: return " << (recent_count ? mean / recent_count : 0.0)
+             << ", success " << (recent_count ? 100.0 * recent_success / recent_count : 0.0) << " %; "
+             << static_cast<int>(rate) << " env steps/s, ETA "
+             << static_cast<int>(static_cast<double>(config.env_steps - env_steps) / std::max(rate, 1e-9) / 60) << " min";
+        options.log(line.str());
+      }
+      recent_returns.clear(), recent_success = 0, recent_count = 0;
+    }
+  }
+  plan::DqnModel model;
+  model.stack = config.stack;
+  model.shape = shape;
+  model.test_epsilon = config.test_epsilon;
+  model.config_hash = options.config_hash;
+  model.detector_model_hash = options.detector_model_hash;
+  model.env_steps = env_steps;
+  model.parameters = params;
+  return model;
+}
+
+}  // namespace aos::train
