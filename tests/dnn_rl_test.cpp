@@ -12,6 +12,7 @@
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/detect/detector_model.h"
+#include "tests/shipped_models.h"
 #include "src/plan/dnn_rl_policy.h"
 #include "src/plan/planner_model.h"
 #include "train/baselines/dnn_rl_training.h"
@@ -22,11 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::shared_ptr<const detect::DetectorModel> shipped_detector() {
-  static const auto model = std::make_shared<const detect::DetectorModel>(
-      detect::read_detector_model(fs::path(AOS_SOURCE_DIR) / "models" / "detector.json"));
-  return model;
-}
+using testing_support::shipped_detector;
 
 // n train samples spread over the split (every category among them for n >= 12).
 std::vector<benchmark::Sample> train_samples(int n, int stride = 1) {

@@ -10,6 +10,7 @@
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
+#include "tests/shipped_models.h"
 #include "src/plan/dqn_policy.h"
 #include "src/plan/planner_model.h"
 #include "train/baselines/dqn_training.h"
@@ -19,11 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::shared_ptr<const detect::DetectorModel> shipped_detector() {
-  static const auto model = std::make_shared<const detect::DetectorModel>(
-      detect::read_detector_model(fs::path(AOS_SOURCE_DIR) / "models" / "detector.json"));
-  return model;
-}
+using testing_support::shipped_detector;
 
 std::string error_of(const std::function<void()>& f) {
   try {

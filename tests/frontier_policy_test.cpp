@@ -14,6 +14,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "tests/shipped_models.h"
 #include "src/plan/frontier_policy.h"
 #include "src/plan/methods.h"
 
@@ -22,11 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::shared_ptr<const detect::DetectorModel> shipped_detector() {
-  static const auto model = std::make_shared<const detect::DetectorModel>(
-      detect::read_detector_model(fs::path(AOS_SOURCE_DIR) / "models" / "detector.json"));
-  return model;
-}
+using testing_support::shipped_detector;
 
 benchmark::Sample sample(int split, int index) {
   const benchmark::BenchmarkConfig config;

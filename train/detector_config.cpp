@@ -38,18 +38,13 @@ std::string DetectorFitConfig::canonical() const {
 }
 
 DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = ConfigReader::parse(text, source);
   DetectorFitConfig c;
   const ConfigReader r(source);
   if (root.IsNull()) return c;
-  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
-  auto positive_int = [&](int& out, int lo, int hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); }); };
-  auto real = [&](double& out, double lo, double hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); }); };
+  using Fn = ConfigReader::Handler;
+  auto positive_int = [&](int& out, int lo, int hi) { return r.into(out, lo, hi); };
+  auto real = [&](double& out, double lo, double hi) { return r.into(out, lo, hi); };
   auto realf = [&](float& out, double lo, double hi) { return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = static_cast<float>(r.number(n, k, lo, hi)); }); };
   r.map(root, "", {
       {"format_version", [&](const YAML::Node& n, const std::string& k) {

@@ -55,38 +55,14 @@ std::string PlannerConfig::canonical() const {
 }
 
 PlannerConfig parse_planner_config(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = ConfigReader::parse(text, source);
   PlannerConfig c;
   const ConfigReader r(source);
   if (root.IsNull()) return c;
-  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
-  auto integer = [&](int& out, int lo, int hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); });
-  };
-  auto real = [&](double& out, double lo, double hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); });
-  };
-  auto boolean = [&](bool& out) {
-    return Fn([&](const YAML::Node& n, const std::string& k) { out = r.get<bool>(n, k); });
-  };
-  auto optimizer = [&](OptimizerOptions& o) {
-    return Fn([&](const YAML::Node& n, const std::string& k) {
-      r.map(n, k, {{"method", [&](const YAML::Node& v, const std::string& kk) {
-                      o.method = r.get<std::string>(v, kk);
-                      if (o.method != "adam" && o.method != "rmsprop") r.fail(kk, "expected adam or rmsprop, got '" + o.method + "'");
-                    }},
-                   {"learning_rate", real(o.learning_rate, 1e-9, 1.0)},
-                   {"beta1", real(o.beta1, 0.0, 0.999999)},
-                   {"beta2", real(o.beta2, 0.0, 0.999999)},
-                   {"epsilon", real(o.epsilon, 1e-12, 1.0)},
-                   {"max_gradient_norm", real(o.max_gradient_norm, 0.0, 1e6)}});
-    });
-  };
+  auto integer = [&](int& out, int lo, int hi) { return r.into(out, lo, hi); };
+  auto real = [&](double& out, double lo, double hi) { return r.into(out, lo, hi); };
+  auto boolean = [&](bool& out) { return r.into(out); };
+  auto optimizer = [&](OptimizerOptions& o) { return r.optimizer(o); };
   r.map(root, "", {
       {"format_version", [&](const YAML::Node& n, const std::string& k) {
          c.format_version = r.integer(n, k, 1, 1000);

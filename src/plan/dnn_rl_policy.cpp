@@ -1,7 +1,5 @@
 #include "src/plan/dnn_rl_policy.h"
 
-#include <cmath>
-
 #include "src/common/error.h"
 #include "src/plan/planner_model.h"
 
@@ -70,38 +68,17 @@ void save_nbv_model(const std::filesystem::path& path, const NbvModel& model) {
 NbvModel load_nbv_model(const std::filesystem::path& path) {
   const std::string source = path.string();
   const FloatArrayFile f = read_float_array_file(path, std::string(kNbvModelMagic));
-  auto fail = [&](const std::string& field, const std::string& problem) {
-    throw InputError(source + ": field '" + field + "': " + problem);
-  };
-  const nlohmann::json& h = f.header;
-  auto integer = [&](const std::string& field, long long lo, long long hi) {
-    if (!h.contains(field) || !h[field].is_number_integer()) fail(field, "missing or not an integer");
-    const long long v = h[field].get<long long>();
-    if (v < lo || v > hi) fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
-    return v;
-  };
-  auto text = [&](const std::string& field) {
-    if (!h.contains(field) || !h[field].is_string()) fail(field, "missing or not a string");
-    return h[field].get<std::string>();
-  };
-  if (integer("format_version", 1, 1) != 1) fail("format_version", "unknown");
+  const HeaderFields h(f.header, source);
+  if (h.integer("format_version", 1, 1) != 1) h.fail("format_version", "unknown");
   NbvModel m;
-  m.shape.features = static_cast<int>(integer("features", 72, 72));  // encoder version 1
-  m.shape.targets = static_cast<int>(integer("targets", 6, 6));
-  m.shape.hidden = static_cast<int>(integer("hidden", 1, 4096));
-  m.shape.actions = static_cast<int>(integer("actions", 8, 8));
-  m.config_hash = text("config_hash");
-  m.detector_model_hash = text("detector_model_hash");
-  m.states = integer("states", 0, 1LL << 40);
-  m.parameters = f.array("parameters", source);
-  const int needed = NbvNetwork<float>(m.shape, 1).parameter_count();
-  if (static_cast<int>(m.parameters.size()) != needed) {
-    throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
-                     " values, the network's shape needs " + std::to_string(needed));
-  }
-  for (const float v : m.parameters) {
-    if (!std::isfinite(v)) throw InputError(source + ": array 'parameters' holds a non-finite value");
-  }
+  m.shape.features = static_cast<int>(h.integer("features", 72, 72));  // encoder version 1
+  m.shape.targets = static_cast<int>(h.integer("targets", 6, 6));
+  m.shape.hidden = static_cast<int>(h.integer("hidden", 1, 4096));
+  m.shape.actions = static_cast<int>(h.integer("actions", 8, 8));
+  m.config_hash = h.text("config_hash");
+  m.detector_model_hash = h.text("detector_model_hash");
+  m.states = h.integer("states", 0, 1LL << 40);
+  m.parameters = checked_parameters(f, source, NbvNetwork<float>(m.shape, 1).parameter_count());
   return m;
 }
 
@@ -118,14 +95,7 @@ void DnnRlPolicy::begin_episode(const std::string&, std::uint64_t) {
 }
 
 sim::Action DnnRlPolicy::act(const sim::Observation& o, sim::Category target, int t) {
-  if (t == 1) {
-    memory_.begin(o.pose);
-  } else {
-    // An unchanged pose means the last action was refused (as PlannerPolicy reads it).
-    memory_.last_refused = o.pose.x == last_pose_.x && o.pose.z == last_pose_.z &&
-                           o.pose.yaw_deg == last_pose_.yaw_deg && o.pose.horizon_deg == last_pose_.horizon_deg;
-  }
-  last_pose_ = o.pose;
+  note_step(memory_, last_pose_, o.pose, t);
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
   encode_observation(o, *detector_, detection, target, memory_, 1, features_);

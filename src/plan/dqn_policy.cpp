@@ -1,7 +1,5 @@
 #include "src/plan/dqn_policy.h"
 
-#include <cmath>
-
 #include "src/common/error.h"
 #include "src/plan/planner_model.h"
 
@@ -46,40 +44,17 @@ void save_dqn_model(const std::filesystem::path& path, const DqnModel& model) {
 DqnModel load_dqn_model(const std::filesystem::path& path) {
   const std::string source = path.string();
   const FloatArrayFile f = read_float_array_file(path, std::string(kDqnModelMagic));
-  auto fail = [&](const std::string& field, const std::string& problem) {
-    throw InputError(source + ": field '" + field + "': " + problem);
-  };
-  const nlohmann::json& h = f.header;
-  auto integer = [&](const std::string& field, long long lo, long long hi) {
-    if (!h.contains(field) || !h[field].is_number_integer()) fail(field, "missing or not an integer");
-    const long long v = h[field].get<long long>();
-    if (v < lo || v > hi) fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
-    return v;
-  };
-  auto text = [&](const std::string& field) {
-    if (!h.contains(field) || !h[field].is_string()) fail(field, "missing or not a string");
-    return h[field].get<std::string>();
-  };
-  integer("format_version", 1, 1);
+  const HeaderFields h(f.header, source);
+  h.integer("format_version", 1, 1);
   DqnModel m;
-  m.stack = static_cast<int>(integer("stack", 1, 64));
-  m.shape = dqn_shape(m.stack, static_cast<int>(integer("hidden", 1, 4096)));
-  integer("actions", 8, 8);
-  if (!h.contains("test_epsilon") || !h["test_epsilon"].is_number()) fail("test_epsilon", "missing or not a number");
-  m.test_epsilon = h["test_epsilon"].get<double>();
-  if (!(m.test_epsilon >= 0.0 && m.test_epsilon <= 1.0)) fail("test_epsilon", "must be in [0, 1]");
-  m.config_hash = text("config_hash");
-  m.detector_model_hash = text("detector_model_hash");
-  m.env_steps = integer("env_steps", 0, 1LL << 40);
-  m.parameters = f.array("parameters", source);
-  const int needed = NbvNetwork<float>(m.shape, 1).parameter_count();
-  if (static_cast<int>(m.parameters.size()) != needed) {
-    throw InputError(source + ": array 'parameters': " + std::to_string(m.parameters.size()) +
-                     " values, the network's shape needs " + std::to_string(needed));
-  }
-  for (const float v : m.parameters) {
-    if (!std::isfinite(v)) throw InputError(source + ": array 'parameters' holds a non-finite value");
-  }
+  m.stack = static_cast<int>(h.integer("stack", 1, 64));
+  m.shape = dqn_shape(m.stack, static_cast<int>(h.integer("hidden", 1, 4096)));
+  h.integer("actions", 8, 8);
+  m.test_epsilon = h.number("test_epsilon", 0.0, 1.0);
+  m.config_hash = h.text("config_hash");
+  m.detector_model_hash = h.text("detector_model_hash");
+  m.env_steps = h.integer("env_steps", 0, 1LL << 40);
+  m.parameters = checked_parameters(f, source, NbvNetwork<float>(m.shape, 1).parameter_count());
   return m;
 }
 
@@ -97,13 +72,7 @@ void DqnPolicy::begin_episode(const std::string&, std::uint64_t seed) {
 }
 
 sim::Action DqnPolicy::act(const sim::Observation& o, sim::Category target, int t) {
-  if (t == 1) {
-    memory_.begin(o.pose);
-  } else {
-    memory_.last_refused = o.pose.x == last_pose_.x && o.pose.z == last_pose_.z &&
-                           o.pose.yaw_deg == last_pose_.yaw_deg && o.pose.horizon_deg == last_pose_.horizon_deg;
-  }
-  last_pose_ = o.pose;
+  note_step(memory_, last_pose_, o.pose, t);
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
   encode_observation(o, *detector_, detection, target, memory_, 1, features_);

@@ -218,4 +218,14 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
   if (version >= 2) encode_map(o, memory, out);
 }
 
+void note_step(AgentMemory& memory, sim::AgentPose& last_pose, const sim::AgentPose& pose, int t) {
+  if (t == 1) {
+    memory.begin(pose);
+  } else {
+    memory.last_refused = pose.x == last_pose.x && pose.z == last_pose.z && pose.yaw_deg == last_pose.yaw_deg &&
+                          pose.horizon_deg == last_pose.horizon_deg;
+  }
+  last_pose = pose;
+}
+
 }  // namespace aos::plan

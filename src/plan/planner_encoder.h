@@ -77,6 +77,11 @@ struct AgentMemory {
 
 using EncodedObservation = Eigen::Matrix<float, kMaxEncoderFeatureCount, 1>;
 
+/// A policy's bookkeeping at step t of an episode: begins `memory` at the first step, else
+/// records whether the last action was refused (an unchanged pose: every action that
+/// succeeds changes it, which is what the training environment reads off the step result).
+void note_step(AgentMemory& memory, sim::AgentPose& last_pose, const sim::AgentPose& pose, int t);
+
 /// Encodes the frame `detector` has just analysed (ObjectDetector::analyse) with the
 /// target's detection `detection` (from detect_in_analysed on the same frame) into the
 /// first encoder_feature_count(version) entries of `out` (the rest are zero). Version 2

@@ -59,6 +59,41 @@ std::string_view float_array_file_kind(std::string_view magic) {
   return {};
 }
 
+void HeaderFields::fail(const std::string& field, const std::string& problem) const {
+  throw InputError(source_ + ": field '" + field + "': " + problem);
+}
+
+long long HeaderFields::integer(const std::string& field, long long lo, long long hi) const {
+  if (!h_.contains(field) || !h_[field].is_number_integer()) fail(field, "missing or not an integer");
+  const long long v = h_[field].get<long long>();
+  if (v < lo || v > hi) fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+  return v;
+}
+
+double HeaderFields::number(const std::string& field, double lo, double hi) const {
+  if (!h_.contains(field) || !h_[field].is_number()) fail(field, "missing or not a number");
+  const double v = h_[field].get<double>();
+  if (!(v >= lo && v <= hi)) fail(field, "must be in [" + format_short(lo) + ", " + format_short(hi) + "], got " + format_short(v));
+  return v;
+}
+
+std::string HeaderFields::text(const std::string& field) const {
+  if (!h_.contains(field) || !h_[field].is_string()) fail(field, "missing or not a string");
+  return h_[field].get<std::string>();
+}
+
+std::vector<float> checked_parameters(const FloatArrayFile& f, const std::string& source, int count) {
+  std::vector<float> p = f.array("parameters", source);
+  if (static_cast<int>(p.size()) != count) {
+    throw InputError(source + ": array 'parameters': " + std::to_string(p.size()) + " values, the network's shape needs " +
+                     std::to_string(count));
+  }
+  for (const float v : p) {
+    if (!std::isfinite(v)) throw InputError(source + ": array 'parameters' holds a non-finite value");
+  }
+  return p;
+}
+
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic) {
   return parse_float_array_file(read_text_file(path), path.string(), magic);
 }

@@ -42,6 +42,25 @@ FloatArrayFile read_float_array_file(const std::filesystem::path& path, const st
 /// The same on a file's bytes; `source` names it in messages.
 FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string& source, const std::string& magic);
 
+/// Reads the fields of a model file's header, each error "SOURCE: field 'x': problem"
+/// (the baselines' model files, docs/formats.md).
+class HeaderFields {
+ public:
+  HeaderFields(const nlohmann::json& header, std::string source) : h_(header), source_(std::move(source)) {}
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const;
+  long long integer(const std::string& field, long long lo, long long hi) const;
+  double number(const std::string& field, double lo, double hi) const;
+  std::string text(const std::string& field) const;
+
+ private:
+  const nlohmann::json& h_;
+  std::string source_;
+};
+
+/// The array "parameters" of `f`: exactly `count` finite values, else "SOURCE: array
+/// 'parameters': problem".
+std::vector<float> checked_parameters(const FloatArrayFile& f, const std::string& source, int count);
+
 /// A trained planner: its shape, provenance and parameters.
 struct PlannerModel {
   NetworkShape shape;

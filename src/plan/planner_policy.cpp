@@ -51,15 +51,7 @@ void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
 
 int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t) {
   if (decided_t_ == t) return decided_action_;
-  if (t == 1) {
-    memory_.begin(o.pose);
-  } else {
-    // Every action that succeeds changes the pose, so an unchanged pose means the last
-    // action was refused (what the training environment reads off the step result).
-    memory_.last_refused = o.pose.x == last_pose_.x && o.pose.z == last_pose_.z &&
-                           o.pose.yaw_deg == last_pose_.yaw_deg && o.pose.horizon_deg == last_pose_.horizon_deg;
-  }
-  last_pose_ = o.pose;
+  note_step(memory_, last_pose_, o.pose, t);
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
   const int version = planner_->encoder_version;

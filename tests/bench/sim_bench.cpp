@@ -22,14 +22,20 @@ const std::vector<std::shared_ptr<const Scene>>& all_rooms() {
   return scenes;
 }
 
-void BM_Step(benchmark::State& state) {
+// One environment per room at size x size, reset to the room's scene.
+std::vector<std::unique_ptr<Env>> envs_of_all_rooms(int size) {
   EnvOptions options;
-  options.camera.width = options.camera.height = static_cast<int>(state.range(0));
+  options.camera.width = options.camera.height = size;
   std::vector<std::unique_ptr<Env>> envs;
   for (const auto& scene : all_rooms()) {
     envs.push_back(std::make_unique<Env>(options));
     envs.back()->reset(scene);
   }
+  return envs;
+}
+
+void BM_Step(benchmark::State& state) {
+  const auto envs = envs_of_all_rooms(static_cast<int>(state.range(0)));
   Random rng(3);
   size_t i = 0;
   for (auto _ : state) {
@@ -43,14 +49,8 @@ BENCHMARK(BM_Step)->Arg(300)->Arg(128)->Unit(benchmark::kMicrosecond);
 // One frame drawn in state.range(1) parts (Renderer::draw_part) one after another: what splitting a frame
 // between threads (aos.VectorEnv) costs in repeated triangle setup. Compare with bands = 1.
 void BM_StepInBands(benchmark::State& state) {
-  EnvOptions options;
-  options.camera.width = options.camera.height = static_cast<int>(state.range(0));
+  const auto envs = envs_of_all_rooms(static_cast<int>(state.range(0)));
   const int bands = static_cast<int>(state.range(1));
-  std::vector<std::unique_ptr<Env>> envs;
-  for (const auto& scene : all_rooms()) {
-    envs.push_back(std::make_unique<Env>(options));
-    envs.back()->reset(scene);
-  }
   Random rng(3);
   size_t i = 0;
   for (auto _ : state) {

@@ -33,22 +33,12 @@ DnnRlConfig load_dnn_rl_config(const std::filesystem::path& path) {
 }
 
 DnnRlConfig parse_dnn_rl_config(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = ConfigReader::parse(text, source);
   DnnRlConfig c;
   const ConfigReader r(source);
   if (root.IsNull()) return c;
-  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
-  auto integer = [&](int& out, int lo, int hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); });
-  };
-  auto real = [&](double& out, double lo, double hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); });
-  };
+  auto integer = [&](int& out, int lo, int hi) { return r.into(out, lo, hi); };
+  auto real = [&](double& out, double lo, double hi) { return r.into(out, lo, hi); };
   r.map(root, "", {
       {"method", [&](const YAML::Node& n, const std::string& k) {
          const std::string m = r.get<std::string>(n, k);
@@ -65,19 +55,7 @@ DnnRlConfig parse_dnn_rl_config(const std::string& text, const std::string& sour
       {"fit", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"epochs", integer(c.epochs, 0, 100000)},
                       {"batch", integer(c.batch, 1, 4096)},
-                      {"optimizer", [&](const YAML::Node& v, const std::string& kk) {
-                         r.map(v, kk, {{"method", [&](const YAML::Node& m, const std::string& km) {
-                                          c.optimizer.method = r.get<std::string>(m, km);
-                                          if (c.optimizer.method != "adam" && c.optimizer.method != "rmsprop") {
-                                            r.fail(km, "expected adam or rmsprop, got '" + c.optimizer.method + "'");
-                                          }
-                                        }},
-                                       {"learning_rate", real(c.optimizer.learning_rate, 1e-9, 1.0)},
-                                       {"beta1", real(c.optimizer.beta1, 0.0, 0.999999)},
-                                       {"beta2", real(c.optimizer.beta2, 0.0, 0.999999)},
-                                       {"epsilon", real(c.optimizer.epsilon, 1e-12, 1.0)},
-                                       {"max_gradient_norm", real(c.optimizer.max_gradient_norm, 0.0, 1e6)}});
-                       }}});
+                      {"optimizer", r.optimizer(c.optimizer)}});
        }},
   });
   return c;

@@ -34,24 +34,14 @@ std::string DqnConfig::canonical() const {
 DqnConfig load_dqn_config(const std::filesystem::path& path) { return parse_dqn_config(read_text_file(path), path.string()); }
 
 DqnConfig parse_dqn_config(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = ConfigReader::parse(text, source);
   DqnConfig c;
   const ConfigReader r(source);
   if (root.IsNull()) return c;
-  using Fn = std::function<void(const YAML::Node&, const std::string&)>;
-  auto integer = [&](int& out, int lo, int hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.integer(n, k, lo, hi); });
-  };
-  auto real = [&](double& out, double lo, double hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) { out = r.number(n, k, lo, hi); });
-  };
+  auto integer = [&](int& out, int lo, int hi) { return r.into(out, lo, hi); };
+  auto real = [&](double& out, double lo, double hi) { return r.into(out, lo, hi); };
   auto big = [&](std::int64_t& out, long long lo, long long hi) {
-    return Fn([&, lo, hi](const YAML::Node& n, const std::string& k) {
+    return ConfigReader::Handler([&, lo, hi](const YAML::Node& n, const std::string& k) {
       const long long v = r.get<long long>(n, k);
       if (v < lo || v > hi) r.fail(k, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
       out = v;
@@ -86,19 +76,7 @@ DqnConfig parse_dqn_config(const std::string& text, const std::string& source) {
                       {"target_every", integer(c.target_every, 1, 100'000'000)},
                       {"test_epsilon", real(c.test_epsilon, 0.0, 1.0)},
                       {"checkpoint_every", big(c.checkpoint_every, 1, 100'000'000'000LL)},
-                      {"optimizer", [&](const YAML::Node& v, const std::string& kk) {
-                         r.map(v, kk, {{"method", [&](const YAML::Node& m, const std::string& km) {
-                                          c.optimizer.method = r.get<std::string>(m, km);
-                                          if (c.optimizer.method != "adam" && c.optimizer.method != "rmsprop") {
-                                            r.fail(km, "expected adam or rmsprop, got '" + c.optimizer.method + "'");
-                                          }
-                                        }},
-                                       {"learning_rate", real(c.optimizer.learning_rate, 1e-9, 1.0)},
-                                       {"beta1", real(c.optimizer.beta1, 0.0, 0.999999)},
-                                       {"beta2", real(c.optimizer.beta2, 0.0, 0.999999)},
-                                       {"epsilon", real(c.optimizer.epsilon, 1e-12, 1.0)},
-                                       {"max_gradient_norm", real(c.optimizer.max_gradient_norm, 0.0, 1e6)}});
-                       }}});
+                      {"optimizer", r.optimizer(c.optimizer)}});
        }},
   });
   if (c.warmup > c.replay) r.fail("dqn.warmup", "must be at most dqn.replay (" + std::to_string(c.replay) + ")");
