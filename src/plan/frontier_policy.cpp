@@ -22,6 +22,19 @@ Eigen::Vector2d heading(int yaw) {
 
 int yaw_index(double yaw_deg) { return static_cast<int>(std::lround(yaw_deg / 45.0)) & 7; }
 
+// The unit direction a move takes at yaw index `yaw` (sim::apply_action's frame: right is
+// the camera's +x), zero for turns and looks.
+Eigen::Vector2d move_direction(sim::Action a, int yaw) {
+  const Eigen::Vector2d ahead = heading(yaw), right(-ahead.y(), ahead.x());
+  switch (a) {
+    case sim::Action::kMoveAhead: return ahead;
+    case sim::Action::kMoveBack: return -ahead;
+    case sim::Action::kMoveRight: return right;
+    case sim::Action::kMoveLeft: return -right;
+    default: return Eigen::Vector2d::Zero();
+  }
+}
+
 }  // namespace
 
 FrontierPolicy::FrontierPolicy(std::shared_ptr<detect::ObjectDetector> detector, FrontierOptions options)
@@ -170,17 +183,9 @@ std::optional<sim::Action> FrontierPolicy::first_step_to(const Pose& start, Goal
     const Node node = nodes_[head];
     for (const sim::Action a : kMoves) {
       Pose next = node.pose;
-      const Eigen::Vector2d ahead = heading(node.pose.yaw), right(-ahead.y(), ahead.x());
-      Eigen::Vector2d move = Eigen::Vector2d::Zero();
-      switch (a) {
-        case sim::Action::kMoveAhead: move = ahead; break;
-        case sim::Action::kMoveBack: move = -ahead; break;
-        case sim::Action::kMoveRight: move = right; break;
-        case sim::Action::kMoveLeft: move = -right; break;
-        case sim::Action::kRotateLeft: next.yaw = (next.yaw + 1) & 7; break;
-        case sim::Action::kRotateRight: next.yaw = (next.yaw + 7) & 7; break;
-        default: break;
-      }
+      const Eigen::Vector2d move = move_direction(a, node.pose.yaw);
+      if (a == sim::Action::kRotateLeft) next.yaw = (next.yaw + 1) & 7;
+      if (a == sim::Action::kRotateRight) next.yaw = (next.yaw + 7) & 7;
       if (move.squaredNorm() > 0) {
         next.x += kStepM * move.x(), next.z += kStepM * move.y();
         if (!body_free(next.x, next.z) || !body_free(0.5 * (next.x + node.pose.x), 0.5 * (next.z + node.pose.z))) {
@@ -206,11 +211,7 @@ sim::Action FrontierPolicy::act(const sim::Observation& o, sim::Category target,
 void FrontierPolicy::remember_refusal(const sim::Observation& o) {
   if (!last_action_ || static_cast<int>(*last_action_) > static_cast<int>(sim::Action::kMoveRight)) return;
   if (o.pose.x != last_pose_.x || o.pose.z != last_pose_.z) return;
-  const Eigen::Vector2d ahead = heading(yaw_index(o.pose.yaw_deg)), right(-ahead.y(), ahead.x());
-  const Eigen::Vector2d move = *last_action_ == sim::Action::kMoveAhead  ? ahead
-                               : *last_action_ == sim::Action::kMoveBack ? Eigen::Vector2d(-ahead)
-                               : *last_action_ == sim::Action::kMoveRight ? right
-                                                                          : Eigen::Vector2d(-right);
+  const Eigen::Vector2d move = move_direction(*last_action_, yaw_index(o.pose.yaw_deg));
   const Eigen::Vector2i c = cell_of(o.pose.x + kStepM * move.x(), o.pose.z + kStepM * move.y());
   const int n = options_.map_cells;
   if (c.x() >= 0 && c.y() >= 0 && c.x() < n && c.y() < n) map_[static_cast<size_t>(c.y()) * n + c.x()] = kOccupied;
@@ -262,11 +263,10 @@ sim::Action FrontierPolicy::choose(const sim::Observation& o, sim::Category targ
   if (o.pose.horizon_deg > kExploreHorizon) return sim::Action::kLookUp;
   if (const auto step = first_step_to(here, [&](const Pose& p) { return faces_frontier(p); })) return *step;
   // No frontier within reach of the map: wander, among the moves the map allows.
-  const Eigen::Vector2d ahead = heading(here.yaw), right(-ahead.y(), ahead.x());
-  const Eigen::Vector2d moves[4] = {ahead, -ahead, -right, right};  // the order of sim::Action
   int allowed[6], count = 0;
-  for (int a = 0; a < 4; ++a) {
-    if (body_free(here.x + kStepM * moves[a].x(), here.z + kStepM * moves[a].y())) allowed[count++] = a;
+  for (int a = 0; a < 4; ++a) {  // the four moves
+    const Eigen::Vector2d move = move_direction(static_cast<sim::Action>(a), here.yaw);
+    if (body_free(here.x + kStepM * move.x(), here.z + kStepM * move.y())) allowed[count++] = a;
   }
   allowed[count++] = static_cast<int>(sim::Action::kRotateLeft);
   allowed[count++] = static_cast<int>(sim::Action::kRotateRight);

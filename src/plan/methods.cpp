@@ -34,6 +34,14 @@ Method plain_method(std::string name, std::string row, std::string description, 
   return m;
 }
 
+// A competitor with a learner of its own (aos_train_baseline): its policy, model and config.
+Method baseline_method(std::string name, std::string row, std::string description, std::string policy,
+                       std::string model, std::string config) {
+  Method m = plain_method(std::move(name), std::move(row), std::move(description), std::move(policy));
+  m.planner_model = std::move(model), m.config = std::move(config);
+  return m;
+}
+
 std::vector<Method> make_methods() {
   std::vector<Method> all;
   all.push_back(plain_method("nd", "ND", "no search: the learned detector and stop on the start view alone", "none"));
@@ -72,18 +80,14 @@ std::vector<Method> make_methods() {
                                "the Nav baseline [26]: CSASR's network and training with a navigation reward "
                                "(reaching a view of the target) instead of the active search reward",
                                "baselines/nav.bin", "configs/baselines/nav.yaml"));
-  Method dnn_rl = plain_method("dnn-rl", "DNN-RL",
+  all.push_back(baseline_method("dnn-rl", "DNN-RL",
                                 "the DNN-RL baseline [2]: next-best-view selection, a network scoring each action by "
                                 "the detector-confidence gain of a rendered look-ahead, greedy at test time",
-                                "dnn-rl");
-  dnn_rl.planner_model = "baselines/dnn_rl.bin", dnn_rl.config = "configs/baselines/dnn_rl.yaml";
-  all.push_back(dnn_rl);
-  Method dqn = plain_method("dqn", "DQN",
-                            "the DQN baseline [4]: a Q-network over stacked frames' features, Q-learning with replay "
-                            "and a target network on the sign of the IoU's change; epsilon 0.05 at test",
-                            "dqn");
-  dqn.planner_model = "baselines/dqn.bin", dqn.config = "configs/baselines/dqn.yaml";
-  all.push_back(dqn);
+                                "dnn-rl", "baselines/dnn_rl.bin", "configs/baselines/dnn_rl.yaml"));
+  all.push_back(baseline_method("dqn", "DQN",
+                                "the DQN baseline [4]: a Q-network over stacked frames' features, Q-learning with replay "
+                                "and a target network on the sign of the IoU's change; epsilon 0.05 at test",
+                                "dqn", "baselines/dqn.bin", "configs/baselines/dqn.yaml"));
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
   alias.description = "the paper's lambda: the same row as csasr";
