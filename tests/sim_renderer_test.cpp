@@ -57,6 +57,39 @@ INSTANTIATE_TEST_SUITE_P(Table, WallDepth,
                                          DepthCase{2.5, 128, 128, 90}, DepthCase{5.0, 160, 120, 0},
                                          DepthCase{10.0, 64, 48, -135}, DepthCase{0.05, 32, 32, 0}));
 
+// A floor 1 m below the camera that runs behind it: its two top triangles are cut by the
+// near plane (so they go in every block's bin), and every row below the horizon sees the
+// floor at depth 1 / y (y: the row's ray slope), every row above sees nothing.
+TEST(Renderer, AFloorCutByTheNearPlaneHasItsAnalyticDepth) {
+  for (const int size : {300, 97}) {
+    RenderMesh mesh;
+    MeshBuilder b(mesh, 3, {0, -1.5, 0}, 0.0);
+    b.box({0, 0, 0}, {200, 1, 200}, Surface{});
+    b.finish();
+    geometry::PinholeCamera camera;
+    camera.width = camera.height = size;
+    Renderer renderer(mesh, camera);
+    Frame frame;
+    renderer.render(kAhead, frame);
+    const double f = camera.focal_px(), c = 0.5 * size;
+    int checked = 0;
+    for (int v = 0; v < size; ++v) {
+      const double slope = (v + 0.5 - c) / f;
+      for (int u = 0; u < size; ++u) {
+        const int i = v * size + u;
+        if (slope < 0) {
+          ASSERT_EQ(frame.depth[i], 0.0f) << size << " px, pixel " << u << "," << v;
+        } else if (slope > 0.03) {  // nearer than the floor's far edge
+          ASSERT_NEAR(frame.depth[i], 1.0 / slope, 1e-4 / slope) << size << " px, pixel " << u << "," << v;
+          ASSERT_EQ(frame.instance[i], 3);
+          ++checked;
+        }
+      }
+    }
+    EXPECT_GT(checked, size * size / 3);
+  }
+}
+
 TEST(Renderer, BoxOfKnownSizeCoversThePredictedPixels) {
   // A 1 m box face at z = 5: focal 150 px, so it spans 30 x 30 pixel centres
   // (135.5 .. 164.5) of a 300 x 300 image.
@@ -136,8 +169,9 @@ TEST(Renderer, SameSceneSamePoseSameBytes) {
   }
 }
 
-// A frame drawn in parts, in any order and on two threads at once, has the bytes of
-// step(): what aos.VectorEnv relies on to share one frame between threads.
+// A frame drawn in parts (three, or one block each), in any order and on two threads at
+// once, has the bytes of step(): what aos.VectorEnv relies on to share frames between
+// threads.
 TEST(Renderer, FramesDrawnInPartsHaveTheBytesOfOneDraw) {
   for (const int size : {300, 97}) {
     EnvOptions options;
@@ -151,12 +185,21 @@ TEST(Renderer, FramesDrawnInPartsHaveTheBytesOfOneDraw) {
       const StepResult w = whole.step(action);
       const bool draw = banded.begin_step(action);
       ASSERT_EQ(draw, w.success);
-      if (draw) {
-        ++drawn;
+      if (draw && drawn++ % 2 == 0) {
         // Three parts, the last first on this thread, one on another.
         std::thread other([&] { banded.draw_part(1, 3); });
         banded.draw_part(2, 3);
         banded.draw_part(0, 3);
+        other.join();
+      } else if (draw) {
+        // One block a part (as aos.VectorEnv draws), the odd blocks on another thread, the
+        // even ones here from the bottom up.
+        const int blocks = banded.frame_blocks();
+        ASSERT_EQ(blocks, (size + Renderer::kRowsPerBlock - 1) / Renderer::kRowsPerBlock);
+        std::thread other([&] {
+          for (int b = 1; b < blocks; b += 2) banded.draw_part(b, blocks);
+        });
+        for (int b = (blocks - 1) / 2 * 2; b >= 0; b -= 2) banded.draw_part(b, blocks);
         other.join();
       }
       const StepResult b = banded.finish_step();

@@ -147,9 +147,9 @@ class SimulatorBatch {
     targets_.resize(n, sim::Category::kBox);
     ready_.assign(n, 0);
     draw_.assign(n, 0);
+    actions_.assign(n, -1);
     pool_ = std::make_unique<WorkerPool>(threads);
-    drawn_.reserve(n);
-    parts_.reserve(static_cast<size_t>(n) + static_cast<size_t>(threads) * threads);
+    parts_.reserve(static_cast<size_t>(n) * ((height + sim::Renderer::kRowsPerBlock - 1) / sim::Renderer::kRowsPerBlock));
   }
 
   int size() const { return n_; }
@@ -181,17 +181,21 @@ class SimulatorBatch {
     });
   }
 
-  // Steps sub-environment i with actions[i] where actions[i] >= 0 (others are left as they
-  // are); (success, collided, failed) as (N,) bool arrays, False where not stepped.
-  py::tuple step(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions) {
+  // Steps sub-environment i with actions[i] (0..7) unless skip[i] (it is then left as it
+  // is); (success, collided, failed) as (N,) bool arrays, False where skipped.
+  py::tuple step(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& actions,
+                 const py::array_t<bool, py::array::c_style | py::array::forcecast>& skip) {
     if (actions.ndim() != 1 || actions.shape(0) != n_) {
       throw InputError("actions: expected shape (" + std::to_string(n_) + ",)");
     }
-    std::vector<std::int64_t> a(actions.data(), actions.data() + n_);
+    if (skip.ndim() != 1 || skip.shape(0) != n_) throw InputError("skip: expected shape (" + std::to_string(n_) + ",)");
+    std::vector<std::int64_t>& a = actions_;
     for (int i = 0; i < n_; ++i) {
-      if (a[i] >= sim::kActionCount) {
-        throw InputError("actions[" + std::to_string(i) + "]: must be 0..7, got " + std::to_string(a[i]));
+      const std::int64_t action = actions.data()[i];
+      if (action < 0 || action >= sim::kActionCount) {
+        throw InputError("actions[" + std::to_string(i) + "]: must be 0..7, got " + std::to_string(action));
       }
+      a[i] = skip.data()[i] ? -1 : action;
       if (a[i] >= 0 && !ready_[i]) throw InputError("step: sub-environment " + std::to_string(i) + " was never reset");
     }
     py::array_t<bool> success(n_), collided(n_), failed(n_);
@@ -199,20 +203,16 @@ class SimulatorBatch {
       py::gil_scoped_release release;
       // Two phases, so that a step is not as slow as its slowest frame: apply the actions
       // and prepare the frames (one item per sub-environment); then draw the frames that
-      // must be drawn (a refused move draws nothing) straight into their slots, the last
-      // few split between the threads.
+      // must be drawn (a refused move draws nothing) straight into their slots, one block
+      // of rows an item, claimed in order by whichever thread is free. A block costs little
+      // more drawn alone (the renderer bins the triangles by block), and such fine items
+      // keep every thread busy to the end even when the cores run at different speeds.
       pool_->run(n_, [&](int i) { draw_[i] = a[i] >= 0 && envs_[i]->begin_step(static_cast<sim::Action>(a[i])); });
-      // Whole frames first (a thread keeps a frame's buffers in its cache), then the last
-      // `threads` frames in one part per thread, which evens out the threads' finish.
-      drawn_.clear();
-      for (int i = 0; i < n_; ++i) {
-        if (draw_[i]) drawn_.push_back(i);
-      }
-      const int threads = pool_->threads(), whole = std::max(0, static_cast<int>(drawn_.size()) - threads);
       parts_.clear();
-      for (int k = 0; k < static_cast<int>(drawn_.size()); ++k) {
-        const int parts = k < whole ? 1 : threads;
-        for (int p = 0; p < parts; ++p) parts_.push_back({drawn_[k], p, parts});
+      for (int i = 0; i < n_; ++i) {
+        if (!draw_[i]) continue;
+        const int blocks = envs_[i]->frame_blocks();
+        for (int b = 0; b < blocks; ++b) parts_.push_back({i, b, blocks});
       }
       pool_->run(static_cast<int>(parts_.size()), [&](int k) {
         const Part& part = parts_[k];
@@ -304,14 +304,14 @@ class SimulatorBatch {
   std::vector<sim::Category> targets_;
   std::vector<char> ready_;
   std::unique_ptr<WorkerPool> pool_;
-  // The frames to draw in this step, and the items the pool draws them in (reused):
+  // The items the pool draws this step's frames in (reused):
   // part `part` of `parts` of a frame (Renderer::draw_part).
   struct Part {
     int env, part, parts;
   };
-  std::vector<int> drawn_;
   std::vector<Part> parts_;
   std::vector<char> draw_;
+  std::vector<std::int64_t> actions_;  // this step's actions, -1 where skipped (reused)
 };
 
 }  // namespace
@@ -323,7 +323,7 @@ void bind_vector(py::module_& m) {
            py::arg("ground_truth") = false)
       .def("reset", &SimulatorBatch::reset, py::arg("which"), py::arg("rooms"), py::arg("seeds"), py::arg("targets"),
            py::arg("starts"))
-      .def("step", &SimulatorBatch::step, py::arg("actions"))
+      .def("step", &SimulatorBatch::step, py::arg("actions"), py::arg("skip"))
       .def("rgb", [](py::object self) { return self.cast<const SimulatorBatch&>().rgb(self); })
       .def("depth", [](py::object self) { return self.cast<const SimulatorBatch&>().depth(self); })
       .def("instance", [](py::object self) { return self.cast<const SimulatorBatch&>().instance(self); })

@@ -73,6 +73,11 @@ bool Env::begin_step(Action action) {
 
 void Env::draw_part(int part, int parts) { renderer_->draw_part(frame_, part, parts); }
 
+int Env::frame_blocks() const {
+  AOS_DEMAND(renderer_ != nullptr && "frame_blocks before reset");
+  return renderer_->blocks();
+}
+
 void Env::bind_frame(std::span<std::uint8_t> rgb, std::span<float> depth, std::span<std::uint16_t> instance) {
   frame_.bind(options_.camera.width, options_.camera.height, rgb, depth, instance);
 }

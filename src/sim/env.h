@@ -67,6 +67,8 @@ class Env {
   bool begin_step(Action action);
   void draw_part(int part, int parts);
   StepResult finish_step() const;
+  /// The number of parts that each hold one block of rows (Renderer::blocks()).
+  int frame_blocks() const;
 
   /// From now on the frames are drawn into the caller's memory (Frame::bind: the camera's
   /// width * height pixels; `instance` may be empty), which observations then view, so a

@@ -62,6 +62,10 @@ Renderer::Renderer(const RenderMesh& mesh, const geometry::PinholeCamera& camera
   cy_ = 0.5f * static_cast<float>(camera.height);
   camera_points_.resize(mesh.positions.size());
   visible_objects_.reserve(mesh.objects.size());
+  // The bins' worst case (every triangle in every block), so that no frame allocates.
+  candidates_.reserve(mesh.triangles.size());
+  bin_begin_.reserve(blocks() + 1), cursor_.reserve(blocks());
+  bin_triangles_.reserve(mesh.triangles.size() * blocks());
 }
 
 void Renderer::render(const Eigen::Isometry3d& X_WC, Frame& frame) {
@@ -108,18 +112,14 @@ void Renderer::prepare(const Eigen::Isometry3d& X_WC, Frame& frame) {
       camera_points_[v] = R * mesh_.positions[v] + t;
     }
   }
+  bin_triangles();
 }
 
-void Renderer::draw_part(Frame& frame, int part, int parts) const {
-  AOS_DEMAND(parts >= 1 && part >= 0 && part < parts);
-  const int w = camera_.width, h = camera_.height;
-  const Rows rows{part, parts};
-  for (int y = rows.first_row(); y < h; y = rows.next_row(y)) {
-    const size_t first = static_cast<size_t>(y) * w;
-    std::fill_n(inverse_depth_.begin() + first, w, 0.0f);
-    std::fill_n(frame.instance.begin() + first, w, 0);
-    std::fill_n(frame.rgb.begin() + 3 * first, 3 * w, 0);
-  }
+void Renderer::bin_triangles() {
+  const int w = camera_.width, h = camera_.height, blocks = this->blocks();
+  const float near = options_.near_m;
+  candidates_.clear();
+  bin_begin_.assign(blocks + 1, 0);
   for (const int index : visible_objects_) {
     const RenderObject& o = mesh_.objects[index];
     for (int k = o.first_triangle; k < o.first_triangle + o.triangle_count; ++k) {
@@ -129,30 +129,68 @@ void Renderer::draw_part(Frame& frame, int part, int parts) const {
       const Eigen::Vector3f& p2 = camera_points_[tri.v[2]];
       // Back faces point away from the camera centre (the origin of C).
       if ((p1 - p0).cross(p2 - p0).dot(p0) >= 0.0f) continue;
+      const Eigen::Vector3f* p[3] = {&p0, &p1, &p2};
+      int inside = 0;
+      for (const auto* q : p) inside += q->z() >= near;
+      if (inside == 0) continue;  // wholly behind the near plane: draw_triangle draws nothing
+      int first = 0, last = blocks - 1;
+      if (inside == 3) {
+        // The rows it may cover, with two rows of slack each side (raster decides exactly); a
+        // triangle clipped by the near plane may cover any row.
+        float min_x = INFINITY, max_x = -INFINITY, min_y = INFINITY, max_y = -INFINITY;
+        for (const auto* q : p) {
+          const float iz = 1.0f / q->z();
+          const float sx = fx_ * q->x() * iz + cx_, sy = fx_ * q->y() * iz + cy_;
+          min_x = std::min(min_x, sx), max_x = std::max(max_x, sx);
+          min_y = std::min(min_y, sy), max_y = std::max(max_y, sy);
+        }
+        if (max_x < -1.0f || min_x > w + 1.0f || max_y < -1.0f || min_y > h + 1.0f) continue;
+        const int y0 = std::max(0, static_cast<int>(std::floor(min_y)) - 2);
+        const int y1 = std::min(h - 1, static_cast<int>(std::ceil(max_y)) + 2);
+        first = y0 / kRowsPerBlock, last = y1 / kRowsPerBlock;
+      }
+      candidates_.push_back({k, first, last});
+      for (int b = first; b <= last; ++b) ++bin_begin_[b + 1];
+    }
+  }
+  for (int b = 0; b < blocks; ++b) bin_begin_[b + 1] += bin_begin_[b];
+  bin_triangles_.resize(bin_begin_[blocks]);
+  // Fill each bin in candidate order (the drawing order), with a cursor per block.
+  cursor_.assign(bin_begin_.begin(), bin_begin_.end() - 1);
+  for (const Candidate& c : candidates_) {
+    for (int b = c.first_block; b <= c.last_block; ++b) bin_triangles_[cursor_[b]++] = c.triangle;
+  }
+}
+
+void Renderer::draw_part(Frame& frame, int part, int parts) const {
+  AOS_DEMAND(parts >= 1 && part >= 0 && part < parts);
+  const int w = camera_.width, h = camera_.height;
+  for (int block = part; block < blocks(); block += parts) {
+    const int row_begin = block * kRowsPerBlock, row_end = std::min(h, row_begin + kRowsPerBlock);
+    const size_t first = static_cast<size_t>(row_begin) * w, count = static_cast<size_t>(row_end - row_begin) * w;
+    std::fill_n(inverse_depth_.begin() + first, count, 0.0f);
+    std::fill_n(frame.instance.begin() + first, count, 0);
+    std::fill_n(frame.rgb.begin() + 3 * first, 3 * count, 0);
+    for (int j = bin_begin_[block]; j < bin_begin_[block + 1]; ++j) {
+      const RenderTriangle& tri = mesh_.triangles[bin_triangles_[j]];
       ClipVertex in[3];
       for (int i = 0; i < 3; ++i) {
         const Eigen::Vector3f& p = camera_points_[tri.v[i]];
         const Eigen::Vector2f& uv = mesh_.pattern_uv[tri.v[i]];
         in[i] = {p.x(), p.y(), p.z(), uv.x(), uv.y()};
       }
-      draw_triangle(tri, in, rows, frame);
+      draw_triangle(tri, in, row_begin, row_end, frame);
     }
-  }
-  if (parts == 1) {
-    depth_from_inverse(inverse_depth_.data(), frame.depth.data(), static_cast<size_t>(w) * h);
-  } else {
-    for (int y = rows.first_row(); y < h; y = rows.next_row(y)) {
-      const size_t first = static_cast<size_t>(y) * w;
-      depth_from_inverse(inverse_depth_.data() + first, frame.depth.data() + first, w);
-    }
+    depth_from_inverse(inverse_depth_.data() + first, frame.depth.data() + first, count);
   }
 }
 
-void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Rows rows, Frame& frame) const {
+void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], int row_begin, int row_end,
+                             Frame& frame) const {
   const float near = options_.near_m;
   const bool inside[3] = {in[0].z >= near, in[1].z >= near, in[2].z >= near};
   if (inside[0] && inside[1] && inside[2]) {
-    raster(t, in[0], in[1], in[2], rows, frame);
+    raster(t, in[0], in[1], in[2], row_begin, row_end, frame);
     return;
   }
   if (!inside[0] && !inside[1] && !inside[2]) return;
@@ -168,12 +206,12 @@ void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3],
       out[n++] = {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), near, a.u + s * (b.u - a.u), a.v + s * (b.v - a.v)};
     }
   }
-  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], rows, frame);
+  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], row_begin, row_end, frame);
 }
 
 void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
-                      Rows rows, Frame& frame) const {
-  const int w = camera_.width, h = camera_.height;
+                      int row_begin, int row_end, Frame& frame) const {
+  const int w = camera_.width;
   // Screen positions and the perspective-correct interpolants 1/z, u/z, v/z.
   double sx[3], sy[3];
   float iz[3], uz[3], vz[3];
@@ -189,9 +227,8 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
   if (std::abs(area) < 1e-12) return;
   const double min_x = std::min({sx[0], sx[1], sx[2]}), max_x = std::max({sx[0], sx[1], sx[2]});
   const double min_y = std::min({sy[0], sy[1], sy[2]}), max_y = std::max({sy[0], sy[1], sy[2]});
-  const int y_cover = std::max(0, static_cast<int>(std::ceil(min_y - 0.5)));
-  const int y_end = std::min(h - 1, static_cast<int>(std::floor(max_y - 0.5)));
-  const int y_begin = rows.first_row_from(y_cover);
+  const int y_begin = std::max(row_begin, static_cast<int>(std::ceil(min_y - 0.5)));
+  const int y_end = std::min(row_end - 1, static_cast<int>(std::floor(max_y - 0.5)));
   if (y_begin > y_end || max_x < 0.5 || min_x > w - 0.5) return;
   // Barycentric coordinate i = A_i * x + B_i * y + C_i (x, y: pixel-centre coordinates).
   double A[3], B[3], C[3];
@@ -214,7 +251,7 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
   std::uint8_t* rgb = frame.rgb.data();
   std::uint16_t* ids = frame.instance.data();
   float* zbuf = inverse_depth_.data();
-  for (int y = y_begin; y <= y_end; y = rows.next_row(y)) {
+  for (int y = y_begin; y <= y_end; ++y) {
     const double py = y + 0.5;
     double lo = 0.5, hi = w - 0.5;  // pixel-centre range
     bool empty = false;

@@ -57,15 +57,18 @@ class Renderer {
   void render(const Eigen::Isometry3d& X_WC, Frame& frame);
 
   /// A frame in parts, so that several threads can draw one frame (aos.VectorEnv): prepare
-  /// culls, sorts and transforms the mesh (one thread); draw_part(frame, k, n) then fills
-  /// part k of n of `frame` (all three images): the blocks of kRowsPerBlock rows whose
-  /// index is k modulo n. Interleaved, the n parts cost nearly the same whatever the camera
-  /// sees; in blocks, two threads seldom write one cache line. The parts of one prepared
-  /// frame may be drawn concurrently, in any order, and give the bytes of render(): every
-  /// pixel sees the same triangles in the same order with the same arithmetic.
+  /// culls, sorts and transforms the mesh and bins the triangles that face the camera by
+  /// the blocks of kRowsPerBlock rows they may cover (one thread); draw_part(frame, k, n)
+  /// then fills part k of n of `frame` (all three images): the blocks whose index is k
+  /// modulo n, each with its own triangles only, so a part costs little more than its share
+  /// of the rows. The parts of one prepared frame may be drawn concurrently, in any order,
+  /// and give the bytes of render(): every pixel sees the same triangles in the same order
+  /// with the same arithmetic.
   static constexpr int kRowsPerBlock = 32;
   void prepare(const Eigen::Isometry3d& X_WC, Frame& frame);
   void draw_part(Frame& frame, int part, int parts) const;
+  /// The number of blocks of a frame: draw_part(frame, k, blocks()) draws block k alone.
+  int blocks() const { return (camera_.height + kRowsPerBlock - 1) / kRowsPerBlock; }
 
   const geometry::PinholeCamera& camera() const { return camera_; }
 
@@ -73,32 +76,30 @@ class Renderer {
   struct ClipVertex {
     float x, y, z, u, v;
   };
-  // The rows of part `part` of `parts`, walked with first_row() / next_row().
-  struct Rows {
-    int part, parts;
-    int first_row() const { return part * kRowsPerBlock; }
-    // The first of these rows at or after y.
-    int first_row_from(int y) const {
-      const int block = y / kRowsPerBlock, behind = ((part - block) % parts + parts) % parts;
-      return behind == 0 ? y : (block + behind) * kRowsPerBlock;
-    }
-    int next_row(int y) const {
-      ++y;
-      return y % kRowsPerBlock != 0 ? y : y + (parts - 1) * kRowsPerBlock;
-    }
-  };
-  void draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], Rows rows, Frame& frame) const;
-  void raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, Rows rows,
-              Frame& frame) const;
+  // Draws the rows [row_begin, row_end) of triangle t.
+  void draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], int row_begin, int row_end,
+                     Frame& frame) const;
+  void raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, int row_begin,
+              int row_end, Frame& frame) const;
+  // Appends to candidates_ the front-facing triangles of the visible objects, in drawing
+  // order, with the blocks they may cover; then fills the bins.
+  void bin_triangles();
 
   const RenderMesh& mesh_;
   geometry::PinholeCamera camera_;
   RendererOptions options_;
   float fx_, cx_, cy_;
   std::vector<Eigen::Vector3f> camera_points_;  // per vertex, reused
-  // The z-buffer (1/z), reused; mutable: draw_rows writes only its own rows of it.
+  // The z-buffer (1/z), reused; mutable: draw_part writes only its own rows of it.
   mutable std::vector<float> inverse_depth_;
   std::vector<int> visible_objects_;            // reused
+  // The triangles to draw, in order, with the first and last block each may cover.
+  struct Candidate {
+    int triangle, first_block, last_block;
+  };
+  std::vector<Candidate> candidates_;  // reused
+  // Block b's triangles, in drawing order: bin_triangles_[bin_begin_[b], bin_begin_[b + 1]).
+  std::vector<int> bin_begin_, bin_triangles_, cursor_;  // reused
 };
 
 }  // namespace aos::sim

@@ -509,20 +509,24 @@ class VectorEnv:
         if not self._started:
             raise ValueError("step: call reset() first")
         actions = np.asarray(actions)
-        if actions.shape != (self.num_envs,) or not np.issubdtype(actions.dtype, np.integer):
+        if actions.shape != (self.num_envs,) or actions.dtype.kind not in "iu":
             raise ValueError(f"actions: expected {self.num_envs} integer actions 0..7, got {actions!r}")
-        if ((actions < 0) | (actions > 7)).any():
-            raise ValueError(f"actions: must be 0..7, got {actions.tolist()}")
-        resetting = self._ended.copy()
-        stepped = np.where(resetting, -1, actions).astype(np.int64)
-        success, collided, failed = self._batch.step(stepped)
+        # Kept lean (a few microseconds a call): small NumPy operations dominate the Python
+        # side of a batch step. The native step checks the range of every action.
+        resetting = self._ended
+        success, collided, failed = self._batch.step(actions, resetting)
         if resetting.any():
+            self._ended = np.zeros(self.num_envs, bool)  # _reset_some clears flags: not resetting's
             self._reset_some(np.flatnonzero(resetting))
-            success = success | resetting
-        self._t[~resetting] += 1
+            success |= resetting
+            self._t[~resetting] += 1
+            rewards = np.where(resetting, 0.0, -self.cost_weight)
+        else:
+            self._t += 1
+            rewards = np.full(self.num_envs, -self.cost_weight)
         obs = self._observation()
-        rewards = np.where(resetting, 0.0, -self.cost_weight)
         terminated = np.zeros(self.num_envs, bool)
+        truncated = self._t >= self.max_steps  # 0 just after a reset, so never then
         if self._detector is not None:
             live = np.flatnonzero(~resetting)
             boxes = [self._detector(self._single(obs, i)) for i in live]
@@ -533,12 +537,11 @@ class VectorEnv:
                     if value > SUCCESS_IOU:
                         rewards[i] += value / 0.5 + 0.5
                         terminated[i] = True
-        truncated = ~resetting & ~terminated & (self._t >= self.max_steps)
-        if self._detector is not None:
+            truncated &= ~terminated
             rewards[truncated] -= 1.0
         self._ended = terminated | truncated
         infos = self._infos(success, collided, failed, np.ones(self.num_envs, bool))
-        return obs, rewards.astype(np.float64), terminated, truncated, infos
+        return obs, rewards, terminated, truncated, infos
 
     def close(self):
         pass
