@@ -155,12 +155,15 @@ struct SegmentProblem {
   plan::NetworkShape shape = small_shape();
   static constexpr int kBatch = 3, kSteps = 4;
   plan::PlannerNetwork<double> net{shape, kBatch, kSteps};
+
+  SegmentProblem(Random& rng, const plan::NetworkShape& s) : shape(s), net(s, kBatch, kSteps) { fill(rng); }
   std::vector<Md> features, dlogits, dvalues;
   std::vector<std::vector<int>> target, time;
   std::vector<std::vector<std::uint8_t>> reset;
   Md h0, c0;
 
-  explicit SegmentProblem(Random& rng) {
+  explicit SegmentProblem(Random& rng) { fill(rng); }
+  void fill(Random& rng) {
     for (int s = 0; s < kSteps; ++s) {
       features.push_back(random_matrix(shape.features, kBatch, rng));
       dlogits.push_back(random_matrix(shape.actions, kBatch, rng));
@@ -198,6 +201,47 @@ TEST(PlannerNetworkTest, WholeNetworkGradientMatchesFiniteDifferences) {
   for (double& v : p) v += rng.uniform(-0.3, 0.3);  // away from the initial symmetries
   const std::vector<double> g = problem.gradient(p);
   EXPECT_LT(gradient_error(p, g, [&] { return problem.loss(p); }), 1e-6);
+}
+
+// TD-RL's siamese target branch: the target image's features go through the observation's
+// own FC, so visual_fc's gradient sums both branches; the image table gets none.
+TEST(PlannerNetworkTest, SiameseTargetImageGradientMatchesFiniteDifferences) {
+  Random rng(15);
+  plan::NetworkShape shape = small_shape();
+  shape.target_images = true, shape.word = shape.visual;
+  SegmentProblem problem(rng, shape);
+  std::vector<double> p(static_cast<size_t>(problem.net.parameter_count()));
+  EXPECT_EQ(static_cast<int>(p.size()), plan::planner_parameter_count(shape));
+  problem.net.initialise(p.data(), 7);
+  const plan::nn::Embedding<double>& table = problem.net.word_embedding;
+  ASSERT_EQ(table.dim, shape.features);
+  ASSERT_EQ(table.vocabulary, shape.targets);
+  for (int i = 0; i < table.parameter_count(); ++i) EXPECT_EQ(p[static_cast<size_t>(table.offset + i)], 0.0);
+  for (double& v : p) v += rng.uniform(-0.3, 0.3);  // the table now holds "image features" too
+  const std::vector<double> g = problem.gradient(p);
+  double worst = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const bool in_table = static_cast<int>(i) >= table.offset && static_cast<int>(i) < table.offset + table.parameter_count();
+    if (in_table) {
+      EXPECT_EQ(g[i], 0.0) << "the image table is an input, not trained";
+      continue;
+    }
+    const double keep = p[i];
+    p[i] = keep + 1e-6;
+    const double up = problem.loss(p);
+    p[i] = keep - 1e-6;
+    const double down = problem.loss(p);
+    p[i] = keep;
+    const double numeric = (up - down) / 2e-6;
+    worst = std::max(worst, std::abs(g[i] - numeric) / std::max(1.0, std::abs(numeric)));
+  }
+  EXPECT_LT(worst, 1e-6);
+  // Different images give different outputs (the branch is live).
+  problem.loss(p);
+  const Md first = problem.net.logits(0);
+  for (auto& t : problem.target) t = {1, 0, 2};
+  problem.loss(p);
+  EXPECT_GT((problem.net.logits(0) - first).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 TEST(PlannerNetworkTest, CorruptedNetworkGradientIsRejected) {

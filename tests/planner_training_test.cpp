@@ -108,10 +108,10 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
   f.header = m.header();
-  f.header["encoder_version"] = 3;
+  f.header["encoder_version"] = 4;
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
-            p + ": field 'encoder_version': this build's observation features are versions 1 and 2, got 3");
+            p + ": field 'encoder_version': this build's observation features are versions 1 to 3, got 4");
   f.header = m.header();
   f.header["encoder_version"] = m.encoder_version == 2 ? 1 : 2;
   plan::write_float_array_file(path, "AOSPLNR1", f);
@@ -200,6 +200,11 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
     } else if (method.name == "nav") {
       EXPECT_EQ(c.reward.goal, RewardGoal::kNavigation);
       c.reward.goal = RewardGoal::kSearch;
+    } else if (method.name == "td-rl") {
+      // The target as an image: the target-free features and the image branch.
+      EXPECT_EQ(c.encoder, plan::kTargetFreeEncoderVersion);
+      EXPECT_EQ(c.target_images_per_category, 8);
+      c.encoder = csasr.encoder, c.target_images_per_category = 0;
     } else if (method.name == "bc") {
       continue;  // the paper's config (TheDefaultsAreThePapersAndTheShippedYamlDiffersInTwoA2cSettings)
     }
@@ -233,8 +238,8 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(parse_planner_config("encoder: 1\n", "p.yaml").shape().features, 72);
   EXPECT_EQ(parse_planner_config("encoder: 2\n", "p.yaml").shape().features, 104);
   EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 72);
-  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 3\n", "p.yaml"); }),
-            "p.yaml: key 'encoder': must be in 1..2, got 3");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 4\n", "p.yaml"); }),
+            "p.yaml: key 'encoder': must be in 1..3, got 4");
   // reward.end_on: the default keeps the canonical text (and the shipped models' hashes).
   EXPECT_EQ(parse_planner_config("reward: {end_on: truth}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
   const PlannerConfig controller = parse_planner_config("reward: {end_on: controller}\n", "p.yaml");
@@ -282,7 +287,7 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
     detector.analyse(o);
     const auto detection = detector.detect_in_analysed(s.target);
     memory.record(o, detection);
-    plan::encode_observation(o, detector, detection, s.target, memory, plan::kLatestEncoderVersion, direct);
+    plan::encode_observation(o, detector, detection, s.target, memory, 2, direct);
     rgb.assign(o.rgb.begin(), o.rgb.end());
     depth.assign(o.depth.begin(), o.depth.end());
     copy = o;
@@ -296,7 +301,7 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   memory_again.begin(copy.pose);
   const auto detection_again = fresh.detect_in_analysed(s.target);
   memory_again.record(copy, detection_again);
-  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, plan::kLatestEncoderVersion, again);
+  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, 2, again);
   EXPECT_EQ(direct, again);
   EXPECT_EQ(memory.map, memory_again.map);
   // Version 1 is the first 72 features of version 2, the rest zero.
@@ -305,8 +310,22 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   EXPECT_EQ(v1.head<72>(), direct.head<72>());
   EXPECT_EQ(v1.tail<plan::kMaxEncoderFeatureCount - 72>().squaredNorm(), 0.0f);
   EXPECT_EQ(plan::encoder_feature_count(1), 72);
-  EXPECT_EQ(plan::encoder_feature_count(2), plan::kMaxEncoderFeatureCount);
-  EXPECT_THROW(plan::encoder_feature_count(3), InputError);
+  EXPECT_EQ(plan::encoder_feature_count(2), 104);
+  EXPECT_EQ(plan::encoder_feature_count(3), plan::kMaxEncoderFeatureCount);
+  EXPECT_THROW(plan::encoder_feature_count(4), InputError);
+  // Version 3 (TD-RL's) knows nothing of the target: the same for every target and every
+  // detection; its grid for the target's class is version 1's target grid, and its depth and
+  // agent parts are version 1's.
+  plan::EncodedObservation v3, v3_other;
+  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, 3, v3);
+  const sim::Category other = s.target == sim::Category::kBox ? sim::Category::kStatue : sim::Category::kBox;
+  plan::encode_observation(copy, fresh, std::nullopt, other, memory_again, 3, v3_other);
+  EXPECT_EQ(v3, v3_other);
+  const int c = detect::class_index(s.target);
+  EXPECT_EQ(v3.segment<16>(16 * c), v1.head<16>());
+  EXPECT_EQ(v3.segment<24>(96), v1.segment<24>(30));
+  EXPECT_EQ(v3.segment<18>(120), v1.segment<18>(54));
+  EXPECT_GT(v3.head<96>().maxCoeff(), 0.0f);
   // Layout: one horizon, "no action yet", no displacement, probabilities and depths in range.
   EXPECT_EQ(direct.segment<4>(54).sum(), 1.0f);
   EXPECT_EQ(direct[58 + 8], 1.0f);

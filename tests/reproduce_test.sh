@@ -48,12 +48,15 @@ for run in planner.bin:configs/planner.yaml asr.bin:configs/planner_asr.yaml nc_
            lambda/lambda_1e-1.bin:configs/lambda/planner_lambda_1e-1.yaml; do
   expect "$bin/aos_train_planner --benchmark $work/benchmark --config ${run#*:} --init $m/planner_bc.bin --detector-model $m/detector.json --out $m/${run%%:*} --threads 2"
 done
-# The competitors (docs/baselines.md): Nav is an A2C planner; DNN-RL and DQN have their own learner.
+# The competitors (docs/baselines.md): Nav and TD-RL are A2C planners; DNN-RL and DQN have their own learner.
 expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/baselines/nav.yaml --init $m/planner_bc.bin --detector-model $m/detector.json --out $m/baselines/nav.bin --threads 2"
+# TD-RL: pretrained with its own config (another network), then A2C from that.
+expect "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/baselines/td_rl.yaml --detector-model $m/detector.json --out $m/baselines/td_rl_bc.bin --threads 2"
+expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/baselines/td_rl.yaml --init $m/baselines/td_rl_bc.bin --detector-model $m/detector.json --out $m/baselines/td_rl.bin --threads 2"
 for name in dnn-rl:dnn_rl dqn:dqn; do
   expect "$bin/aos_train_baseline --method ${name%%:*} --benchmark $work/benchmark --config configs/baselines/${name#*:}.yaml --detector-model $m/detector.json --out $m/baselines/${name#*:}.bin --threads 2"
 done
-[ "$(wc -l < "$work/train.txt")" = 11 ] || { cat "$work/train.txt"; fail "expected 11 trainings"; }
+[ "$(wc -l < "$work/train.txt")" = 13 ] || { cat "$work/train.txt"; fail "expected 13 trainings"; }
 
 # Bad input.
 set +e

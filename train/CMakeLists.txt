@@ -5,6 +5,7 @@ add_library(aos_train STATIC
   a2c.cpp
   baselines/dnn_rl_training.cpp
   baselines/dqn_training.cpp
+  baselines/td_rl_targets.cpp
   detector_config.cpp
   detector_evaluation.cpp
   detector_range.cpp

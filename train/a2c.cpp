@@ -94,6 +94,12 @@ class A2c {
   plan::PlannerModel run(const plan::PlannerModel& init, const std::vector<benchmark::Sample>& val) {
     model_ = init;
     model_.stage = "a2c";
+    if (model_.shape.target_images) {
+      const auto images = std::make_shared<const std::vector<plan::TargetImage>>(model_.target_images);
+      for (Chunk& c : chunks_) {
+        for (EnvSlot& s : c.slots) s.env->set_target_images(images);
+      }
+    }
     model_.config_hash = benchmark::hash_hex(config_.canonical());
     if (options_.resume) {
       load_checkpoint();
@@ -170,7 +176,7 @@ class A2c {
     for (size_t j = 0; j < c.slots.size(); ++j) {
       const SearchEnvironment& env = *c.slots[j].env;
       c.x.col(static_cast<Eigen::Index>(j)) = env.features();
-      c.target[j] = detect::class_index(env.target());
+      c.target[j] = env.target_input();
       c.time[j] = std::min(env.steps_taken(), shape_.max_steps - 1);
     }
   }
@@ -452,7 +458,8 @@ class A2c {
 plan::PlannerModel train_planner_a2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
                                const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
                                const plan::PlannerModel* init, const PlannerTrainingOptions& options) {
-  plan::PlannerModel start = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  plan::PlannerModel start =
+      init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash, train, detector);
   if (config.stop_action && !start.stop_action && start.shape.actions == 8) start = with_stop_action(start);
   if (!(start.shape == config.shape())) {
     throw InputError("--init: the model's network shape differs from the config's (encoder, hidden, sizes or stop action)");

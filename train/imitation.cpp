@@ -39,7 +39,7 @@ void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int la
 Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
   env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
   Sequence q;
-  q.target = detect::class_index(s.target);
+  q.target = env.target_input();
   for (const sim::Action a : s.oracle_actions) {
     append_step(q, env.features(), static_cast<int>(a));
     env.step(static_cast<int>(a));
@@ -203,7 +203,7 @@ RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeac
   Eigen::MatrixXf h = Eigen::MatrixXf::Zero(model.shape.hidden, 1), c = h;
   Random rng(seed);
   RolloutResult r;
-  r.sequence.target = detect::class_index(s.target);
+  r.sequence.target = env.target_input();
   const int target = r.sequence.target;
   for (int t = 0; t < max_steps; ++t) {
     const std::optional<std::vector<sim::Action>> expert = teacher.shortest(env.pose());
@@ -262,7 +262,11 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     if (options.log) options.log(line, progress);
   };
   const PretrainConfig& pc = config.pretrain;
-  plan::PlannerModel model = init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash);
+  plan::PlannerModel model =
+      init != nullptr ? *init : initial_planner_model(config, options.detector_model_hash, train, detector);
+  const auto target_images = model.shape.target_images
+                                 ? std::make_shared<const std::vector<plan::TargetImage>>(model.target_images)
+                                 : nullptr;
   if (!(model.shape == config.shape())) throw InputError("--init: the model's network shape differs from the config's");
   model.config_hash = benchmark::hash_hex(config.canonical());
   model.detector_model_hash = options.detector_model_hash;
@@ -358,7 +362,10 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
         static_cast<int>(train.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
-          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
+          if (!env) {
+            env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
+            env->set_target_images(target_images);
+          }
           expert[static_cast<size_t>(i)] = expert_sequence(*env, train[static_cast<size_t>(i)]);
         },
         [&](int done, int total) { log("  expert " + std::to_string(done) + "/" + std::to_string(total), true); });
@@ -390,7 +397,10 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
         static_cast<int>(picks.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
-          if (!env) env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
+          if (!env) {
+            env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
+            env->set_target_images(target_images);
+          }
           const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
           const benchmark::OracleTeacher teacher(bench, s, 60);
           results[static_cast<size_t>(i)] =

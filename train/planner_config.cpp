@@ -13,6 +13,11 @@ plan::NetworkShape PlannerConfig::shape() const {
   s.features = plan::encoder_feature_count(encoder);
   s.actions = stop_action ? 9 : 8;
   s.max_steps = reward.max_steps;
+  if (target_images_per_category > 0) {
+    s.target_images = true;
+    s.targets = 6 * target_images_per_category;
+    s.word = s.visual;
+  }
   return s;
 }
 
@@ -22,7 +27,9 @@ std::string PlannerConfig::canonical() const {
   const plan::NetworkShape n = shape();
   s << "format_version=" << format_version << "\nseed=" << seed << "\nencoder=" << encoder << "\n";
   s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
-    << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions << "\n";
+    << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions;
+  if (n.target_images) s << " target_images_per_category=" << target_images_per_category;  // TD-RL only
+  s << "\n";
   s << "reward success_iou=" << reward.success_iou << " cost_weight=" << reward.cost_weight
     << " step_cost=" << reward.step_cost << " timeout=" << reward.timeout << " wrong_stop=" << reward.wrong_stop;
   // Written only when not the default, so that the hashes of the models trained before the
@@ -70,12 +77,13 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
        }},
       {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
       {"stop_action", boolean(c.stop_action)},
-      {"encoder", integer(c.encoder, 1, 2)},
+      {"encoder", integer(c.encoder, 1, plan::kLatestEncoderVersion)},
       {"network", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"visual", integer(c.network.visual, 1, 4096)},
                       {"word", integer(c.network.word, 1, 4096)},
                       {"hidden", integer(c.network.hidden, 1, 4096)},
-                      {"time", integer(c.network.time, 1, 4096)}});
+                      {"time", integer(c.network.time, 1, 4096)},
+                      {"target_images_per_category", integer(c.target_images_per_category, 0, 100)}});
        }},
       {"reward", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"success_iou", real(c.reward.success_iou, 0.0, 1.0)},
@@ -149,6 +157,11 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
   if (c.reward.timeout_at > c.reward.max_steps) {
     r.fail("reward.timeout_at", "must be at most reward.max_steps (" + std::to_string(c.reward.max_steps) + "), got " +
                                     std::to_string(c.reward.timeout_at));
+  }
+  if (c.target_images_per_category > 0 && c.encoder != plan::kTargetFreeEncoderVersion) {
+    r.fail("encoder", "must be " + std::to_string(plan::kTargetFreeEncoderVersion) +
+                          " (the target-free features) with network.target_images_per_category, got " +
+                          std::to_string(c.encoder));
   }
   if (c.a2c.chunks > c.a2c.envs) r.fail("a2c.chunks", "must be <= a2c.envs (" + std::to_string(c.a2c.envs) + ")");
   if (c.a2c.envs % c.a2c.chunks != 0) {

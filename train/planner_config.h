@@ -85,8 +85,12 @@ struct PretrainConfig {
 struct PlannerConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
-  int encoder = plan::kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1 or 2.
+  int encoder = plan::kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1, 2 or 3.
   plan::NetworkShape network;  ///< features is set from the encoder.
+  /// TD-RL (network.target_images_per_category > 0): the target is given as one of this
+  /// many rendered views per category from train rooms, through the observation's branch
+  /// (docs/baselines.md); needs the target-free encoder (3). 0: the target's word embedding.
+  int target_images_per_category = 0;
   bool stop_action = false;  ///< NC-CSASR: a 9th action "Stop" instead of the controller.
   RewardConfig reward;
   A2cConfig a2c;

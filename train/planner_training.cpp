@@ -1,5 +1,7 @@
 #include "train/planner_training.h"
 
+#include "train/baselines/td_rl_targets.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
@@ -75,6 +77,14 @@ plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std:
   const plan::PlannerNetwork<float> net(m.shape, 1, 1);
   m.parameters.assign(static_cast<size_t>(net.parameter_count()), 0.0f);
   net.initialise(m.parameters.data(), config.seed);
+  return m;
+}
+
+plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash,
+                                         const std::vector<benchmark::Sample>& train,
+                                         std::shared_ptr<const detect::DetectorModel> detector) {
+  plan::PlannerModel m = initial_planner_model(config, detector_model_hash);
+  if (m.shape.target_images) attach_target_images(m, train, std::move(detector), config.target_images_per_category);
   return m;
 }
 

@@ -65,6 +65,11 @@ plan::PlannerModel with_stop_action(const plan::PlannerModel& model, float stop_
 
 /// A fresh model of the config's shape (initialised weights, stage "init").
 plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash);
+/// initial_planner_model, with TD-RL's target images attached when the config has them
+/// (baselines/td_rl_targets.h: rendered in `train`'s rooms, encoded with `detector`).
+plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std::string& detector_model_hash,
+                                         const std::vector<benchmark::Sample>& train,
+                                         std::shared_ptr<const detect::DetectorModel> detector);
 
 /// R@30 (in %) of the planner on `val` with the learned detector and stop controller
 /// (or the policy's stop action), 2 threads by default.

@@ -1,5 +1,7 @@
 #include "train/search_environment.h"
 
+#include <bit>
+
 #include <algorithm>
 #include <cmath>
 
@@ -26,7 +28,7 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
     if (reward_.goal == RewardGoal::kNavigation) reached_ = view_reaches_target(o);
   }
-  if (encoder_version_ >= 2) memory_.record(o, detection_);
+  if (encoder_version_ == 2) memory_.record(o, detection_);  // only version 2 reads the map
   plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
 }
 
@@ -39,12 +41,25 @@ bool SearchEnvironment::view_reaches_target(const sim::Observation& o) const {
   return static_cast<double>(on_target) >= reward_.nav_visible * static_cast<double>(ids.size()) && on_target > 0;
 }
 
+std::uint64_t target_image_key(const EpisodeStart& start) {
+  std::uint64_t key = mix_seed(start.scene.seed, static_cast<std::uint64_t>(start.scene.room));
+  for (const double v : {start.start.x, start.start.z, start.start.yaw_deg}) key = mix_seed(key, std::bit_cast<std::uint64_t>(v));
+  return mix_seed(key, static_cast<std::uint64_t>(start.start.horizon_deg + 1000));
+}
+
+void SearchEnvironment::set_target_images(std::shared_ptr<const std::vector<plan::TargetImage>> images) {
+  target_images_ = std::move(images);
+}
+
 void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene) {
   if (scene == nullptr) scene = std::make_shared<const sim::Scene>(sim::generate_scene(start.scene));
   AOS_DEMAND(scene->spec.room == start.scene.room && scene->spec.seed == start.scene.seed &&
              scene->spec.target == start.scene.target);
   const sim::Observation o = env_.reset(std::move(scene), start.start);
   target_ = start.scene.target;
+  target_input_ = target_images_ == nullptr
+                      ? detect::class_index(target_)
+                      : plan::pick_target_image(*target_images_, target_, target_image_key(start), start.scene.room);
   target_box_ = sim::EnvGroundTruth::target(env_).box;
   memory_.begin(env_.pose());
   t_ = 0;

@@ -13,6 +13,7 @@
 #include "src/sim/env.h"
 #include "train/planner_config.h"
 #include "src/plan/planner_encoder.h"
+#include "src/plan/target_images.h"
 
 namespace aos::train {
 
@@ -36,6 +37,13 @@ class SearchEnvironment {
   /// (planner_encoder.h).
   SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward, bool stop_action,
                     int encoder_version = plan::kDefaultEncoderVersion);
+
+  /// TD-RL: the target is shown as one of `images` (the model's target images), chosen per
+  /// episode by target_image_key among those of another room than the episode's.
+  void set_target_images(std::shared_ptr<const std::vector<plan::TargetImage>> images);
+  /// What the network's target input is this episode: the target's class index, or with
+  /// target images the index of the image shown.
+  int target_input() const { return target_input_; }
 
   /// Starts an episode (a scene built beforehand may be passed to save its generation).
   void reset(const EpisodeStart& start, std::shared_ptr<const sim::Scene> scene = nullptr);
@@ -78,6 +86,8 @@ class SearchEnvironment {
   geometry::OrientedBox target_box_;
   int encoder_version_ = plan::kDefaultEncoderVersion;
   int feature_count_ = 0;
+  std::shared_ptr<const std::vector<plan::TargetImage>> target_images_;
+  int target_input_ = 0;
   plan::AgentMemory memory_;
   plan::EncodedObservation features_;
   std::optional<detect::Detection> detection_;
@@ -85,6 +95,10 @@ class SearchEnvironment {
   bool reached_ = false;
   int t_ = 0;
 };
+
+/// The key that picks an episode's target image (plan::pick_target_image): its scene and
+/// start pose.
+std::uint64_t target_image_key(const EpisodeStart& start);
 
 /// Draws training episodes: a category uniformly, a train sample of it uniformly (its room
 /// and scene), and a fresh free start pose (yaw a multiple of 45 deg, horizon 0 or 30 deg)

@@ -11,6 +11,7 @@ add_library(aos_plan STATIC
   planner_model.cpp
   planner_network.cpp
   planner_policy.cpp
+  target_images.cpp
 )
 target_include_directories(aos_plan PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_plan PUBLIC aos_detect aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings)

@@ -80,6 +80,11 @@ std::vector<Method> make_methods() {
                                "the Nav baseline [26]: CSASR's network and training with a navigation reward "
                                "(reaching a view of the target) instead of the active search reward",
                                "baselines/nav.bin", "configs/baselines/nav.yaml"));
+  all.push_back(planner_method("td-rl", "TD-RL",
+                               "the TD-RL baseline [41]: the target given as a rendered view of another instance "
+                               "(train rooms) through the observation's branch (siamese), target-free observation "
+                               "features; actor-critic with CSASR's reward and budget",
+                               "baselines/td_rl.bin", "configs/baselines/td_rl.yaml"));
   all.push_back(baseline_method("dnn-rl", "DNN-RL",
                                 "the DNN-RL baseline [2]: next-best-view selection, a network scoring each action by "
                                 "the detector-confidence gain of a rendered look-ahead, greedy at test time",

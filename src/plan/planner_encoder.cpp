@@ -74,12 +74,71 @@ void encode_map(const sim::Observation& o, const AgentMemory& m, EncodedObservat
   }
 }
 
+// The depth grid (24 floats from `at`): row bands and column bands of the image.
+void encode_depth_grid(const sim::Observation& o, int at, EncodedObservation& out) {
+  const int W = o.width, H = o.height;
+  for (int r = 0; r < kDepthRows; ++r) {
+    const int v0 = r * H / kDepthRows, v1 = (r + 1) * H / kDepthRows;
+    for (int cidx = 0; cidx < kDepthCols; ++cidx) {
+      const int u0 = cidx * W / kDepthCols, u1 = (cidx + 1) * W / kDepthCols;
+      float sum = 0.0f, lo = 1.0f;
+      for (int v = v0; v < v1; ++v) {
+        const float* row = o.depth.data() + static_cast<size_t>(v) * W;
+        for (int u = u0; u < u1; ++u) {
+          const float d = row[u] > 0.0f ? std::min(row[u] / kDepthScale, 1.0f) : 1.0f;
+          sum += d;
+          lo = std::min(lo, d);
+        }
+      }
+      const int cell = r * kDepthCols + cidx;
+      out[at + 2 * cell] = sum / static_cast<float>((v1 - v0) * (u1 - u0));
+      out[at + 1 + 2 * cell] = lo;
+    }
+  }
+}
+
+// The agent itself (18 floats from `at`): horizon, last action, refused, pose.
+void encode_agent(const sim::Observation& o, const AgentMemory& memory, int at, EncodedObservation& out) {
+  const int horizon = std::clamp((o.pose.horizon_deg + 30) / 30, 0, 3);
+  out[at + horizon] = 1.0f;
+  out[at + 4 + (memory.last_action >= 0 && memory.last_action < sim::kActionCount ? memory.last_action : 8)] = 1.0f;
+  out[at + 13] = memory.last_refused ? 1.0f : 0.0f;
+  const double yaw = o.pose.yaw_deg * kPi / 180.0;
+  const double dx = o.pose.x - memory.start.x, dz = o.pose.z - memory.start.z;
+  // ahead = (sin yaw, cos yaw), right = (-cos yaw, sin yaw) (src/sim/agent.h).
+  out[at + 14] = static_cast<float>((-std::cos(yaw) * dx + std::sin(yaw) * dz) / kDepthScale);
+  out[at + 15] = static_cast<float>((std::sin(yaw) * dx + std::cos(yaw) * dz) / kDepthScale);
+  const double turn = (o.pose.yaw_deg - memory.start.yaw_deg) * kPi / 180.0;
+  out[at + 16] = static_cast<float>(std::sin(turn));
+  out[at + 17] = static_cast<float>(std::cos(turn));
+}
+
+// Version 3: what the agent sees and knows of itself, nothing of the target.
+void encode_target_free(const sim::Observation& o, const detect::ObjectDetector& detector, const AgentMemory& memory,
+                        EncodedObservation& out) {
+  const int W = o.width, H = o.height;
+  const auto& proposals = detector.proposals().proposals();
+  for (size_t k = 0; k < proposals.size(); ++k) {
+    const float* p = detector.probabilities(static_cast<int>(k));
+    const detect::RegionStats& s = proposals[k].stats;
+    const int u = (s.u_min + s.u_max) / 2, v = (s.v_min + s.v_max) / 2;
+    const int cx = std::clamp(u * kGrid / W, 0, kGrid - 1), cy = std::clamp(v * kGrid / H, 0, kGrid - 1);
+    for (int c = 0; c < 6; ++c) {
+      float& cell = out[c * kGrid * kGrid + cy * kGrid + cx];
+      cell = std::max(cell, p[c]);
+    }
+  }
+  encode_depth_grid(o, 96, out);
+  encode_agent(o, memory, 120, out);
+}
+
 }  // namespace
 
 int encoder_feature_count(int version) {
   if (version == 1) return 72;
   if (version == 2) return 104;
-  throw InputError("observation features: this build has encoder versions 1 and 2, got " + std::to_string(version));
+  if (version == 3) return 138;
+  throw InputError("observation features: this build has encoder versions 1, 2 and 3, got " + std::to_string(version));
 }
 
 void AgentMemory::begin(const sim::AgentPose& pose) {
@@ -149,11 +208,15 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
                         const std::optional<detect::Detection>& detection, sim::Category target,
                         const AgentMemory& memory, int version, EncodedObservation& out) {
   out.setZero();
-  AOS_DEMAND(version == 1 || version == 2);
-  const int target_class = detect::class_index(target);
-  AOS_DEMAND(target_class >= 0 && target_class < 6);
+  AOS_DEMAND(version >= 1 && version <= 3);
   const int W = o.width, H = o.height;
   AOS_DEMAND(W > 0 && H > 0 && o.depth.size() == static_cast<size_t>(W) * static_cast<size_t>(H));
+  if (version == kTargetFreeEncoderVersion) {
+    encode_target_free(o, detector, memory, out);
+    return;
+  }
+  const int target_class = detect::class_index(target);
+  AOS_DEMAND(target_class >= 0 && target_class < 6);
 
   // Class evidence.
   const auto& proposals = detector.proposals().proposals();
@@ -182,39 +245,8 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
     out[29] = 2.0f * static_cast<float>(s.v_min + s.v_max) / (2.0f * H) - 1.0f;
   }
 
-  // Depth grid: row bands and column bands of the image.
-  for (int r = 0; r < kDepthRows; ++r) {
-    const int v0 = r * H / kDepthRows, v1 = (r + 1) * H / kDepthRows;
-    for (int cidx = 0; cidx < kDepthCols; ++cidx) {
-      const int u0 = cidx * W / kDepthCols, u1 = (cidx + 1) * W / kDepthCols;
-      float sum = 0.0f, lo = 1.0f;
-      for (int v = v0; v < v1; ++v) {
-        const float* row = o.depth.data() + static_cast<size_t>(v) * W;
-        for (int u = u0; u < u1; ++u) {
-          const float d = row[u] > 0.0f ? std::min(row[u] / kDepthScale, 1.0f) : 1.0f;
-          sum += d;
-          lo = std::min(lo, d);
-        }
-      }
-      const int cell = r * kDepthCols + cidx;
-      out[30 + 2 * cell] = sum / static_cast<float>((v1 - v0) * (u1 - u0));
-      out[31 + 2 * cell] = lo;
-    }
-  }
-
-  // The agent itself.
-  const int horizon = std::clamp((o.pose.horizon_deg + 30) / 30, 0, 3);
-  out[54 + horizon] = 1.0f;
-  out[58 + (memory.last_action >= 0 && memory.last_action < sim::kActionCount ? memory.last_action : 8)] = 1.0f;
-  out[67] = memory.last_refused ? 1.0f : 0.0f;
-  const double yaw = o.pose.yaw_deg * kPi / 180.0;
-  const double dx = o.pose.x - memory.start.x, dz = o.pose.z - memory.start.z;
-  // ahead = (sin yaw, cos yaw), right = (-cos yaw, sin yaw) (src/sim/agent.h).
-  out[68] = static_cast<float>((-std::cos(yaw) * dx + std::sin(yaw) * dz) / kDepthScale);
-  out[69] = static_cast<float>((std::sin(yaw) * dx + std::cos(yaw) * dz) / kDepthScale);
-  const double turn = (o.pose.yaw_deg - memory.start.yaw_deg) * kPi / 180.0;
-  out[70] = static_cast<float>(std::sin(turn));
-  out[71] = static_cast<float>(std::cos(turn));
+  encode_depth_grid(o, 30, out);
+  encode_agent(o, memory, 54, out);
   if (version >= 2) encode_map(o, memory, out);
 }
 

@@ -29,6 +29,12 @@
 //   [98, 104) the best target detection seen so far (highest predicted IoU): present,
 //             p(target), predicted IoU, sin and cos of its bearing from the current
 //             heading, range / 5 m (clamped to 2)
+// Version 3 knows nothing of the target (TD-RL, which is given the target as an image
+// encoded by the same map; docs/baselines.md), 138 floats:
+//   [0, 96)   class evidence: for each of the six categories in order, max p(class) of
+//             the proposals whose image box centre lies in each cell of the 4 x 4 grid
+//   [96, 120) the depth grid of version 1's [30, 54)
+//   [120, 138) version 1's [54, 72): horizon, last action, refused, pose
 
 #include <array>
 #include <cstdint>
@@ -40,13 +46,15 @@
 
 namespace aos::plan {
 
-inline constexpr int kLatestEncoderVersion = 2;
+inline constexpr int kLatestEncoderVersion = 3;
 /// What configs/planner.yaml and the shipped planners use: version 2 did not measure
 /// better on val (docs/planner.md, "Observation features").
 inline constexpr int kDefaultEncoderVersion = 1;
-inline constexpr int kMaxEncoderFeatureCount = 104;
+inline constexpr int kMaxEncoderFeatureCount = 138;
+/// The version whose features do not depend on the target (TD-RL's).
+inline constexpr int kTargetFreeEncoderVersion = 3;
 
-/// Feature count of an encoder version (1: 72, 2: 104). @throws InputError for others.
+/// Feature count of an encoder version (1: 72, 2: 104, 3: 138). @throws InputError for others.
 int encoder_feature_count(int version);
 
 /// What the agent remembers of its own motion and of what it has seen (reset at every
@@ -85,7 +93,8 @@ void note_step(AgentMemory& memory, sim::AgentPose& last_pose, const sim::AgentP
 /// Encodes the frame `detector` has just analysed (ObjectDetector::analyse) with the
 /// target's detection `detection` (from detect_in_analysed on the same frame) into the
 /// first encoder_feature_count(version) entries of `out` (the rest are zero). Version 2
-/// reads `memory` after memory.record on this frame.
+/// reads `memory` after memory.record on this frame; version 3 reads neither `target`
+/// nor `detection`.
 void encode_observation(const sim::Observation& o, const detect::ObjectDetector& detector,
                         const std::optional<detect::Detection>& detection, sim::Category target,
                         const AgentMemory& memory, int version, EncodedObservation& out);

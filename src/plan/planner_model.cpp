@@ -146,7 +146,7 @@ FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string&
 }
 
 nlohmann::json PlannerModel::header() const {
-  return {{"format_version", kPlannerModelFormat},
+  nlohmann::json h = {{"format_version", kPlannerModelFormat},
           {"encoder_version", encoder_version},
           {"network",
            {{"features", shape.features}, {"visual", shape.visual}, {"word", shape.word}, {"targets", shape.targets},
@@ -158,6 +158,15 @@ nlohmann::json PlannerModel::header() const {
           {"env_steps", env_steps},
           {"updates", updates},
           {"pretrain_steps", pretrain_steps}};
+  // Only TD-RL's files carry these, so that the other planners' bytes are as before.
+  if (shape.target_images) {
+    h["network"]["target_images"] = true;
+    h["target_images"] = nlohmann::json::array();
+    for (const TargetImage& t : target_images) {
+      h["target_images"].push_back({{"category", std::string(sim::category_name(t.category))}, {"room", t.room}, {"sample", t.sample}});
+    }
+  }
+  return h;
 }
 
 PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::string& source) {
@@ -181,9 +190,9 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
     fail("format_version", "this build reads version " + std::to_string(kPlannerModelFormat) + ", got " + std::to_string(version));
   }
   m.encoder_version = static_cast<int>(integer(h, "encoder_version", "encoder_version", 0, 1000000));
-  if (m.encoder_version != 1 && m.encoder_version != 2) {
-    fail("encoder_version", "this build's observation features are versions 1 and 2, got " +
-                                std::to_string(m.encoder_version));
+  if (m.encoder_version < 1 || m.encoder_version > kLatestEncoderVersion) {
+    fail("encoder_version", "this build's observation features are versions 1 to " +
+                                std::to_string(kLatestEncoderVersion) + ", got " + std::to_string(m.encoder_version));
   }
   if (!h.contains("network") || !h["network"].is_object()) fail("network", "missing or not an object");
   const nlohmann::json& n = h["network"];
@@ -191,7 +200,7 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
   m.shape.features = dim("features", 100000);
   m.shape.visual = dim("visual", 4096);
   m.shape.word = dim("word", 4096);
-  m.shape.targets = dim("targets", 64);
+  m.shape.targets = dim("targets", 4096);
   m.shape.hidden = dim("hidden", 4096);
   m.shape.time = dim("time", 4096);
   m.shape.max_steps = dim("max_steps", 10000);
@@ -201,7 +210,38 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
                                  " for encoder version " + std::to_string(m.encoder_version) + ", got " +
                                  std::to_string(m.shape.features));
   }
-  if (m.shape.targets != 6) fail("network.targets", "must be 6, got " + std::to_string(m.shape.targets));
+  if (n.contains("target_images")) {
+    if (!n["target_images"].is_boolean()) fail("network.target_images", "not a boolean");
+    m.shape.target_images = n["target_images"].get<bool>();
+  }
+  if (m.shape.target_images) {
+    if (m.encoder_version != kTargetFreeEncoderVersion) {
+      fail("encoder_version", "target images need the target-free encoder version " +
+                                  std::to_string(kTargetFreeEncoderVersion) + ", got " + std::to_string(m.encoder_version));
+    }
+    if (m.shape.word != m.shape.visual) fail("network.word", "must equal network.visual with target images");
+    if (!h.contains("target_images") || !h["target_images"].is_array()) fail("target_images", "missing or not a list");
+    for (const auto& t : h["target_images"]) {
+      if (!t.is_object() || !t.contains("category") || !t["category"].is_string() || !t.contains("room") ||
+          !t["room"].is_number_integer() || !t.contains("sample") || !t["sample"].is_string()) {
+        fail("target_images", "each entry needs a string 'category', an integer 'room' and a string 'sample'");
+      }
+      const auto category = sim::target_category(t["category"].get<std::string>());
+      if (!category) fail("target_images", "unknown category '" + t["category"].get<std::string>() + "'");
+      m.target_images.push_back({*category, t["room"].get<int>(), t["sample"].get<std::string>()});
+    }
+    if (static_cast<int>(m.target_images.size()) != m.shape.targets) {
+      fail("target_images", std::to_string(m.target_images.size()) + " entries, network.targets is " +
+                                std::to_string(m.shape.targets));
+    }
+    for (const sim::Category c : sim::target_categories()) {
+      bool any = false;
+      for (const TargetImage& t : m.target_images) any = any || t.category == c;
+      if (!any) fail("target_images", "none of category " + std::string(sim::category_name(c)));
+    }
+  } else if (m.shape.targets != 6) {
+    fail("network.targets", "must be 6, got " + std::to_string(m.shape.targets));
+  }
   if (m.shape.actions != 8 && m.shape.actions != 9) fail("network.actions", "must be 8 or 9, got " + std::to_string(m.shape.actions));
   if (!h.contains("stop_action") || !h["stop_action"].is_boolean()) fail("stop_action", "missing or not a boolean");
   m.stop_action = h["stop_action"].get<bool>();

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "src/plan/planner_network.h"
+#include "src/plan/target_images.h"
 
 namespace aos::plan {
 
@@ -72,6 +73,8 @@ struct PlannerModel {
   std::int64_t env_steps = 0;       ///< A2C environment steps.
   std::int64_t updates = 0;         ///< A2C updates.
   std::int64_t pretrain_steps = 0;  ///< Imitation gradient steps.
+  /// With shape.target_images (TD-RL): what each of the `targets` word-table columns is.
+  std::vector<TargetImage> target_images;
   std::vector<float> parameters;
 
   nlohmann::json header() const;

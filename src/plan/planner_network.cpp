@@ -1,5 +1,6 @@
 #include "src/plan/planner_network.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "src/common/error.h"
@@ -12,10 +13,11 @@ PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_
     : shape_(shape), batch_(batch), max_segment_(max_steps) {
   AOS_DEMAND(shape.features > 0 && shape.visual > 0 && shape.word > 0 && shape.targets > 0 && shape.hidden > 0 &&
              shape.time > 0 && shape.max_steps > 0 && shape.actions > 1 && batch > 0 && max_steps > 0);
+  AOS_DEMAND(!shape.target_images || shape.word == shape.visual);
   int offset = 0;
   visual_fc = {shape.features, shape.visual, offset};
   offset += visual_fc.parameter_count();
-  word_embedding = {shape.targets, shape.word, offset};
+  word_embedding = {shape.targets, shape.target_images ? shape.features : shape.word, offset};
   offset += word_embedding.parameter_count();
   lstm = {shape.visual + shape.word, shape.hidden, offset};
   offset += lstm.parameter_count();
@@ -35,6 +37,7 @@ PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_
   for (Step& s : steps_) {
     s.lstm.resize(X, H, B);
     s.features.resize(shape.features, B);
+    if (shape.target_images) s.target_features.resize(shape.features, B);
     s.time.resize(shape.time, B);
     s.z.resize(H + shape.time, B);
     s.logits.resize(shape.actions, B);
@@ -67,6 +70,8 @@ void PlannerNetwork<T>::initialise(T* params, std::uint64_t seed) const {
     T* p = params + e->offset;
     for (int i = 0; i < e->parameter_count(); ++i) p[i] = static_cast<T>(rng.uniform(-0.5, 1.0));
   }
+  // A target-image table is the images' features, written by whoever has the images.
+  if (shape_.target_images) std::fill_n(params + word_embedding.offset, word_embedding.parameter_count(), T(0));
   const int H = lstm.hidden;
   uniform(params + lstm.offset, 4 * H * (lstm.in + H), 1.0 / std::sqrt(static_cast<double>(H)));
   T* bias = params + lstm.offset + 4 * H * (lstm.in + H);
@@ -101,7 +106,13 @@ void PlannerNetwork<T>::forward_step(const T* p, int s, const nn::In<T>& feature
   }
   visual_fc.forward(p, st.features, st.lstm.x.topRows(V));
   nn::relu_in_place<T>(st.lstm.x.topRows(V));
-  word_embedding.forward(p, st.target.data(), st.lstm.x.bottomRows(shape_.word));
+  if (shape_.target_images) {
+    // The target image's features through the observation's own FC (siamese).
+    word_embedding.forward(p, st.target.data(), st.target_features);
+    visual_fc.forward(p, st.target_features, st.lstm.x.bottomRows(V));
+  } else {
+    word_embedding.forward(p, st.target.data(), st.lstm.x.bottomRows(shape_.word));
+  }
   nn::relu_in_place<T>(st.lstm.x.bottomRows(shape_.word));
   const Matrix& h_prev = s == 0 ? h0_ : steps_[s - 1].lstm.h;
   const Matrix& c_prev = s == 0 ? c0_ : steps_[s - 1].lstm.c;
@@ -153,7 +164,11 @@ void PlannerNetwork<T>::backward(const T* p, T* g, int steps, const std::vector<
     auto dword = dx_.bottomRows(shape_.word);
     nn::Out<T> dword_ref(dword);
     nn::relu_backward_in_place<T>(st.lstm.x.bottomRows(shape_.word), dword_ref);
-    word_embedding.backward(g, st.target.data(), dword);
+    if (shape_.target_images) {
+      visual_fc.backward(p, g, st.target_features, dword, nullptr);
+    } else {
+      word_embedding.backward(g, st.target.data(), dword);
+    }
     // Into step s - 1, except across an episode start.
     for (int j = 0; j < batch_; ++j) {
       if (st.reset[j]) {

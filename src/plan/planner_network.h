@@ -3,6 +3,8 @@
 //
 //   observation features --FC + ReLU--> visual (512)
 //   target index --Embedding + ReLU--> word (512)
+//     or, with target_images (TD-RL, docs/baselines.md): target index --> that target
+//     image's features (a frozen table) --the same FC + ReLU (siamese)--> word (= visual)
 //   [visual; word] --LSTM--> h (hidden)
 //   time step --Embedding + ReLU--> time (32)
 //   [h; time] --Linear--> policy logits (8 actions, 9 with the stop action)
@@ -29,6 +31,11 @@ struct NetworkShape {
   int time = 32;        ///< Time-step embedding (the paper's 32).
   int max_steps = 100;  ///< Time vocabulary: steps 0..max_steps-1 (T_max).
   int actions = 8;      ///< 9 with the stop action (NC-CSASR).
+  /// TD-RL: `targets` indexes target images, whose observation features (features floats
+  /// each) form the word table; they pass through visual_fc, shared with the observation,
+  /// and receive no gradient (the table is an input stored with the parameters). word must
+  /// equal visual.
+  bool target_images = false;
 
   bool operator==(const NetworkShape&) const = default;
 };
@@ -36,7 +43,8 @@ struct NetworkShape {
 /// The number of parameters of a network of this shape (the layers' sum, in the order
 /// the constructor lays them out).
 inline int planner_parameter_count(const NetworkShape& s) {
-  return (s.features * s.visual + s.visual) + s.targets * s.word + 4 * s.hidden * (s.visual + s.word + s.hidden + 1) +
+  return (s.features * s.visual + s.visual) + s.targets * (s.target_images ? s.features : s.word) +
+         4 * s.hidden * (s.visual + s.word + s.hidden + 1) +
          s.max_steps * s.time + (s.hidden + s.time + 1) * s.actions + (s.hidden + s.time + 1);
 }
 
@@ -75,13 +83,14 @@ class PlannerNetwork {
 
   /// Backpropagation through steps [0, steps) of the segment: dlogits[s] (actions x batch)
   /// and dvalues[s] (1 x batch) are the loss gradients of step s's outputs. Parameter
-  /// gradients are added to `grads`. No gradient flows into the segment's initial state.
+  /// gradients are added to `grads` (none to a target-image table). No gradient flows into
+  /// the segment's initial state.
   void backward(const T* params, T* grads, int steps, const std::vector<Matrix>& dlogits,
                 const std::vector<Matrix>& dvalues);
 
   // Layers (public for the per-layer tests and the model file's documentation).
   nn::Linear<T> visual_fc;
-  nn::Embedding<T> word_embedding;
+  nn::Embedding<T> word_embedding;  ///< With target_images: the frozen table of image features.
   nn::Lstm<T> lstm;
   nn::Embedding<T> time_embedding;
   nn::Linear<T> policy_head;
@@ -91,6 +100,7 @@ class PlannerNetwork {
   struct Step {
     nn::LstmCache<T> lstm;   // lstm.x = [visual; word], both after ReLU
     Matrix features;         // F x B
+    Matrix target_features;  // F x B, the target images' (target_images only)
     Matrix time;             // time x B, after ReLU
     Matrix z;                // [h; time]
     Matrix logits, value;

@@ -42,6 +42,8 @@ PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::s
 
 void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
   rng_ = Random(mix_seed(seed, 0x91A4));
+  episode_key_ = seed;
+  target_index_ = -1;
   h_.setZero();
   c_.setZero();
   memory_.begin(sim::AgentPose{});
@@ -55,9 +57,15 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
   const int version = planner_->encoder_version;
-  if (version >= 2) memory_.record(o, detection);
+  if (version == 2) memory_.record(o, detection);  // only version 2 reads the map
   encode_observation(o, *detector_, detection, target, memory_, version, features_);
-  const int target_index = detect::class_index(target);
+  // TD-RL is shown one of its target images of the category (train rooms only), chosen
+  // once an episode; the others read the target's class.
+  if (target_index_ < 0) {
+    target_index_ = planner_->shape.target_images ? pick_target_image(planner_->target_images, target, episode_key_)
+                                                  : detect::class_index(target);
+  }
+  const int target_index = target_index_;
   const int time = std::min(t - 1, planner_->shape.max_steps - 1);
   const std::uint8_t reset = 0;
   network_.begin_segment(h_, c_);

@@ -52,6 +52,8 @@ class PlannerPolicy final : public benchmark::Policy {
   EncodedObservation features_;
   AgentMemory memory_;
   sim::AgentPose last_pose_;
+  std::uint64_t episode_key_ = 0;  // picks a TD-RL target image
+  int target_index_ = -1;          // the network's target input this episode, -1: not yet
   Random rng_{0};
   int decided_t_ = -1, decided_action_ = 0;
 };
