@@ -137,6 +137,12 @@ def test_methods_name_the_rows_and_load_their_planners(source_dir, tmp_path):
     reference = aos.Planner(os.path.join(models, "planner.bin"), os.path.join(models, "detector.json"))
     reference.begin_episode(seed=1)
     assert planner.act(obs) == reference.act(obs)
+    # TD-RL is a planner too, shown a target image instead of the name it is given.
+    td_rl = aos.Planner.from_method("td-rl", models=models)
+    td_rl.begin_episode(seed=1)
+    first = td_rl.act(obs)
+    td_rl.begin_episode(seed=1)
+    assert td_rl.act(obs) == first and 0 <= first < 8
     with pytest.raises(ValueError, match="unknown method 'nope' \\(known: nd, ra, "):
         aos.Planner.from_method("nope", models=models)
     with pytest.raises(ValueError, match="method 'ra' has no planner \\(policy random\\)"):
