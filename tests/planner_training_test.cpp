@@ -18,6 +18,7 @@
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
+#include "tests/planner_test_support.h"
 #include "train/search_environment.h"
 
 namespace aos::train {
@@ -37,21 +38,8 @@ PlannerConfig small_config() {
   return c;
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("aos_planner_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-std::string expect_input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
+using testing_support::expect_input_error;
+using testing_support::scratch;
 
 TEST(PlannerModelFile, RoundTripsBitForBit) {
   const plan::PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");

@@ -18,6 +18,7 @@
 #include "src/plan/planner_policy.h"
 #include "src/plan/target_images.h"
 #include "src/sim/env.h"
+#include "tests/planner_test_support.h"
 #include "tests/shipped_models.h"
 #include "train/planner_config.h"
 #include "train/planner_training.h"
@@ -51,21 +52,8 @@ const std::vector<benchmark::Sample>& train_samples() {
   return samples;
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("aos_td_rl_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
+using testing_support::scratch;
+using testing_support::expect_input_error;
 
 TEST(TdRlTest, TargetImagesAreTheOraclesFinalViewsInDistinctTrainRooms) {
   const PlannerConfig config = td_rl_config();
@@ -110,7 +98,7 @@ TEST(TdRlTest, TargetImagesAreTheOraclesFinalViewsInDistinctTrainRooms) {
   // Too few rooms for the count asked.
   PlannerConfig many = config;
   many.target_images_per_category = 40;
-  EXPECT_NE(input_error([&] { initial_planner_model(many, "h", train_samples(), shipped_detector()); })
+  EXPECT_NE(expect_input_error([&] { initial_planner_model(many, "h", train_samples(), shipped_detector()); })
                 .find("rooms with a Box, network.target_images_per_category is 40"),
             std::string::npos);
 }
@@ -130,7 +118,7 @@ TEST(TdRlTest, AnEpisodeIsShownAnImageOfItsCategoryFromAnotherRoom) {
   EXPECT_EQ(seen.size(), 2u);  // both rooms are used
   // Only the episode's own room has one: it is shown (better than nothing).
   EXPECT_EQ(plan::pick_target_image(images, sim::Category::kStatue, 9, 2), 2);
-  EXPECT_EQ(input_error([&] { plan::pick_target_image(images, sim::Category::kHousePlant, 0); }),
+  EXPECT_EQ(expect_input_error([&] { plan::pick_target_image(images, sim::Category::kHousePlant, 0); }),
             "target images: none of category HousePlant");
 }
 
@@ -148,7 +136,7 @@ TEST(TdRlTest, TheModelFileKeepsTheImagesAndRejectsInconsistentOnes) {
   auto load_with = [&](const nlohmann::json& header) {
     f.header = header;
     plan::write_float_array_file(path, "AOSPLNR1", f);
-    return input_error([&] { plan::load_planner_model(path); });
+    return expect_input_error([&] { plan::load_planner_model(path); });
   };
   nlohmann::json h = m.header();
   h["target_images"].erase(0);
@@ -171,7 +159,7 @@ TEST(TdRlTest, TheModelFileKeepsTheImagesAndRejectsInconsistentOnes) {
 
 TEST(TdRlTest, TheConfigNeedsTheTargetFreeEncoder) {
   const std::string yaml = "encoder: 1\nnetwork: {target_images_per_category: 4}\n";
-  EXPECT_EQ(input_error([&] { parse_planner_config(yaml, "td.yaml"); }),
+  EXPECT_EQ(expect_input_error([&] { parse_planner_config(yaml, "td.yaml"); }),
             "td.yaml: key 'encoder': must be 3 (the target-free features) with network.target_images_per_category, got 1");
   const PlannerConfig c = parse_planner_config("encoder: 3\nnetwork: {target_images_per_category: 4}\n", "td.yaml");
   EXPECT_TRUE(c.shape().target_images);

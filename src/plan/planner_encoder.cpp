@@ -74,6 +74,13 @@ void encode_map(const sim::Observation& o, const AgentMemory& m, EncodedObservat
   }
 }
 
+// The cell of the 4 x 4 evidence grid (row-major) that holds a proposal's image box centre.
+int evidence_cell(const detect::RegionStats& s, int W, int H) {
+  const int u = (s.u_min + s.u_max) / 2, v = (s.v_min + s.v_max) / 2;
+  const int cx = std::clamp(u * kGrid / W, 0, kGrid - 1), cy = std::clamp(v * kGrid / H, 0, kGrid - 1);
+  return cy * kGrid + cx;
+}
+
 // The depth grid (24 floats from `at`): row bands and column bands of the image.
 void encode_depth_grid(const sim::Observation& o, int at, EncodedObservation& out) {
   const int W = o.width, H = o.height;
@@ -120,12 +127,10 @@ void encode_target_free(const sim::Observation& o, const detect::ObjectDetector&
   const auto& proposals = detector.proposals().proposals();
   for (size_t k = 0; k < proposals.size(); ++k) {
     const float* p = detector.probabilities(static_cast<int>(k));
-    const detect::RegionStats& s = proposals[k].stats;
-    const int u = (s.u_min + s.u_max) / 2, v = (s.v_min + s.v_max) / 2;
-    const int cx = std::clamp(u * kGrid / W, 0, kGrid - 1), cy = std::clamp(v * kGrid / H, 0, kGrid - 1);
+    const int cell = evidence_cell(proposals[k].stats, W, H);
     for (int c = 0; c < 6; ++c) {
-      float& cell = out[c * kGrid * kGrid + cy * kGrid + cx];
-      cell = std::max(cell, p[c]);
+      float& v = out[c * kGrid * kGrid + cell];
+      v = std::max(v, p[c]);
     }
   }
   encode_depth_grid(o, 96, out);
@@ -222,10 +227,7 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
   const auto& proposals = detector.proposals().proposals();
   for (size_t k = 0; k < proposals.size(); ++k) {
     const float* p = detector.probabilities(static_cast<int>(k));
-    const detect::RegionStats& s = proposals[k].stats;
-    const int u = (s.u_min + s.u_max) / 2, v = (s.v_min + s.v_max) / 2;
-    const int cx = std::clamp(u * kGrid / W, 0, kGrid - 1), cy = std::clamp(v * kGrid / H, 0, kGrid - 1);
-    float& cell = out[cy * kGrid + cx];
+    float& cell = out[evidence_cell(proposals[k].stats, W, H)];
     cell = std::max(cell, p[target_class]);
     for (int c = 0; c < 6; ++c) out[16 + c] = std::max(out[16 + c], p[c]);
   }
