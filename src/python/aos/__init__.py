@@ -476,7 +476,6 @@ class VectorEnv:
         self._batch.reset(list(which), [e[0] for e in episodes], [int(e[1]) for e in episodes],
                           [e[2] for e in episodes], [e[3] for e in episodes])
         self._t[which] = 0
-        self._ended[which] = False
         return episodes
 
     def reset(self, *, seed=None, options=None):
@@ -496,6 +495,7 @@ class VectorEnv:
             raise ValueError("options: the first reset must reset every sub-environment")
         which = np.flatnonzero(mask)
         episodes = self._reset_some(which)
+        self._ended[which] = False
         self._started = True
         infos = self._infos(np.ones(self.num_envs, bool), np.zeros(self.num_envs, bool),
                             np.zeros(self.num_envs, bool), mask)
@@ -516,7 +516,6 @@ class VectorEnv:
         resetting = self._ended
         success, collided, failed = self._batch.step(actions, resetting)
         if resetting.any():
-            self._ended = np.zeros(self.num_envs, bool)  # _reset_some clears flags: not resetting's
             self._reset_some(np.flatnonzero(resetting))
             success |= resetting
             self._t[~resetting] += 1
