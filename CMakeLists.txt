@@ -50,6 +50,16 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+# Open MPI scales the tools out (docs/scaling.md). Optional: a build without it runs every
+# tool as one process; on by default where CMake finds MPI.
+find_package(MPI COMPONENTS CXX QUIET)
+option(AOS_MPI "Build the tools with MPI (mpirun -np K; docs/scaling.md)" ${MPI_CXX_FOUND})
+if(AOS_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "AOS_MPI=ON but CMake found no MPI: install libopenmpi-dev and openmpi-bin "
+                      "(scripts/install-deps does) or configure with -DAOS_MPI=OFF")
+endif()
+message(STATUS "AOS_MPI: ${AOS_MPI}")
+
 # Eigen's matrix products take their packing workspace from the stack up to this size and
 # from the heap above it. The planner's batched LSTM products need about 2.1 MB (1024 x
 # 1024 weights, 8 columns), so with the default 128 KB every network step would allocate.

@@ -150,3 +150,29 @@ if(AOS_BUILD_PYTHON)
   add_test(NAME Python.InstallsAndImports
            COMMAND sh -c "prefix=$(mktemp -d) && ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix $prefix >/dev/null && cd / && PYTHONPATH=$prefix/${AOS_PYTHON_INSTALL_DIR} ${Python3_EXECUTABLE} -c 'import aos, sys; assert aos.__file__.startswith(sys.argv[1]), aos.__file__; assert aos.iou([0,0,0,1,1,1,0], [0.5,0,0,1,1,1,0]) == 1/3' $prefix; status=$?; rm -rf $prefix; exit $status")
 endif()
+
+# The processes of one job (docs/scaling.md): the single-process side always; the tools
+# under mpirun where the build has MPI (the tests say why they skip otherwise).
+add_executable(distributed_tests distributed_test.cpp)
+target_link_libraries(distributed_tests PRIVATE aos_distributed GTest::gtest_main aos_warnings)
+gtest_discover_tests(distributed_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(mpi_probe mpi_probe.cpp)
+target_link_libraries(mpi_probe PRIVATE aos_distributed aos_warnings)
+add_executable(mpi_cli_tests mpi_cli_test.cpp)
+target_link_libraries(mpi_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json aos_warnings)
+target_include_directories(mpi_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+if(AOS_MPI)
+  set(aos_mpi_built 1)
+else()
+  set(aos_mpi_built 0)
+endif()
+target_compile_definitions(mpi_cli_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AOS_MPI_BUILT=${aos_mpi_built}
+                                                 AOS_MPI_PROBE_BINARY="$<TARGET_FILE:mpi_probe>"
+                                                 AOS_TRAIN_PLANNER_BINARY="$<TARGET_FILE:aos_train_planner>"
+                                                 AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"
+                                                 AOS_FIT_DETECTOR_BINARY="$<TARGET_FILE:aos_fit_detector>"
+                                                 AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>")
+add_dependencies(mpi_cli_tests mpi_probe aos_train_planner aos_make_benchmark aos_fit_detector aos_eval)
+# RUN_SERIAL: ranks are processes; beside other tests on 2 cores they would crawl.
+gtest_discover_tests(mpi_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

@@ -16,4 +16,4 @@ add_library(aos_train STATIC
   search_environment.cpp
 )
 target_include_directories(aos_train PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_train PUBLIC aos_plan aos_detect aos_solvers aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(aos_train PUBLIC aos_plan aos_detect aos_solvers aos_benchmark aos_distributed nlohmann_json::nlohmann_json PRIVATE aos_warnings yaml-cpp ${OpenCV_LIBS})

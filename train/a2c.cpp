@@ -6,13 +6,23 @@
 // through the k steps; the chunks run in parallel and their gradients are summed in chunk
 // order; then one optimiser step. The LSTM state is carried across updates (not across
 // episodes) and no gradient crosses an update boundary.
+//
+// Under mpirun (docs/scaling.md) each rank owns a contiguous block of the chunks: it steps
+// only their environments, the chunks' gradients are summed across ranks in chunk order
+// (dist::ordered_sum: the bytes of one process), and every rank takes the same optimiser
+// step. Rank 0 gathers the episode statistics every update and the environments' state
+// at each checkpoint, validates, and alone writes checkpoints, curves and the model.
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
+#include <tuple>
 
 #include "src/benchmark/evaluation.h"
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "train/a2c_loss.h"
 #include "train/optimizer.h"
@@ -65,10 +75,16 @@ class A2c {
       : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)), sampler_(train),
         options_(options), optimizer_(config.a2c.optimizer, plan::planner_parameter_count(shape_)) {
     const int B = a_.envs / a_.chunks;
+    if (a_.chunks < dist::ranks()) {
+      throw InputError("a2c.chunks: " + std::to_string(a_.chunks) + " chunks cannot be shared by " +
+                       std::to_string(dist::ranks()) + " ranks (each rank steps at least one chunk)");
+    }
+    std::tie(first_chunk_, last_chunk_) = dist::my_block(a_.chunks);
     chunks_.resize(static_cast<size_t>(a_.chunks));
     for (int ci = 0; ci < a_.chunks; ++ci) {
       Chunk& c = chunks_[static_cast<size_t>(ci)];
-      c.net = std::make_unique<plan::PlannerNetwork<float>>(shape_, B, a_.rollout + 1);
+      const bool mine = owns(ci);
+      if (mine) c.net = std::make_unique<plan::PlannerNetwork<float>>(shape_, B, a_.rollout + 1);
       c.h = Eigen::MatrixXf::Zero(shape_.hidden, B);
       c.c = Eigen::MatrixXf::Zero(shape_.hidden, B);
       c.x.resize(shape_.features, B);
@@ -79,11 +95,11 @@ class A2c {
       c.actions.resize(static_cast<size_t>(a_.rollout * B));
       c.dlogits.assign(a_.rollout, Eigen::MatrixXf(shape_.actions, B));
       c.dvalues.assign(a_.rollout, Eigen::MatrixXf(1, B));
-      c.grad.assign(static_cast<size_t>(c.net->parameter_count()), 0.0f);
+      if (mine) c.grad.assign(static_cast<size_t>(c.net->parameter_count()), 0.0f);
       c.slots.resize(static_cast<size_t>(B));
       for (int j = 0; j < B; ++j) {
         EnvSlot& s = c.slots[static_cast<size_t>(j)];
-        s.env = std::make_unique<SearchEnvironment>(detector_, config.reward, config.stop_action, config.encoder);
+        if (mine) s.env = std::make_unique<SearchEnvironment>(detector_, config.reward, config.stop_action, config.encoder);
         const std::uint64_t env_seed = mix_seed(config.seed, static_cast<std::uint64_t>(ci * B + j) + 0xA2C0);
         s.episode_rng = Random(mix_seed(env_seed, 1));
         s.action_rng = Random(mix_seed(env_seed, 2));
@@ -97,7 +113,9 @@ class A2c {
     if (model_.shape.target_images) {
       const auto images = std::make_shared<const std::vector<plan::TargetImage>>(model_.target_images);
       for (Chunk& c : chunks_) {
-        for (EnvSlot& s : c.slots) s.env->set_target_images(images);
+        for (EnvSlot& s : c.slots) {
+          if (s.env) s.env->set_target_images(images);
+        }
       }
     }
     model_.config_hash = benchmark::hash_hex(config_.canonical());
@@ -106,8 +124,8 @@ class A2c {
     } else {
       model_.env_steps = 0;
       model_.updates = 0;
-      parallel_for(a_.chunks, options_.threads, [&](int ci, int) {
-        for (EnvSlot& s : chunks_[static_cast<size_t>(ci)].slots) new_episode(s);
+      for_my_chunks([&](Chunk& c) {
+        for (EnvSlot& s : c.slots) new_episode(s);
       });
     }
     const std::vector<benchmark::Sample> val_subset = validation_subset(val, a_.val_episodes);
@@ -125,14 +143,17 @@ class A2c {
       const bool last = model_.updates == total_updates;
       if (model_.updates % a_.checkpoint_every == 0 || last) {
         const Clock::time_point t_val = Clock::now();
-        CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
-        p.val_recall = val_subset.empty() ? -1.0
-                                          : validation_recall(model_, detector_, val_subset, options_.threads);
-        curves_.push_back(p);
-        save_checkpoint(elapsed_before_ + seconds_since(start));
-        write_curves(options_.out, curves_);
+        gather_chunk_states();
+        if (dist::is_root()) {
+          CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
+          p.val_recall = val_subset.empty() ? -1.0
+                                            : validation_recall(model_, detector_, val_subset, options_.threads);
+          curves_.push_back(p);
+          save_checkpoint(elapsed_before_ + seconds_since(start));
+          write_curves(options_.out, curves_);
+          log(summary_line(p), false);
+        }
         validation_seconds_ += seconds_since(t_val);
-        log(summary_line(p), false);
       }
       if (options_.stop_after_updates >= 0 && model_.updates - start_updates >= options_.stop_after_updates) {
         log(profile_line((model_.updates - start_updates) * steps_per_update), false);
@@ -156,14 +177,92 @@ class A2c {
         log(line, true);
       }
     }
-    plan::save_planner_model(options_.out, model_);
+    if (dist::is_root()) plan::save_planner_model(options_.out, model_);
     log(profile_line((model_.updates - start_updates) * steps_per_update), false);
     return model_;
   }
 
  private:
   void log(const std::string& line, bool progress) const {
-    if (options_.log) options_.log(line, progress);
+    if (options_.log && dist::is_root()) options_.log(line, progress);
+  }
+
+  bool owns(int ci) const { return ci >= first_chunk_ && ci < last_chunk_; }
+
+  // Runs work(chunk) for this rank's chunks on the options' threads.
+  void for_my_chunks(const std::function<void(Chunk&)>& work) {
+    parallel_for(last_chunk_ - first_chunk_, options_.threads,
+                 [&](int k, int) { work(chunks_[static_cast<size_t>(first_chunk_ + k)]); });
+  }
+
+  // What a checkpoint holds of a chunk: its recurrent state and its environments' episodes.
+  std::string chunk_state(const Chunk& c) const {
+    ByteWriter w;
+    w.put_vector(std::vector<float>(c.h.data(), c.h.data() + c.h.size()));
+    w.put_vector(std::vector<float>(c.c.data(), c.c.data() + c.c.size()));
+    w.put_vector(c.reset);
+    for (const EnvSlot& s : c.slots) {
+      w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target);
+      w.put(s.start.start);
+      w.put_vector(s.actions);
+      w.put(s.episode_return);
+      w.put(s.episode_rng.state()), w.put(s.action_rng.state());
+    }
+    return w.take();
+  }
+
+  void read_chunk_state(Chunk& c, const std::string& bytes) {
+    ByteReader r(bytes);
+    const auto h = r.get_vector<float>(), cc = r.get_vector<float>();
+    std::copy(h.begin(), h.end(), c.h.data());
+    std::copy(cc.begin(), cc.end(), c.c.data());
+    c.reset = r.get_vector<std::uint8_t>();
+    for (EnvSlot& s : c.slots) {
+      s.start.scene.room = r.get<int>(), s.start.scene.seed = r.get<std::uint64_t>();
+      s.start.scene.target = r.get<sim::Category>();
+      s.start.start = r.get<sim::AgentPose>();
+      s.actions = r.get_vector<int>();
+      s.episode_return = r.get<double>();
+      s.episode_rng = Random(r.get<std::uint64_t>());
+      s.action_rng = Random(r.get<std::uint64_t>());
+    }
+  }
+
+  // Rank 0 receives the other ranks' chunks before it writes a checkpoint.
+  void gather_chunk_states() {
+    if (dist::ranks() == 1) return;
+    std::vector<std::string> mine;
+    for (int ci = first_chunk_; ci < last_chunk_; ++ci) mine.push_back(chunk_state(chunks_[static_cast<size_t>(ci)]));
+    ByteWriter w;
+    for (const std::string& m : mine) w.put_string(m);
+    const std::vector<std::string> all = dist::gather_to_root(w.take());
+    if (!dist::is_root()) return;
+    for (int r = 1; r < dist::ranks(); ++r) {
+      ByteReader reader(all[static_cast<size_t>(r)]);
+      const auto [first, last] = dist::block(a_.chunks, r, dist::ranks());
+      for (int ci = first; ci < last; ++ci) read_chunk_state(chunks_[static_cast<size_t>(ci)], reader.get_string());
+    }
+  }
+
+  // Every rank's finished episodes, in chunk order, into recent_ (rank 0 logs them).
+  void gather_finished() {
+    ByteWriter w;
+    for (int ci = first_chunk_; ci < last_chunk_; ++ci) {
+      Chunk& c = chunks_[static_cast<size_t>(ci)];
+      w.put_vector(c.finished);
+      c.finished.clear();
+    }
+    const std::vector<std::string> all = dist::ranks() == 1 ? std::vector<std::string>{w.take()} : dist::gather_to_root(w.take());
+    for (size_t r = 0; r < all.size(); ++r) {
+      ByteReader reader(all[r]);
+      const auto [first, last] = dist::block(a_.chunks, static_cast<int>(r), dist::ranks());
+      for (int ci = first; ci < last; ++ci) {
+        for (const EpisodeStat& e : reader.get_vector<EpisodeStat>()) {
+          recent_.push_back(e);
+          if (recent_.size() > 200) recent_.pop_front();
+        }
+      }
+    }
   }
 
   void new_episode(EnvSlot& s) {
@@ -253,18 +352,14 @@ class A2c {
   }
 
   void update() {
-    parallel_for(a_.chunks, options_.threads, [&](int ci, int) { rollout_and_backward(chunks_[static_cast<size_t>(ci)]); });
-    grad_.assign(model_.parameters.size(), 0.0f);
-    for (Chunk& c : chunks_) {
-      for (size_t i = 0; i < grad_.size(); ++i) grad_[i] += c.grad[i];
-      for (const EpisodeStat& e : c.finished) {
-        recent_.push_back(e);
-        if (recent_.size() > 200) recent_.pop_front();
-      }
-      c.finished.clear();
-    }
+    for_my_chunks([&](Chunk& c) { rollout_and_backward(c); });
+    grad_.resize(model_.parameters.size());
+    std::vector<const float*> parts;
+    for (int ci = first_chunk_; ci < last_chunk_; ++ci) parts.push_back(chunks_[static_cast<size_t>(ci)].grad.data());
+    dist::ordered_sum(parts, a_.chunks, grad_);  // 0 + g_0 + g_1 + ... in chunk order
+    gather_finished();
     if (model_.updates < a_.value_warmup_updates) {  // the critic learns first: value head only
-      const plan::nn::Linear<float>& v = chunks_.front().net->value_head;
+      const plan::nn::Linear<float>& v = chunks_[static_cast<size_t>(first_chunk_)].net->value_head;
       for (size_t i = 0; i < grad_.size(); ++i) {
         if (static_cast<int>(i) < v.offset || static_cast<int>(i) >= v.offset + v.parameter_count()) grad_[i] = 0.0f;
       }
@@ -305,12 +400,12 @@ class A2c {
   // rest is the wait for the slower chunk at the end of each update).
   std::string profile_line(std::int64_t steps) const {
     double env = 0, starts = 0, forward = 0, backward = 0;
-    for (const Chunk& c : chunks_) {
+    for (const Chunk& c : chunks_) {  // this rank's chunks (the others' stay 0)
       env += c.env_seconds, starts += c.episode_start_seconds;
       forward += c.forward_seconds, backward += c.backward_seconds;
     }
     const double total = std::max(1e-9, env + forward + backward + optimizer_seconds_);
-    const int threads = std::min(options_.threads, a_.chunks);
+    const int threads = std::min(options_.threads, last_chunk_ - first_chunk_);
     const double busy = (env + forward + backward) / std::max(1e-9, update_seconds_ * threads);
     char line[640];
     std::snprintf(line, sizeof line,
@@ -425,9 +520,9 @@ class A2c {
     } catch (const nlohmann::json::exception& e) {
       fail(std::string("malformed checkpoint header: ") + e.what());
     }
-    // Rebuild every environment's episode by replaying its actions (all deterministic).
-    parallel_for(a_.chunks, options_.threads, [&](int ci, int) {
-      for (EnvSlot& s : chunks_[static_cast<size_t>(ci)].slots) {
+    // Rebuild this rank's environments by replaying their actions (all deterministic).
+    for_my_chunks([&](Chunk& c) {
+      for (EnvSlot& s : c.slots) {
         s.env->reset(s.start);
         for (const int a : s.actions) s.env->step(a);
       }
@@ -445,7 +540,8 @@ class A2c {
   PlannerTrainingOptions options_;
   Optimizer optimizer_;
   plan::PlannerModel model_;
-  std::vector<Chunk> chunks_;
+  std::vector<Chunk> chunks_;  // all chunks; only [first_chunk_, last_chunk_) have environments
+  int first_chunk_ = 0, last_chunk_ = 0;
   std::vector<float> grad_;
   std::deque<EpisodeStat> recent_;
   std::vector<CurvePoint> curves_;

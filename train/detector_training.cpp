@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -10,6 +11,8 @@
 
 #include "geometry/box_iou.h"
 #include "src/benchmark/benchmark_config.h"
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/detect/detector.h"
@@ -185,6 +188,50 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
   return out;
 }
 
+std::string sample_data_bytes(const SampleData& d) {
+  ByteWriter w;
+  w.put_vector(d.features), w.put_vector(d.labels), w.put(d.views);
+  w.put<std::uint64_t>(d.boxes.size());
+  for (const BoxSample& b : d.boxes) w.put(b.cls), w.put_plain(b.frame), w.put_plain(b.inputs), w.put_plain(b.truth);
+  return w.take();
+}
+
+SampleData sample_data_from_bytes(const std::string& bytes) {
+  ByteReader r(bytes);
+  SampleData d;
+  d.features = r.get_vector<detect::RegionFeatures>(), d.labels = r.get_vector<int>(), d.views = r.get<int>();
+  d.boxes.resize(r.get<std::uint64_t>());
+  for (BoxSample& b : d.boxes) b.cls = r.get<int>(), r.get_plain(b.frame), r.get_plain(b.inputs), r.get_plain(b.truth);
+  return d;
+}
+
+// Under mpirun (docs/scaling.md) the train samples' views are dealt out to the ranks and
+// every rank gathers all results, so each fits the same model from the same rows (the fits
+// are deterministic); rank 0 alone writes it.
+template <class T>
+std::vector<T> collect_shared(int n, int threads, const std::function<T(int, int)>& collect,
+                              const std::function<std::string(const T&)>& to_bytes,
+                              const std::function<T(const std::string&)>& from_bytes,
+                              const std::function<void(int, int)>& progress) {
+  if (dist::ranks() == 1) {
+    std::vector<T> out(static_cast<size_t>(n));
+    parallel_for(n, threads, [&](int i, int w) { out[static_cast<size_t>(i)] = collect(i, w); }, progress);
+    return out;
+  }
+  std::vector<int> mine;
+  for (int i = 0; i < n; ++i) {
+    if (dist::is_mine_strided(i)) mine.push_back(i);
+  }
+  std::vector<std::string> bytes(mine.size());
+  parallel_for(
+      static_cast<int>(mine.size()), threads,
+      [&](int k, int w) { bytes[static_cast<size_t>(k)] = to_bytes(collect(mine[static_cast<size_t>(k)], w)); }, progress);
+  std::vector<T> out;
+  out.reserve(static_cast<size_t>(n));
+  for (const std::string& b : dist::all_gather_strided(bytes, n)) out.push_back(from_bytes(b));
+  return out;
+}
+
 // --- Stage 4 data ----------------------------------------------------------------------
 
 struct ControllerSample {
@@ -260,13 +307,13 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   const int threads = std::max(1, options.threads);
 
   // Stage 1: proposals and labels.
-  std::vector<SampleData> data(n);
+  std::vector<SampleData> data;
   {
     std::vector<sim::Env> envs(threads);
     std::vector<detect::ProposalGenerator> gens(threads, detect::ProposalGenerator(config.proposals));
-    parallel_for(
-        n, threads, [&](int i, int w) { data[i] = collect_proposals(train[i], i, config, envs[w], gens[w]); },
-        [&](int done, int total) {
+    data = collect_shared<SampleData>(
+        n, threads, [&](int i, int w) { return collect_proposals(train[i], i, config, envs[w], gens[w]); },
+        sample_data_bytes, sample_data_from_bytes, [&](int done, int total) {
           if (options.progress) options.progress("render + label views", done, total);
         });
   }
@@ -367,13 +414,26 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   model.controller_mean = Eigen::VectorXf::Zero(detect::kControllerInputCount);
   model.controller_scale = Eigen::VectorXf::Ones(detect::kControllerInputCount);
   model.controller = Mlp::zeros(detect::kControllerInputCount, config.controller.hidden, 1);
-  std::vector<std::vector<ControllerSample>> detections(n);
+  std::vector<std::vector<ControllerSample>> detections;
   {
     auto shared = std::make_shared<const detect::DetectorModel>(model);
     std::vector<sim::Env> envs(threads);
     std::vector<detect::ObjectDetector> detectors(threads, detect::ObjectDetector(shared));
-    parallel_for(
-        n, threads, [&](int i, int w) { detections[i] = collect_detections(train[i], i, config, envs[w], detectors[w]); },
+    using Detections = std::vector<ControllerSample>;
+    detections = collect_shared<Detections>(
+        n, threads, [&](int i, int w) { return collect_detections(train[i], i, config, envs[w], detectors[w]); },
+        [](const Detections& d) {
+          ByteWriter w;
+          w.put<std::uint64_t>(d.size());
+          for (const ControllerSample& c : d) w.put_plain(c.inputs), w.put(c.iou);
+          return w.take();
+        },
+        [](const std::string& bytes) {
+          ByteReader r(bytes);
+          Detections d(r.get<std::uint64_t>());
+          for (ControllerSample& c : d) r.get_plain(c.inputs), c.iou = r.get<double>();
+          return d;
+        },
         [&](int done, int total) {
           if (options.progress) options.progress("detect on views", done, total);
         });

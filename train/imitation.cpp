@@ -1,12 +1,20 @@
 // Imitation pretraining of the planner (docs/planner.md, "Pretraining"): behaviour cloning
 // of the A* oracle walking to the Ipopt viewpoints, then DAgger. The expert reads ground
 // truth (it is the teacher); the student sees only its observation features.
+//
+// Under mpirun (docs/scaling.md) the expert trajectories and DAgger roll-outs are dealt out
+// to the ranks and gathered by all; each batch's chunks are shared in contiguous blocks
+// and their gradients summed in chunk order (dist::ordered_sum), so every rank takes the
+// step one process would. Rank 0 validates and writes.
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "src/benchmark/oracle_teacher.h"
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
@@ -47,6 +55,38 @@ Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
   return q;
 }
 
+std::string sequence_bytes(const Sequence& q, bool success = false) {
+  ByteWriter w;
+  w.put(q.target), w.put(success);
+  w.put_vector(q.features), w.put_vector(q.labels);
+  return w.take();
+}
+
+Sequence sequence_from_bytes(const std::string& bytes, bool* success = nullptr) {
+  ByteReader r(bytes);
+  Sequence q;
+  q.target = r.get<int>();
+  const bool ok = r.get<bool>();
+  if (success) *success = ok;
+  q.features = r.get_vector<float>(), q.labels = r.get_vector<int>();
+  return q;
+}
+
+/// Runs make(i) for the items i < n of this rank's strided share on `threads` threads,
+/// and returns every rank's results, in item order, on every rank.
+std::vector<std::string> shared_items(int n, int threads, const std::function<std::string(int, int)>& make,
+                                      const std::function<void(int, int)>& progress) {
+  std::vector<int> mine;
+  for (int i = 0; i < n; ++i) {
+    if (dist::is_mine_strided(i)) mine.push_back(i);
+  }
+  std::vector<std::string> out(mine.size());
+  parallel_for(
+      static_cast<int>(mine.size()), threads, [&](int k, int w) { out[static_cast<size_t>(k)] = make(mine[static_cast<size_t>(k)], w); },
+      progress);
+  return dist::ranks() == 1 ? out : dist::all_gather_strided(out, n);
+}
+
 /// Fits the policy head (and everything under it) to the labels by cross-entropy, through
 /// the LSTM over whole sequences.
 class SequenceFitter {
@@ -70,7 +110,13 @@ class SequenceFitter {
       nets_.clear();
       for (int c = 0; c < chunks_; ++c) nets_.push_back(std::make_unique<plan::PlannerNetwork<float>>(shape_, per_chunk, longest));
     }
+    if (chunks_ < dist::ranks()) {
+      throw InputError("pretraining: a batch of " + std::to_string(chunks_) + " chunks cannot be shared by " +
+                       std::to_string(dist::ranks()) + " ranks (raise a2c.chunks)");
+    }
+    const auto [first, last] = dist::my_block(chunks_);
     grads_.assign(static_cast<size_t>(chunks_), std::vector<float>(params.size(), 0.0f));
+    sum_.assign(params.size(), 0.0f);
     dlogits_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf(shape_.actions, per_chunk)));
     dvalues_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf::Zero(1, per_chunk)));
     std::vector<double> loss(static_cast<size_t>(chunks_)), correct(static_cast<size_t>(chunks_));
@@ -92,16 +138,17 @@ class SequenceFitter {
           for (const int l : data[static_cast<size_t>(order[i])].labels) labels += l >= 0 ? 1.0 : 0.0;
         }
         if (labels == 0.0) continue;
-        parallel_for(chunks_, threads, [&](int c, int) {
+        parallel_for(last - first, threads, [&](int k, int) {
+          const int c = first + k;
           loss[c] = correct[c] = 0.0;
           run_chunk(params, data, order, b * batch_ + c * per_chunk, c, 1.0f / static_cast<float>(labels), loss[c],
                     correct[c]);
         });
-        std::vector<float>& g = grads_[0];
-        for (int c = 1; c < chunks_; ++c) {
-          for (size_t i = 0; i < g.size(); ++i) g[i] += grads_[static_cast<size_t>(c)][i];
-        }
-        optimizer.step(params.data(), g.data());
+        std::vector<const float*> parts;
+        for (int c = first; c < last; ++c) parts.push_back(grads_[static_cast<size_t>(c)].data());
+        dist::ordered_sum(parts, chunks_, sum_);  // 0 + g_0 + g_1 + ... in chunk order
+        share_chunk_stats(loss, correct, first, last);
+        optimizer.step(params.data(), sum_.data());
         ++result.steps;
         for (int c = 0; c < chunks_; ++c) epoch_loss += loss[c], epoch_correct += correct[c];
         epoch_labels += labels;
@@ -126,6 +173,19 @@ class SequenceFitter {
   }
 
  private:
+  // Every chunk's loss and hit count on every rank (they are summed in chunk order).
+  static void share_chunk_stats(std::vector<double>& loss, std::vector<double>& correct, int first, int last) {
+    if (dist::ranks() == 1) return;
+    ByteWriter w;
+    for (int c = first; c < last; ++c) w.put(loss[static_cast<size_t>(c)]), w.put(correct[static_cast<size_t>(c)]);
+    const std::vector<std::string> all = dist::all_gather(w.take());
+    for (int r = 0; r < dist::ranks(); ++r) {
+      ByteReader reader(all[static_cast<size_t>(r)]);
+      const auto [f, l] = dist::block(static_cast<int>(loss.size()), r, dist::ranks());
+      for (int c = f; c < l; ++c) loss[static_cast<size_t>(c)] = reader.get<double>(), correct[static_cast<size_t>(c)] = reader.get<double>();
+    }
+  }
+
   void run_chunk(const std::vector<float>& params, const std::vector<Sequence>& data, const std::vector<int>& order,
                  int first, int c, float scale, double& loss, double& correct) {
     plan::PlannerNetwork<float>& net = *nets_[static_cast<size_t>(c)];
@@ -186,6 +246,7 @@ class SequenceFitter {
   int batch_, chunks_;
   std::vector<std::unique_ptr<plan::PlannerNetwork<float>>> nets_;
   std::vector<std::vector<float>> grads_;
+  std::vector<float> sum_;
   std::vector<std::vector<Eigen::MatrixXf>> dlogits_, dvalues_;
 };
 
@@ -259,7 +320,7 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     throw InputError("--pretrain: the expert has no stop action; pretrain with stop_action: false");
   }
   auto log = [&](const std::string& line, bool progress) {
-    if (options.log) options.log(line, progress);
+    if (options.log && dist::is_root()) options.log(line, progress);
   };
   const PretrainConfig& pc = config.pretrain;
   plan::PlannerModel model =
@@ -342,6 +403,7 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     p.mean_return = loss;        // imitation points: cross-entropy here...
     p.mean_length = accuracy;    // ...and training accuracy (%) here (docs/formats.md)
     p.success_rate = success_rate;
+    if (!dist::is_root()) return;  // rank 0 validates and writes
     p.val_recall = val_subset.empty() ? -1.0 : validation_recall(model, detector, val_subset, options.threads);
     curves.push_back(p);
     save_pretrain_checkpoint(options.out, model, optimizer, rounds, data, curves);
@@ -356,9 +418,8 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
   if (completed_rounds < 0) {
     // Behaviour cloning on the expert's own trajectories.
     log("expert trajectories from " + std::to_string(train.size()) + " train starts", false);
-    std::vector<Sequence> expert(train.size());
     std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
-    parallel_for(
+    const std::vector<std::string> expert = shared_items(
         static_cast<int>(train.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
@@ -366,10 +427,11 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
             env = std::make_unique<SearchEnvironment>(detector, config.reward, false, config.encoder);
             env->set_target_images(target_images);
           }
-          expert[static_cast<size_t>(i)] = expert_sequence(*env, train[static_cast<size_t>(i)]);
+          return sequence_bytes(expert_sequence(*env, train[static_cast<size_t>(i)]));
         },
         [&](int done, int total) { log("  expert " + std::to_string(done) + "/" + std::to_string(total), true); });
-    for (Sequence& q : expert) {
+    for (const std::string& bytes : expert) {
+      Sequence q = sequence_from_bytes(bytes);
       if (q.length() > 0) data.push_back(std::move(q));
     }
     const auto r = fitter.fit(model.parameters, optimizer, data, pc.bc_epochs, mix_seed(config.seed, 0xBC), options.threads, log);
@@ -390,10 +452,9 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
       picks[i] = pool[static_cast<size_t>(pick_rng.index(static_cast<int>(pool.size())))];
     }
     const benchmark::BenchmarkConfig& bench = benchmark;
-    std::vector<RolloutResult> results(picks.size());
     std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
     const plan::PlannerModel snapshot = model;
-    parallel_for(
+    const std::vector<std::string> rollouts = shared_items(
         static_cast<int>(picks.size()), options.threads,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
@@ -403,20 +464,23 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
           }
           const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
           const benchmark::OracleTeacher teacher(bench, s, 60);
-          results[static_cast<size_t>(i)] =
+          const RolloutResult r =
               dagger_rollout(*env, teacher, s, snapshot, pc.rollout_max_steps,
                              mix_seed(config.seed, (static_cast<std::uint64_t>(round) << 32) + static_cast<std::uint64_t>(i)));
+          return sequence_bytes(r.sequence, r.success);
         },
         [&](int done, int total) {
           log("  DAgger round " + std::to_string(round) + ": roll-out " + std::to_string(done) + "/" + std::to_string(total),
               true);
         });
     double successes = 0;
-    for (RolloutResult& r : results) {
-      successes += r.success ? 1.0 : 0.0;
-      if (r.sequence.length() > 0) data.push_back(std::move(r.sequence));
+    for (const std::string& bytes : rollouts) {
+      bool success = false;
+      Sequence q = sequence_from_bytes(bytes, &success);
+      successes += success ? 1.0 : 0.0;
+      if (q.length() > 0) data.push_back(std::move(q));
     }
-    const double success_rate = 100.0 * successes / std::max<double>(1.0, static_cast<double>(results.size()));
+    const double success_rate = 100.0 * successes / std::max<double>(1.0, static_cast<double>(rollouts.size()));
     log("  DAgger round " + std::to_string(round) + ": student success " + std::to_string(success_rate) + "%", false);
     const auto r = fitter.fit(model.parameters, optimizer, data, pc.dagger_epochs,
                               mix_seed(config.seed, 0xDA60 + static_cast<std::uint64_t>(round)), options.threads, log);

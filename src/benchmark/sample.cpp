@@ -215,10 +215,17 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
     const SplitConfig* split;
     int index;
   };
+  if (options.shards < 1 || options.shard < 0 || options.shard >= options.shards) {
+    throw InputError("generate_samples: shard " + std::to_string(options.shard) + " of " +
+                     std::to_string(options.shards) + " is not a valid share");
+  }
   std::vector<Job> jobs;
+  int position = 0;
   for (const SplitConfig& sp : config.splits) {
     const int n = options.limit_per_split >= 0 ? std::min(options.limit_per_split, sp.samples) : sp.samples;
-    for (int i = 0; i < n; ++i) jobs.push_back({&sp, i});
+    for (int i = 0; i < n; ++i, ++position) {
+      if (position % options.shards == options.shard) jobs.push_back({&sp, i});
+    }
   }
   std::vector<Sample> samples(jobs.size());
   std::atomic<int> next{0}, done{0};
@@ -248,6 +255,14 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
   if (options.progress) options.progress(done.load(), static_cast<int>(jobs.size()));
   if (!error.empty()) throw std::runtime_error(error);
   return samples;
+}
+
+int generated_sample_count(const BenchmarkConfig& config, const GenerationOptions& options) {
+  int count = 0;
+  for (const SplitConfig& sp : config.splits) {
+    count += options.limit_per_split >= 0 ? std::min(options.limit_per_split, sp.samples) : sp.samples;
+  }
+  return count;
 }
 
 std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sample>& samples) {

@@ -61,12 +61,17 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
 struct GenerationOptions {
   int limit_per_split = -1;  ///< < 0: the configured counts.
   int threads = 2;
-  /// Called from the calling thread about twice a second: (done, total).
+  /// This process's share of a job of `shards` processes (docs/scaling.md): the samples
+  /// whose position k in the full list has k % shards == shard.
+  int shard = 0, shards = 1;
+  /// Called from the calling thread about twice a second: (done, total) of this share.
   std::function<void(int, int)> progress;
 };
 
-/// All samples, split by split in index order.
+/// All samples, split by split in index order (with shards > 1: this shard's, in order).
 std::vector<Sample> generate_samples(const BenchmarkConfig& config, const GenerationOptions& options);
+/// How many samples generate_samples makes in all shards together.
+int generated_sample_count(const BenchmarkConfig& config, const GenerationOptions& options);
 
 /// manifest.json: counts per split, category and difficulty, config hash, format version.
 std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sample>& samples);

@@ -15,6 +15,9 @@
 #include "src/benchmark/episode_log.h"
 #include "src/benchmark/evaluation.h"
 #include "src/common/atomic_file.h"
+#include "src/common/byte_buffer.h"
+#include "src/cli/job.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/plan/methods.h"
 
@@ -43,9 +46,66 @@ void write_figures(const std::filesystem::path& dir, int count, int budget,
   std::fprintf(stderr, "aos_eval: drew %zu searches in %s\n", chosen.size(), dir.string().c_str());
 }
 
+// What rank 0 gathers of an episode: the record, bit for bit (the episode log's JSON
+// keeps a box's yaw, not its rotation matrix, so it does not round-trip exactly).
+std::string record_bytes(const aos::benchmark::EpisodeRecord& r) {
+  aos::ByteWriter w;
+  w.put_string(r.sample_id), w.put_string(r.difficulty), w.put_string(r.target);
+  w.put(r.oracle_length), w.put_plain(r.target_box);
+  w.put(r.stop_step.has_value()), w.put(r.stop_step.value_or(0));
+  w.put<std::uint64_t>(r.steps.size());
+  for (const aos::benchmark::StepRecord& s : r.steps) {
+    w.put(s.t), w.put(s.prediction.has_value());
+    if (s.prediction) w.put_plain(*s.prediction);
+    w.put(s.iou), w.put(s.confidence), w.put_string(s.action), w.put(s.collided), w.put(s.failed);
+  }
+  return w.take();
+}
+
+aos::benchmark::EpisodeRecord record_from_bytes(const std::string& bytes) {
+  aos::ByteReader rd(bytes);
+  aos::benchmark::EpisodeRecord r;
+  r.sample_id = rd.get_string(), r.difficulty = rd.get_string(), r.target = rd.get_string();
+  r.oracle_length = rd.get<int>();
+  rd.get_plain(r.target_box);
+  const bool stopped = rd.get<bool>();
+  const int stop_step = rd.get<int>();
+  if (stopped) r.stop_step = stop_step;
+  r.steps.resize(rd.get<std::uint64_t>());
+  for (aos::benchmark::StepRecord& s : r.steps) {
+    s.t = rd.get<int>();
+    if (rd.get<bool>()) {
+      s.prediction.emplace();
+      rd.get_plain(*s.prediction);
+    }
+    s.iou = rd.get<double>(), s.confidence = rd.get<double>(), s.action = rd.get_string();
+    s.collided = rd.get<bool>(), s.failed = rd.get<bool>();
+  }
+  return r;
+}
+
+// Under mpirun the episodes are dealt out to the ranks in turn; rank 0 gathers the
+// records back into the split's order (empty on the other ranks).
+std::vector<aos::benchmark::EpisodeRecord> run_sharded(const std::vector<aos::benchmark::Sample>& samples,
+                                                       const aos::benchmark::EvaluationOptions& options) {
+  if (aos::dist::ranks() == 1) return aos::benchmark::run_samples(samples, options);
+  std::vector<aos::benchmark::Sample> mine;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (aos::dist::is_mine_strided(static_cast<int>(i))) mine.push_back(samples[i]);
+  }
+  std::vector<std::string> bytes;
+  for (const auto& r : aos::benchmark::run_samples(mine, options)) bytes.push_back(record_bytes(r));
+  std::vector<aos::benchmark::EpisodeRecord> records;
+  for (const std::string& b : aos::dist::gather_strided_to_root(bytes, static_cast<int>(samples.size()))) {
+    records.push_back(record_from_bytes(b));
+  }
+  return records;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
       models_dir = "models", figures_dir;
@@ -130,30 +190,34 @@ int main(int argc, char** argv) {
       if (s.split == split) samples.push_back(s);
     }
     if (samples.empty()) throw aos::InputError(benchmark_dir + "/samples.jsonl: no samples in split '" + split + "'");
-    // Before the run: an output that cannot be written fails now, not after it.
-    if (!report.empty()) aos::check_output_writable(report);
-    if (!episodes.empty()) aos::check_output_writable(episodes);
+    // Before the run: an output that cannot be written fails now, not after it (rank 0
+    // alone writes).
+    const bool root = aos::dist::is_root();
+    if (root && !report.empty()) aos::check_output_writable(report);
+    if (root && !episodes.empty()) aos::check_output_writable(episodes);
     if (app.count("--figure-episodes") > 0 && figures_dir.empty()) {
       throw aos::InputError("--figure-episodes: applies with --figures DIR only");
     }
     if (figure_count < 1 || figure_count > 100) {
       throw aos::InputError("--figure-episodes: must be in 1..100, got " + std::to_string(figure_count));
     }
-    if (!figures_dir.empty()) {
+    if (root && !figures_dir.empty()) {
       std::filesystem::create_directories(figures_dir);
       aos::check_output_writable(std::filesystem::path(figures_dir) / "figures.json");
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const auto records = aos::benchmark::run_samples(samples, options);
+    const auto records = run_sharded(samples, options);
+    if (!aos::dist::is_root()) return 0;  // rank 0 reports and writes
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool diagnostic = aos::benchmark::is_oracle_diagnostic(options.detector) ||
                             aos::benchmark::is_oracle_diagnostic(options.stop) ||
                             aos::benchmark::is_oracle_diagnostic(options.policy);
     const std::string method_text = options.method.empty() ? "" : "method " + options.method + ": ";
-    std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s\n\n%s", method_text.c_str(),
+    const std::string ranks_text = aos::dist::ranks() == 1 ? "" : " on " + std::to_string(aos::dist::ranks()) + " ranks";
+    std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s%s\n\n%s", method_text.c_str(),
                 split.c_str(), options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
                 diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
-                records.size(), seconds,
+                records.size(), seconds, ranks_text.c_str(),
                 aos::benchmark::metrics_table(records, budgets, by_category).c_str());
     if (!report.empty()) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));
@@ -166,10 +230,8 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << "aos_eval: " << e.what() << "\n";
-    return 2;
+    return aos::cli::fail_job("aos_eval", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "aos_eval: " << e.what() << "\n";
-    return 1;
+    return aos::cli::fail_job("aos_eval", e, 1);
   }
 }

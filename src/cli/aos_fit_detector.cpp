@@ -10,6 +10,8 @@
 
 #include "src/benchmark/sample.h"
 #include "src/common/atomic_file.h"
+#include "src/cli/job.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
 #include "train/detector_evaluation.h"
@@ -59,6 +61,7 @@ std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const 
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_fit_detector: fit the learned detector and stop controller (Ceres), or evaluate one."};
   std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
   std::string model_path = "models/detector.json", split = "val", report, plot, views = "oracle";
@@ -85,6 +88,9 @@ int main(int argc, char** argv) {
   }
   try {
     ProgressBar bar;
+    const bool root = aos::dist::is_root();
+    // --evaluate is one process's work; under mpirun rank 0 does it and the others leave.
+    if (evaluate && !root) return 0;
     if (!evaluate && views != "oracle") throw aos::InputError("--views needs --evaluate");
     if (views == "range" && !plot.empty()) {
       throw aos::InputError("--plot draws the calibration of --views oracle; plot a range report with "
@@ -123,13 +129,18 @@ int main(int argc, char** argv) {
     const auto train = split_samples(benchmark_dir, "train", limit);
     aos::train::DetectorFitOptions options;
     options.threads = threads;
-    options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
-    aos::check_output_writable(out);  // before the fit, not after it
-    options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+    // Under mpirun the views are rendered and labelled in shares; rank 0 reports and writes.
+    if (root) {
+      options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
+      aos::check_output_writable(out);  // before the fit, not after it
+      options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+    }
     const auto t0 = std::chrono::steady_clock::now();
     aos::detect::DetectorModel model = aos::train::fit_detector(train, config, options);
     const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("fitted on %zu train samples in %.1f s\n", train.size(), fit_seconds);
+    if (!root) return 0;
+    std::printf("fitted on %zu train samples in %.1f s%s\n", train.size(), fit_seconds,
+                aos::dist::ranks() == 1 ? "" : (" on " + std::to_string(aos::dist::ranks()) + " ranks").c_str());
     // Held-out numbers on the val split's rooms (never the test split).
     const auto val = split_samples(benchmark_dir, "val", limit > 0 ? std::max(30, limit / 4) : -1);
     const auto evaluation = aos::train::evaluate_detector(model, val, threads, [&](int d, int t) { bar("val", d, t); });
@@ -139,10 +150,8 @@ int main(int argc, char** argv) {
     std::printf("wrote %s\n", out.c_str());
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << "aos_fit_detector: " << e.what() << "\n";
-    return 2;
+    return aos::cli::fail_job("aos_fit_detector", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "aos_fit_detector: " << e.what() << "\n";
-    return 1;
+    return aos::cli::fail_job("aos_fit_detector", e, 1);
   }
 }

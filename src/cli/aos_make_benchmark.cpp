@@ -8,10 +8,13 @@
 #include <thread>
 
 #include "src/benchmark/sample.h"
+#include "src/cli/job.h"
+#include "src/common/distributed.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 
 int main(int argc, char** argv) {
+  aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_make_benchmark: generate the AOS samples (splits, start poses, oracle, difficulty)."};
   std::string config_path = "configs/benchmark.yaml", out;
   int limit = -1;
@@ -30,8 +33,12 @@ int main(int argc, char** argv) {
     aos::benchmark::GenerationOptions options;
     options.limit_per_split = limit;
     options.threads = threads;
+    options.shard = aos::dist::rank();
+    options.shards = aos::dist::ranks();
+    const bool root = aos::dist::is_root();
     const auto t0 = std::chrono::steady_clock::now();
-    options.progress = [&](int done, int total) {
+    // Rank 0 reports its own share's progress (the shares are dealt in turn, so alike).
+    if (root) options.progress = [&](int done, int total) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double rate = done / std::max(s, 1e-9);
       const int width = 30, filled = total ? width * done / total : width;
@@ -40,22 +47,28 @@ int main(int argc, char** argv) {
                    rate > 0 ? (total - done) / rate : 0.0);
       if (done == total) std::fprintf(stderr, "\n");
     };
-    aos::create_output_folder(out);  // before the long run: a bad --out fails at once
-    const auto samples = aos::benchmark::generate_samples(config, options);
+    if (root) aos::create_output_folder(out);  // before the long run: a bad --out fails at once
+    std::vector<std::string> mine;
+    for (const auto& s : aos::benchmark::generate_samples(config, options)) {
+      mine.push_back(aos::benchmark::sample_json_line(s));
+    }
+    // Rank 0 gathers every share back into the single-process order: the same bytes.
+    const std::vector<std::string> all =
+        aos::dist::gather_strided_to_root(mine, aos::benchmark::generated_sample_count(config, options));
+    if (!root) return 0;
     std::string lines;
-    for (const auto& s : samples) lines += aos::benchmark::sample_json_line(s) + "\n";
+    for (const auto& line : all) lines += line + "\n";
+    const auto samples = aos::benchmark::parse_samples(lines, "the gathered samples");
     aos::write_file_atomically(std::filesystem::path(out) / "samples.jsonl", lines);
     const std::string manifest = aos::benchmark::manifest_json(config, samples);
     aos::write_file_atomically(std::filesystem::path(out) / "manifest.json", manifest);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%zu samples in %.1f s (%d threads): %s/samples.jsonl, %s/manifest.json\n%s", samples.size(),
-                seconds, threads, out.c_str(), out.c_str(), manifest.c_str());
+    std::printf("%zu samples in %.1f s (%d threads x %d ranks): %s/samples.jsonl, %s/manifest.json\n%s",
+                samples.size(), seconds, threads, aos::dist::ranks(), out.c_str(), out.c_str(), manifest.c_str());
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << "aos_make_benchmark: " << e.what() << "\n";
-    return 2;
+    return aos::cli::fail_job("aos_make_benchmark", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "aos_make_benchmark: " << e.what() << "\n";
-    return 1;
+    return aos::cli::fail_job("aos_make_benchmark", e, 1);
   }
 }

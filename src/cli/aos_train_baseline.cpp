@@ -12,6 +12,8 @@
 
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
+#include "src/cli/job.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
 #include "src/plan/planner_model.h"
@@ -19,6 +21,7 @@
 #include "train/baselines/dqn_training.h"
 
 int main(int argc, char** argv) {
+  aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_train_baseline: train a competitor of the paper's Table 2 (docs/baselines.md)."};
   std::string method, benchmark_dir, config_path, detector_path = "models/detector.json", out;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -32,6 +35,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
+    if (aos::dist::ranks() > 1) {
+      throw aos::InputError("dqn and dnn-rl train on one process (their replay and look-ahead labels are not "
+                            "sharded; docs/scaling.md): run without mpirun, or train nav and td-rl, which go "
+                            "through aos_train_planner, under it");
+    }
     if (method != "dnn-rl" && method != "dqn") {
       throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl, dqn)");
     }
@@ -92,10 +100,8 @@ int main(int argc, char** argv) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << "aos_train_baseline: " << e.what() << "\n";
-    return 2;
+    return aos::cli::fail_job("aos_train_baseline", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "aos_train_baseline: " << e.what() << "\n";
-    return 1;
+    return aos::cli::fail_job("aos_train_baseline", e, 1);
   }
 }

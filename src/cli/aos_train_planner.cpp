@@ -12,6 +12,8 @@
 
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
+#include "src/cli/job.h"
+#include "src/common/distributed.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
@@ -48,6 +50,7 @@ void check_manifest(const std::filesystem::path& dir, const aos::benchmark::Benc
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_train_planner: train the planner by imitation (--pretrain) or A2C."};
   std::string benchmark_dir, config_path = "configs/planner.yaml", detector_path = "models/detector.json";
   std::string out = "models/planner.bin", init_path, benchmark_config_path = "configs/benchmark.yaml";
@@ -115,7 +118,8 @@ int main(int argc, char** argv) {
     const auto val = split_of(all, "val", samples_path.string());
     aos::train::PlannerTrainingOptions options;
     options.out = out;
-    aos::check_output_writable(out);  // before training, not after it
+    const bool root = aos::dist::is_root();  // rank 0 alone prints and writes
+    if (root) aos::check_output_writable(out);  // before training, not after it
     options.threads = threads;
     options.resume = resume;
     options.detector_model_hash = aos::plan::file_hash(detector_path);
@@ -139,9 +143,12 @@ int main(int argc, char** argv) {
                               ", but --detector-model " + detector_path + " hashes to " + options.detector_model_hash);
       }
     }
-    std::printf("config %s (hash %s), detector %s (hash %s), %zu train / %zu val samples, %d threads\n",
-                config_path.c_str(), aos::benchmark::hash_hex(config.canonical()).c_str(), detector_path.c_str(),
-                options.detector_model_hash.c_str(), train.size(), val.size(), threads);
+    if (root) {
+      std::printf("config %s (hash %s), detector %s (hash %s), %zu train / %zu val samples, %d threads%s\n",
+                  config_path.c_str(), aos::benchmark::hash_hex(config.canonical()).c_str(), detector_path.c_str(),
+                  options.detector_model_hash.c_str(), train.size(), val.size(), threads,
+                  aos::dist::ranks() == 1 ? "" : (" x " + std::to_string(aos::dist::ranks()) + " ranks").c_str());
+    }
     aos::plan::PlannerModel model;
     if (pretrain) {
       const auto bench = aos::benchmark::read_benchmark_config(benchmark_config_path);
@@ -151,20 +158,21 @@ int main(int argc, char** argv) {
       model = aos::train::train_planner_a2c(config, detector, train, val, init ? &*init : nullptr, options);
       if (stop_after >= 0 && model.updates < (config.a2c.env_steps + config.a2c.envs * config.a2c.rollout - 1) /
                                                  (config.a2c.envs * config.a2c.rollout)) {
-        std::printf("stopped after %lld updates (checkpoint %s)\n", static_cast<long long>(model.updates),
+        if (root) std::printf("stopped after %lld updates (checkpoint %s)\n", static_cast<long long>(model.updates),
                     aos::train::checkpoint_path(out).string().c_str());
         return 0;
       }
     }
+    if (!root) return 0;
     std::printf("wrote %s (stage %s, %lld env steps, %lld imitation steps), curves %s\n", out.c_str(),
                 model.stage.c_str(), static_cast<long long>(model.env_steps),
                 static_cast<long long>(model.pretrain_steps), aos::train::curves_csv_path(out).string().c_str());
     return 0;
   } catch (const aos::InputError& e) {
-    std::cerr << (g_progress_line_open ? "\n" : "") << "aos_train_planner: " << e.what() << "\n";
-    return 2;
+    if (g_progress_line_open) std::cerr << "\n";
+    return aos::cli::fail_job("aos_train_planner", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << (g_progress_line_open ? "\n" : "") << "aos_train_planner: " << e.what() << "\n";
-    return 1;
+    if (g_progress_line_open) std::cerr << "\n";
+    return aos::cli::fail_job("aos_train_planner", e, 1);
   }
 }
