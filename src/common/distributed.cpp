@@ -22,13 +22,13 @@ namespace aos::dist {
 namespace {
 
 int g_rank = 0, g_ranks = 1;
-bool g_active = false;  // MPI initialised by our Session
+[[maybe_unused]] bool g_active = false;  // MPI initialised by our Session
 std::atomic<std::int64_t> g_bytes_sent{0};
 
 // A launcher sets one of these in every process it starts (Open MPI's mpirun, PMIx
 // launchers such as srun --mpi=pmix, MPICH's Hydra). Without one, a tool is a single
 // process and MPI is not touched: no singleton start-up, no daemon.
-bool launched_by_mpi() {
+[[maybe_unused]] bool launched_by_mpi() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
     if (std::getenv(name) != nullptr) return true;
   }
