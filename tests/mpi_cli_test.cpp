@@ -216,6 +216,7 @@ TEST_F(MpiCli, AKilledRankEndsTheJobAndItsCheckpointResumes) {
   EXPECT_NE(code, 124) << "ended by the test's timeout, not by the launcher";
   const std::string err = slurp(dir / "stderr");
   EXPECT_NE(err.find("rank 1"), std::string::npos) << err;  // the launcher names the rank that died
+  EXPECT_NE(err.find("rank 0: stopped by the launcher"), std::string::npos) << err;  // and rank 0 says why it stops
   EXPECT_FALSE(fs::exists(dir / "k.bin"));
   ASSERT_TRUE(fs::exists(dir / "k.bin.ckpt"));
   // The last checkpoint resumes on one process to the bytes of a run never interrupted.

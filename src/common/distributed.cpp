@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+
+#include <unistd.h>
 
 #include "src/common/byte_buffer.h"
 
@@ -43,6 +47,17 @@ std::atomic<std::int64_t> g_bytes_sent{0};
   return static_cast<int>(n);
 }
 
+// When one rank dies, the launcher ends the others (Open MPI: SIGTERM, then SIGKILL).
+// Rank 0 says so on its way out, so the job's log ends with a line of ours. Only
+// async-signal-safe calls here: write and _exit.
+[[maybe_unused]] void on_launcher_stop(int) {
+  static const char kMessage[] =
+      "rank 0: stopped by the launcher (SIGTERM): another rank died or the job was cancelled; what was written is "
+      "complete (every output is atomic), and a training resumes from its last checkpoint with --resume\n";
+  [[maybe_unused]] const ssize_t n = ::write(2, kMessage, sizeof kMessage - 1);
+  ::_exit(128 + SIGTERM);
+}
+
 }  // namespace
 
 Session::Session(int* argc, char*** argv) {
@@ -57,6 +72,7 @@ Session::Session(int* argc, char*** argv) {
   PMPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
   PMPI_Comm_size(MPI_COMM_WORLD, &g_ranks);
   g_active = true;
+  if (g_rank == 0 && g_ranks > 1) std::signal(SIGTERM, on_launcher_stop);
 #else
   (void)argc, (void)argv;
 #endif
