@@ -170,9 +170,10 @@ endif()
 target_compile_definitions(mpi_cli_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AOS_MPI_BUILT=${aos_mpi_built}
                                                  AOS_MPI_PROBE_BINARY="$<TARGET_FILE:mpi_probe>"
                                                  AOS_TRAIN_PLANNER_BINARY="$<TARGET_FILE:aos_train_planner>"
+                                                 AOS_TRAIN_BASELINE_BINARY="$<TARGET_FILE:aos_train_baseline>"
                                                  AOS_MAKE_BENCHMARK_BINARY="$<TARGET_FILE:aos_make_benchmark>"
                                                  AOS_FIT_DETECTOR_BINARY="$<TARGET_FILE:aos_fit_detector>"
                                                  AOS_EVAL_BINARY="$<TARGET_FILE:aos_eval>")
-add_dependencies(mpi_cli_tests mpi_probe aos_train_planner aos_make_benchmark aos_fit_detector aos_eval)
+add_dependencies(mpi_cli_tests mpi_probe aos_train_planner aos_train_baseline aos_make_benchmark aos_fit_detector aos_eval)
 # RUN_SERIAL: ranks are processes; beside other tests on 2 cores they would crawl.
 gtest_discover_tests(mpi_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

@@ -1,7 +1,7 @@
 // The tools under `mpirun -np K` (docs/scaling.md) on a tiny benchmark: the collectives on
 // real ranks (tests/mpi_probe.cpp), and for each tool the bytes of one process:
-// aos_make_benchmark, aos_eval, aos_fit_detector and aos_train_planner (pretraining and
-// A2C, K = 1, 2 and 4, resumed on another K); a rank killed with SIGKILL ends the job
+// aos_make_benchmark, aos_eval, aos_fit_detector, aos_train_planner (pretraining and
+// A2C, K = 1, 2 and 4, resumed on another K) and aos_train_baseline (DQN, DNN-RL); a rank killed with SIGKILL ends the job
 // without a hang and its checkpoint resumes to the uninterrupted run's bytes. Skipped, with
 // the reason, in a build without MPI or where mpirun is missing.
 #include <signal.h>
@@ -166,6 +166,28 @@ TEST_F(MpiCli, PlannerTrainingHasTheSameBytesOnOneTwoAndFourRanks) {
   o = run(5, AOS_TRAIN_PLANNER_BINARY, planner_args() + init + " --out " + path("x.bin"));
   EXPECT_EQ(o.code, 2) << o.err;
   EXPECT_NE(o.err.find("4 chunks cannot be shared by 5 ranks"), std::string::npos) << o.err;
+}
+
+TEST_F(MpiCli, BaselineTrainingHasTheSameBytesOnTwoRanks) {
+  write("dqn.yaml",
+        "method: dqn\nnetwork: {stack: 3, hidden: 16}\n"
+        "dqn: {envs: 4, steps_per_iteration: 4, env_steps: 96, replay: 64, warmup: 32, batch: 16, "
+        "updates_per_iteration: 2, target_every: 3, checkpoint_every: 32}\n");
+  write("dnn_rl.yaml", "method: dnn-rl\nnetwork: {hidden: 8}\nlabels: {episodes: 5, steps: 3}\nfit: {epochs: 2, batch: 8}\n");
+  for (const std::string method : {"dqn", "dnn-rl"}) {
+    const std::string args = "--method " + method + " --benchmark " + bench() + " --detector-model " + kDetector +
+                             " --config " + path(method == "dqn" ? "dqn.yaml" : "dnn_rl.yaml") + " --threads 1 --out ";
+    Outcome o = run(0, AOS_TRAIN_BASELINE_BINARY, args + path(method + "1.bin"));
+    ASSERT_EQ(o.code, 0) << o.err;
+    o = run(2, AOS_TRAIN_BASELINE_BINARY, args + path(method + "2.bin"));
+    ASSERT_EQ(o.code, 0) << o.err;
+    EXPECT_EQ(slurp(dir / (method + "2.bin")), slurp(dir / (method + "1.bin"))) << method;
+  }
+  // More ranks than environments: one line, exit 2.
+  const Outcome o = run(5, AOS_TRAIN_BASELINE_BINARY, "--method dqn --benchmark " + bench() + " --detector-model " +
+                                                       kDetector + " --config " + path("dqn.yaml") + " --out " + path("x.bin"));
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("4 environments cannot be shared by 5 ranks"), std::string::npos) << o.err;
 }
 
 // The pid of the process of `binary` that Open MPI started as `rank` (its environment

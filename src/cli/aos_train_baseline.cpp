@@ -35,11 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
-    if (aos::dist::ranks() > 1) {
-      throw aos::InputError("dqn and dnn-rl train on one process (their replay and look-ahead labels are not "
-                            "sharded; docs/scaling.md): run without mpirun, or train nav and td-rl, which go "
-                            "through aos_train_planner, under it");
-    }
+    // Under mpirun (docs/scaling.md) the environments (dqn) or walks (dnn-rl) are split
+    // over the ranks; rank 0 alone prints and writes.
+    const bool root = aos::dist::is_root();
     if (method != "dnn-rl" && method != "dqn") {
       throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl, dqn)");
     }
@@ -47,7 +45,7 @@ int main(int argc, char** argv) {
     const std::string stem = method == "dqn" ? "dqn" : "dnn_rl";
     if (config_path.empty()) config_path = "configs/baselines/" + stem + ".yaml";
     if (out.empty()) out = "models/baselines/" + stem + ".bin";
-    if (std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+    if (root && std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
     auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
     const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
     std::vector<aos::benchmark::Sample> train;
@@ -67,11 +65,12 @@ int main(int argc, char** argv) {
         std::printf("%s\n", line.c_str());
         std::fflush(stdout);
       };
-      std::printf("dqn: config %s (hash %s), detector %s, %zu train samples, %d threads%s\n", config_path.c_str(),
+      if (root) std::printf("dqn: config %s (hash %s), detector %s, %zu train samples, %d threads%s\n", config_path.c_str(),
                   options.config_hash.c_str(), detector_path.c_str(), train.size(), threads, resume ? ", resuming" : "");
       std::fflush(stdout);
       const auto t0 = std::chrono::steady_clock::now();
       const aos::plan::DqnModel model = aos::train::train_dqn(config, detector, train, options);
+      if (!root) return 0;
       aos::plan::save_dqn_model(out, model);
       std::printf("dqn: wrote %s (%zu parameters, %lld env steps, %.0f s)\n", out.c_str(), model.parameters.size(),
                   static_cast<long long>(model.env_steps),
@@ -80,12 +79,13 @@ int main(int argc, char** argv) {
     }
     const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
     const std::string config_hash = aos::benchmark::hash_hex(config.canonical());
-    std::printf("dnn-rl: config %s (hash %s), detector %s, %zu train samples, %d threads\n", config_path.c_str(),
+    if (root) std::printf("dnn-rl: config %s (hash %s), detector %s, %zu train samples, %d threads\n", config_path.c_str(),
                 config_hash.c_str(), detector_path.c_str(), train.size(), threads);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
     const auto samples = aos::train::label_next_best_views(config, detector, train, threads);
     const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!root) return 0;  // the fit is rank 0's
     std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s)\n", samples.size(), config.episodes,
                 label_s, samples.size() / label_s);
     std::fflush(stdout);

@@ -58,6 +58,28 @@ std::atomic<std::int64_t> g_bytes_sent{0};
   ::_exit(128 + SIGTERM);
 }
 
+#ifdef AOS_HAVE_MPI
+// The offsets of ranks' byte blocks laid end to end; returns the total.
+std::int64_t lay_out(const std::vector<int>& sizes, std::vector<int>& offsets) {
+  std::int64_t total = 0;
+  for (size_t r = 0; r < sizes.size(); ++r) {
+    offsets[r] = checked_count(total, "a gather");
+    total += sizes[r];
+  }
+  checked_count(total, "a gather");
+  return total;
+}
+
+std::vector<std::string> split_up(const std::string& all, const std::vector<int>& sizes,
+                                  const std::vector<int>& offsets) {
+  std::vector<std::string> out(sizes.size());
+  for (size_t r = 0; r < sizes.size(); ++r) {
+    out[r] = all.substr(static_cast<size_t>(offsets[r]), static_cast<size_t>(sizes[r]));
+  }
+  return out;
+}
+#endif
+
 }  // namespace
 
 Session::Session(int* argc, char*** argv) {
@@ -109,15 +131,10 @@ std::vector<std::string> all_gather(const std::string& mine) {
   const int size = checked_count(static_cast<std::int64_t>(mine.size()), "a gather");
   std::vector<int> sizes(static_cast<size_t>(g_ranks)), offsets(static_cast<size_t>(g_ranks));
   PMPI_Allgather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  std::int64_t total = 0;
-  for (int r = 0; r < g_ranks; ++r) offsets[static_cast<size_t>(r)] = checked_count(total, "a gather"), total += sizes[static_cast<size_t>(r)];
-  checked_count(total, "a gather");
-  std::string all(static_cast<size_t>(total), '\0');
+  std::string all(static_cast<size_t>(lay_out(sizes, offsets)), '\0');
   PMPI_Allgatherv(mine.data(), size, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, MPI_COMM_WORLD);
   g_bytes_sent += static_cast<std::int64_t>(size) * (g_ranks - 1);
-  std::vector<std::string> out(static_cast<size_t>(g_ranks));
-  for (int r = 0; r < g_ranks; ++r) out[static_cast<size_t>(r)] = all.substr(static_cast<size_t>(offsets[static_cast<size_t>(r)]), static_cast<size_t>(sizes[static_cast<size_t>(r)]));
-  return out;
+  return split_up(all, sizes, offsets);
 #else
   return {mine};
 #endif
@@ -129,18 +146,13 @@ std::vector<std::string> gather_to_root(const std::string& mine) {
   const int size = checked_count(static_cast<std::int64_t>(mine.size()), "a gather");
   std::vector<int> sizes(static_cast<size_t>(g_ranks)), offsets(static_cast<size_t>(g_ranks));
   PMPI_Gather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::int64_t total = 0;
-  if (g_rank == 0) {
-    for (int r = 0; r < g_ranks; ++r) offsets[static_cast<size_t>(r)] = checked_count(total, "a gather"), total += sizes[static_cast<size_t>(r)];
-    checked_count(total, "a gather");
-  }
-  std::string all(static_cast<size_t>(total), '\0');
+  std::string all(static_cast<size_t>(g_rank == 0 ? lay_out(sizes, offsets) : 0), '\0');
   PMPI_Gatherv(mine.data(), size, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
-  if (g_rank != 0) g_bytes_sent += size;
-  if (g_rank != 0) return {};
-  std::vector<std::string> out(static_cast<size_t>(g_ranks));
-  for (int r = 0; r < g_ranks; ++r) out[static_cast<size_t>(r)] = all.substr(static_cast<size_t>(offsets[static_cast<size_t>(r)]), static_cast<size_t>(sizes[static_cast<size_t>(r)]));
-  return out;
+  if (g_rank != 0) {
+    g_bytes_sent += size;
+    return {};
+  }
+  return split_up(all, sizes, offsets);
 #else
   return {mine};
 #endif

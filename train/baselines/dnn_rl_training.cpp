@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/common/text_file.h"
@@ -128,17 +130,49 @@ std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
                                              const std::vector<benchmark::Sample>& train, int threads) {
   const EpisodeSampler sampler(train);
   std::vector<std::vector<NbvSample>> walks(static_cast<size_t>(config.episodes));
+  // Under mpirun (docs/scaling.md) the walks are dealt out to the ranks in turn and every
+  // rank gathers all of them (aos_train_baseline fits on rank 0).
+  std::vector<int> mine;
+  for (int w = 0; w < config.episodes; ++w) {
+    if (dist::is_mine_strided(w)) mine.push_back(w);
+  }
   std::atomic<int> next{0};
   auto worker = [&] {
     // The search's default reward: a walk ends where the detector's box is found.
     SearchEnvironment env(detector, RewardConfig{}, false, 1);
     NbvLookAhead ahead(detector);
-    for (int w; (w = next++) < config.episodes;) walks[static_cast<size_t>(w)] = label_walk(config, env, ahead, sampler, w);
+    for (int k; (k = next++) < static_cast<int>(mine.size());) {
+      const int w = mine[static_cast<size_t>(k)];
+      walks[static_cast<size_t>(w)] = label_walk(config, env, ahead, sampler, w);
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (dist::ranks() > 1) {
+    std::vector<std::string> bytes;
+    for (const int w : mine) {
+      ByteWriter out;
+      out.put<std::uint64_t>(walks[static_cast<size_t>(w)].size());
+      for (const NbvSample& s : walks[static_cast<size_t>(w)]) {
+        out.put_vector(std::vector<float>(s.input.data(), s.input.data() + s.input.size()));
+        out.put_plain(s.gains);
+      }
+      bytes.push_back(out.take());
+    }
+    const std::vector<std::string> all = dist::all_gather_strided(bytes, config.episodes);
+    for (int w = 0; w < config.episodes; ++w) {
+      ByteReader in(all[static_cast<size_t>(w)]);
+      auto& walk = walks[static_cast<size_t>(w)];
+      walk.resize(in.get<std::uint64_t>());
+      for (NbvSample& s : walk) {
+        const auto input = in.get_vector<float>();
+        s.input = Eigen::Map<const Eigen::VectorXf>(input.data(), static_cast<Eigen::Index>(input.size()));
+        in.get_plain(s.gains);
+      }
+    }
+  }
   std::vector<NbvSample> all;
   for (auto& w : walks) {
     for (auto& s : w) all.push_back(std::move(s));

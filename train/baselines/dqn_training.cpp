@@ -7,6 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/common/text_file.h"
@@ -109,6 +111,38 @@ struct Slot {
 
 constexpr char kCheckpointMagic[] = "AOSDQCK1";
 
+// Every rank's fresh transitions (environments [first, last) are this rank's) on every rank.
+void share_transitions(std::vector<std::vector<Transition>>& fresh, int first, int last) {
+  if (dist::ranks() == 1) return;
+  ByteWriter w;
+  for (int i = first; i < last; ++i) {
+    const auto& list = fresh[static_cast<size_t>(i)];
+    w.put<std::uint64_t>(list.size());
+    for (const Transition& t : list) {
+      w.put_vector(std::vector<float>(t.state.data(), t.state.data() + t.state.size()));
+      w.put_vector(std::vector<float>(t.next.data(), t.next.data() + t.next.size()));
+      w.put(t.action), w.put(t.reward), w.put(t.terminal), w.put(t.success);
+    }
+  }
+  const std::vector<std::string> all = dist::all_gather(w.take());
+  for (int r = 0; r < dist::ranks(); ++r) {
+    if (r == dist::rank()) continue;
+    ByteReader reader(all[static_cast<size_t>(r)]);
+    const auto [f, l] = dist::block(static_cast<int>(fresh.size()), r, dist::ranks());
+    for (int i = f; i < l; ++i) {
+      auto& list = fresh[static_cast<size_t>(i)];
+      list.resize(reader.get<std::uint64_t>());
+      for (Transition& t : list) {
+        const auto state = reader.get_vector<float>(), next = reader.get_vector<float>();
+        t.state = Eigen::Map<const Eigen::VectorXf>(state.data(), static_cast<Eigen::Index>(state.size()));
+        t.next = Eigen::Map<const Eigen::VectorXf>(next.data(), static_cast<Eigen::Index>(next.size()));
+        t.action = reader.get<int>(), t.reward = reader.get<float>();
+        t.terminal = reader.get<bool>(), t.success = reader.get<bool>();
+      }
+    }
+  }
+}
+
 }  // namespace
 
 plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
@@ -151,8 +185,16 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
   }
   // Environments: their streams continue from the step count, so a resumed run draws
   // episodes of its own.
+  // Under mpirun (docs/scaling.md) each rank steps a contiguous block of the environments;
+  // every rank gathers every environment's transitions, so all hold the same replay and
+  // take the same (redundant, cheap) learning steps. Rank 0 alone logs and checkpoints.
+  if (config.envs < dist::ranks()) {
+    throw InputError("dqn: envs: " + std::to_string(config.envs) + " environments cannot be shared by " +
+                     std::to_string(dist::ranks()) + " ranks");
+  }
+  const auto [first_env, last_env] = dist::my_block(config.envs);
   std::vector<Slot> slots(static_cast<size_t>(config.envs));
-  for (int i = 0; i < config.envs; ++i) {
+  for (int i = first_env; i < last_env; ++i) {
     Slot& s = slots[static_cast<size_t>(i)];
     RewardConfig reward;
     reward.timeout_at = config.timeout_at;
@@ -161,7 +203,7 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
     const std::uint64_t base = mix_seed(config.seed, static_cast<std::uint64_t>(i) + 0xD00 + 7919ULL * static_cast<std::uint64_t>(env_steps));
     s.episode_rng = Random(mix_seed(base, 1)), s.action_rng = Random(mix_seed(base, 2));
   }
-  const int chunks = std::min(config.envs, std::max(1, options.threads));
+  const int chunks = std::min(last_env - first_env, std::max(1, options.threads));
   std::vector<plan::NbvNetwork<float>> actors;
   for (int c = 0; c < chunks; ++c) actors.emplace_back(shape, 1);
   std::vector<std::vector<Transition>> fresh(static_cast<size_t>(config.envs));
@@ -177,7 +219,7 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
   const std::int64_t start_steps = env_steps;
   std::int64_t next_checkpoint = (env_steps / config.checkpoint_every + 1) * config.checkpoint_every;
   auto save_checkpoint = [&] {
-    if (options.checkpoint.empty()) return;
+    if (options.checkpoint.empty() || !dist::is_root()) return;
     plan::FloatArrayFile f;
     f.header = {{"kind", "dqn"}, {"config_hash", options.config_hash}, {"detector_model_hash", options.detector_model_hash},
                 {"env_steps", env_steps}, {"updates", updates}, {"optimizer_steps", optimizer.steps()},
@@ -195,7 +237,7 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
     // Act: each chunk steps its environments with the current parameters (read only).
     parallel_for(chunks, chunks, [&](int c, int) {
       Eigen::MatrixXf in_col(in, 1);
-      for (int i = c; i < config.envs; i += chunks) {
+      for (int i = first_env + c; i < last_env; i += chunks) {
         Slot& s = slots[static_cast<size_t>(i)];
         auto& out = fresh[static_cast<size_t>(i)];
         out.clear();
@@ -236,7 +278,8 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
         }
       }
     });
-    // Store in environment order (the bytes do not depend on the chunks).
+    share_transitions(fresh, first_env, last_env);
+    // Store in environment order (the bytes do not depend on the chunks or the ranks).
     for (int i = 0; i < config.envs; ++i) {
       for (Transition& tr : fresh[static_cast<size_t>(i)]) {
         episode_return[static_cast<size_t>(i)] += tr.reward;
@@ -285,7 +328,7 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
     if (env_steps >= next_checkpoint || env_steps >= config.env_steps) {
       save_checkpoint();
       next_checkpoint += config.checkpoint_every;
-      if (options.log) {
+      if (options.log && dist::is_root()) {
         double mean = 0.0;
         for (const double r : recent_returns) mean += r;
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
