@@ -5,6 +5,7 @@
 add_library(aos_plan STATIC
   dnn_rl_policy.cpp
   dqn_policy.cpp
+  egocentric_map.cpp
   frontier_policy.cpp
   methods.cpp
   planner_encoder.cpp
@@ -12,6 +13,7 @@ add_library(aos_plan STATIC
   planner_network.cpp
   planner_policy.cpp
   target_images.cpp
+  value_iteration.cpp
 )
 target_include_directories(aos_plan PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_plan PUBLIC aos_detect aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings)
