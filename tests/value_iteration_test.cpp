@@ -46,16 +46,16 @@ TEST(ValueIteration, AGoalCellGivesTheDiscountedDistanceField) {
 
 TEST(ValueIteration, GradientMatchesFiniteDifferences) {
   ValueIterationShape shape;
-  shape.channels = 3, shape.size = 7, shape.planes = 5, shape.iterations = 6, shape.actions = 4;
+  shape.channels = 3, shape.size = 7, shape.planes = 5, shape.iterations = 6, shape.actions = 4, shape.extras = 2;
   ValueIterationNetwork<double> net(shape);
   std::mt19937 rng(11);
   std::normal_distribution<double> normal(0.0, 0.5);
-  std::vector<double> p(static_cast<size_t>(shape.parameter_count())), map(3 * 49), dlogits(4);
+  std::vector<double> p(static_cast<size_t>(shape.parameter_count())), map(3 * 49), dlogits(4), extra{0.3, -1.2};
   for (double& x : p) x = normal(rng);
   for (double& x : map) x = normal(rng);
   for (double& x : dlogits) x = normal(rng);
   auto loss = [&](const std::vector<double>& params, const std::vector<double>& m) {
-    const auto& z = net.forward(params.data(), m.data());
+    const auto& z = net.forward(params.data(), m.data(), extra.data());
     double l = 0.0;
     for (int o = 0; o < 4; ++o) l += dlogits[static_cast<size_t>(o)] * z[o];
     return l;
@@ -111,6 +111,11 @@ TEST(ValueIteration, BadShapesAreRefused) {
   ValueIterationNetwork<float> net{ValueIterationShape{}};
   std::vector<float> p(static_cast<size_t>(ValueIterationShape{}.parameter_count())), g(p.size()), dz(8);
   EXPECT_THROW(net.backward(p.data(), dz.data(), g.data()), std::logic_error);  // no forward yet
+  ValueIterationShape with_extras;
+  with_extras.extras = 3;
+  ValueIterationNetwork<float> needs(with_extras);
+  std::vector<float> q(static_cast<size_t>(with_extras.parameter_count())), m(static_cast<size_t>(4 * 225));
+  EXPECT_THROW(needs.forward(q.data(), m.data()), std::invalid_argument);  // extras not given
 }
 
 }  // namespace

@@ -56,11 +56,12 @@ EpisodeSpec episode_spec(const Sample& s) {
 void check_evaluation_options(const EvaluationOptions& options) {
   if (options.policy != "random" && options.policy != "oracle" && options.policy != "none" &&
       options.policy != "learned" && options.policy != "frontier" && options.policy != "dnn-rl" &&
-      options.policy != "dqn") {
+      options.policy != "dqn" && options.policy != "cmp") {
     throw InputError("--policy: unknown policy '" + options.policy +
-                     "' (none, random, oracle, learned, frontier, dnn-rl, dqn)");
+                     "' (none, random, oracle, learned, frontier, dnn-rl, dqn, cmp)");
   }
-  if ((options.policy == "frontier" || options.policy == "dnn-rl" || options.policy == "dqn") &&
+  if ((options.policy == "frontier" || options.policy == "dnn-rl" || options.policy == "dqn" ||
+       options.policy == "cmp") &&
       options.detector != "learned") {
     throw InputError("--policy " + options.policy + " needs --detector learned: it acts on what the learned detector reports");
   }
@@ -100,7 +101,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
   const bool learned = options.detector == "learned" || options.stop == "learned";
   if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
   const bool made_policy = options.policy == "learned" || options.policy == "frontier" || options.policy == "dnn-rl" ||
-                           options.policy == "dqn";
+                           options.policy == "dqn" || options.policy == "cmp";
   if (made_policy && !options.make_policy) throw InputError("the " + options.policy + " policy is not available in this tool");
   RunnerOptions runner = options.runner;
   if (options.policy == "none") runner.max_steps = 1;

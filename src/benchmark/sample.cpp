@@ -317,4 +317,14 @@ Manifest parse_manifest(const std::string& text, const std::string& source) {
   return m;
 }
 
+void check_made_with(const std::filesystem::path& dir, const BenchmarkConfig& config, const std::string& config_path) {
+  const std::filesystem::path manifest = dir / "manifest.json";
+  const std::string hash = hash_hex(config.canonical());
+  const std::string stored = parse_manifest(read_text_file(manifest), manifest.string()).config_hash;
+  if (stored != hash) {
+    throw InputError(manifest.string() + ": field 'config_hash': " + stored + ", but " + config_path + " hashes to " +
+                     hash + " (the expert must use the benchmark's own config)");
+  }
+}
+
 }  // namespace aos::benchmark

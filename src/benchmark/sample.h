@@ -85,4 +85,9 @@ struct Manifest {
 /// @throws InputError "SOURCE: field 'x': problem" (or "SOURCE: not valid JSON").
 Manifest parse_manifest(const std::string& text, const std::string& source);
 
+/// Checks that the benchmark folder `dir` was made with `config` (read from
+/// `config_path`), as the A* expert of an imitation needs: its manifest's config hash.
+/// @throws InputError naming the manifest's field, both hashes and the config file.
+void check_made_with(const std::filesystem::path& dir, const BenchmarkConfig& config, const std::string& config_path);
+
 }  // namespace aos::benchmark

@@ -128,8 +128,8 @@ int main(int argc, char** argv) {
                                             "--planner-model", "--planner-actions", "--planner-temperature"};
   app.add_option("--policy", options.policy,
                  "none (ND: start view only), random, oracle (diagnostic), learned (an A2C planner: CSASR's and its "
-                 "variants, Nav, TD-RL), frontier (frontier exploration), dnn-rl (next-best-view) or dqn; the last "
-                 "three need --detector learned");
+                 "variants, Nav, TD-RL), frontier (frontier exploration), dnn-rl (next-best-view), dqn or cmp (map and "
+                 "value iteration); the last four need --detector learned");
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
   app.add_option("--stop", options.stop,
                  "gt (oracle diagnostic), learned (needs --detector learned) or policy (the planner's stop action)");

@@ -35,18 +35,6 @@ std::vector<aos::benchmark::Sample> split_of(const std::vector<aos::benchmark::S
   return out;
 }
 
-// The benchmark folder's manifest must have been made with the expert's config.
-void check_manifest(const std::filesystem::path& dir, const aos::benchmark::BenchmarkConfig& config,
-                    const std::string& config_path) {
-  const std::filesystem::path manifest = dir / "manifest.json";
-  const std::string hash = aos::benchmark::hash_hex(config.canonical());
-  const std::string stored = aos::benchmark::parse_manifest(aos::read_text_file(manifest), manifest.string()).config_hash;
-  if (stored != hash) {
-    throw aos::InputError(manifest.string() + ": field 'config_hash': " + stored + ", but " + config_path +
-                          " hashes to " + hash + " (the expert must use the benchmark's own config)");
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,7 +140,7 @@ int main(int argc, char** argv) {
     aos::plan::PlannerModel model;
     if (pretrain) {
       const auto bench = aos::benchmark::read_benchmark_config(benchmark_config_path);
-      check_manifest(benchmark_dir, bench, benchmark_config_path);
+      aos::benchmark::check_made_with(benchmark_dir, bench, benchmark_config_path);
       model = aos::train::pretrain_planner(config, bench, detector, train, val, init ? &*init : nullptr, options);
     } else {
       model = aos::train::train_planner_a2c(config, detector, train, val, init ? &*init : nullptr, options);

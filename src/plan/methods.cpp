@@ -8,6 +8,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "src/plan/cmp_policy.h"
 #include "src/plan/dnn_rl_policy.h"
 #include "src/plan/dqn_policy.h"
 #include "src/plan/frontier_policy.h"
@@ -93,6 +94,11 @@ std::vector<Method> make_methods() {
                                 "the DQN baseline [4]: a Q-network over stacked frames' features, Q-learning with replay "
                                 "and a target network on the sign of the IoU's change; epsilon 0.05 at test",
                                 "dqn", "baselines/dqn.bin", "configs/baselines/dqn.yaml"));
+  all.push_back(baseline_method("cmp", "CMP",
+                                "the CMP baseline [18]: an egocentric top-down map from depth and egomotion with the "
+                                "learned detector's reports, a differentiable value iteration planner over it; imitation "
+                                "of the A* expert with DAgger",
+                                "cmp", "baselines/cmp.bin", "configs/baselines/cmp.yaml"));
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
   alias.description = "the paper's lambda: the same row as csasr";
@@ -177,8 +183,9 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
   const bool learned_policy = options->policy == "learned";
   const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl",
-             dqn = options->policy == "dqn";
-  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl && !dqn) {
+             dqn = options->policy == "dqn", cmp = options->policy == "cmp";
+  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl && !dqn &&
+      !cmp) {
     return;
   }
   const std::string detector_path = files.detector_model.string();
@@ -232,6 +239,22 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
       auto shared = std::make_shared<detect::ObjectDetector>(model);
       detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
       return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), std::make_unique<DqnPolicy>(q, shared)};
+    };
+    return;
+  }
+  if (cmp) {
+    const std::string path = files.planner_model.string();
+    auto m = std::make_shared<const CmpModel>(load_cmp_model(files.planner_model));
+    if (m->detector_model_hash != detector_hash) {
+      throw InputError(path + ": field 'detector_model_hash': " + m->detector_model_hash + ", but " + detector_path +
+                       " hashes to " + detector_hash + " (its maps hold the reports of the detector it names)");
+    }
+    options->model_files.push_back({"cmp", path, file_hash(files.planner_model)});
+    options->make_policy = [m, model] { return std::make_unique<CmpPolicy>(m, std::make_shared<detect::ObjectDetector>(model)); };
+    options->make_learned = [m, model] {
+      auto shared = std::make_shared<detect::ObjectDetector>(model);
+      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), std::make_unique<CmpPolicy>(m, shared)};
     };
     return;
   }

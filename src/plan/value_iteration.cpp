@@ -8,7 +8,7 @@ namespace aos::plan {
 template <class T>
 ValueIterationNetwork<T>::ValueIterationNetwork(const ValueIterationShape& shape) : shape_(shape) {
   if (shape.channels < 1 || shape.size < 3 || shape.size % 2 == 0 || shape.planes < 1 || shape.iterations < 0 ||
-      shape.actions < 1) {
+      shape.actions < 1 || shape.extras < 0) {
     throw std::invalid_argument("ValueIterationNetwork: channels >= 1, an odd size >= 3, planes >= 1, iterations >= 0 "
                                 "and actions >= 1 (got size " + std::to_string(shape.size) + ")");
   }
@@ -67,7 +67,8 @@ void ValueIterationNetwork<T>::correlate_backward(const T* k, const T* in, const
 }
 
 template <class T>
-const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forward(const T* p, const T* map) {
+const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forward(const T* p, const T* map,
+                                                                                 const T* extra) {
   const int n = cells(), P = shape_.planes, C = shape_.channels, S = shape_.size;
   map_ = map;
   // The reward map.
@@ -103,6 +104,8 @@ const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forwa
   const Vector& V = V_.back();
   for (int a = 0; a < P; ++a) head_in_[a] = Q[a * n + centre];
   for (int m = 0; m < 9; ++m) head_in_[P + m] = V[centre + (m / 3 - 1) * S + (m % 3 - 1)];
+  if (shape_.extras > 0 && extra == nullptr) throw std::invalid_argument("ValueIterationNetwork: extras expected");
+  for (int e = 0; e < shape_.extras; ++e) head_in_[P + 9 + e] = extra[e];
   const int H = shape_.head_inputs();
   for (int o = 0; o < shape_.actions; ++o) {
     T sum = p[head_bias_offset() + o];
@@ -132,7 +135,7 @@ void ValueIterationNetwork<T>::backward(const T* p, const T* dlogits, T* grad, T
     T g = T(0);
     for (int o = 0; o < shape_.actions; ++o) g += p[head_offset() + o * H + q] * dlogits[o];
     if (q < P) dQ[q * n + centre] += g;
-    else dV_[centre + ((q - P) / 3 - 1) * S + ((q - P) % 3 - 1)] += g;
+    else if (q < P + 9) dV_[centre + ((q - P) / 3 - 1) * S + ((q - P) % 3 - 1)] += g;
   }
   // Back through the steps: V_k = max_a Q_k^a, Q_k^a = K_R^a * R + K_V^a * V_{k-1}.
   for (int k = shape_.iterations; k >= 0; --k) {

@@ -9,8 +9,9 @@
 //   Q_0^a    = K^a_R * R,   V_0 = max_a Q_0^a                       (* : 3 x 3 correlation,
 //   Q_k^a    = K^a_R * R + K^a_V * V_{k-1},   V_k = max_a Q_k^a     zero outside the map)
 // for k = 1..iterations, with `planes` value planes a. The policy head reads the last Q at
-// the agent's cell and the 3 x 3 patch of V around it, and maps them (with a learned
-// linear layer) to one logit per action.
+// the agent's cell, the 3 x 3 patch of V around it and `extras` further inputs (what the
+// map does not hold, e.g. the camera's horizon), and maps them (with a learned linear
+// layer) to one logit per action.
 //
 // The maximum's gradient goes to the plane that attained it (the first on ties), as for
 // max-pooling. Allocation: the buffers are sized in the constructor; forward and backward
@@ -28,8 +29,9 @@ struct ValueIterationShape {
   int planes = 8;       ///< Value planes (VIN's abstract actions).
   int iterations = 10;  ///< Value iteration steps after the first.
   int actions = 8;      ///< Logits out.
+  int extras = 0;       ///< Inputs to the head beside the planner's (not through the map).
 
-  int head_inputs() const { return planes + 9; }
+  int head_inputs() const { return planes + 9 + extras; }
   int parameter_count() const {
     return channels + 1 + 2 * planes * 9 + actions * head_inputs() + actions;
   }
@@ -46,9 +48,10 @@ class ValueIterationNetwork {
   const ValueIterationShape& shape() const { return shape_; }
 
   /// Logits (shape.actions) for `map` (channels x size x size, channel-major, then row,
-  /// then column) with parameters `p` (parameter_count()). The returned reference stays
-  /// valid until the next forward.
-  const Vector& forward(const T* p, const T* map);
+  /// then column) and `extra` (shape.extras values; may be null when there are none) with
+  /// parameters `p` (parameter_count()). The returned reference stays valid until the
+  /// next forward.
+  const Vector& forward(const T* p, const T* map, const T* extra = nullptr);
 
   /// Accumulates into `grad` (parameter_count()) the gradient of the loss whose gradient
   /// with respect to the last forward's logits is `dlogits`; with `dmap` non-null, also

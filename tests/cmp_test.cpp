@@ -1,0 +1,171 @@
+// The CMP baseline (src/plan/cmp_policy.h, train/baselines/cmp_training.h): its inputs
+// (the refused-move flag and the horizon), the model file's round trip and bad files, the
+// policy's determinism, and a tiny DAgger run that learns the expert's actions and gives
+// the same bytes on 1 and 2 threads. The map and the value iteration network have their
+// own tests (egocentric_map_test.cpp, value_iteration_test.cpp).
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/sample.h"
+#include "src/detect/detector.h"
+#include "src/plan/cmp_policy.h"
+#include "src/plan/methods.h"
+#include "tests/planner_test_support.h"
+#include "tests/shipped_models.h"
+#include "train/baselines/cmp_training.h"
+
+namespace aos::train {
+namespace {
+
+using testing_support::expect_input_error;
+using testing_support::scratch;
+using testing_support::shipped_detector;
+
+// Train samples of every category in two rooms each (runs of 20 a category, one a room).
+const std::vector<benchmark::Sample>& train_samples() {
+  static const std::vector<benchmark::Sample> samples = [] {
+    const benchmark::BenchmarkConfig config;
+    std::vector<benchmark::Sample> out;
+    for (int c = 0; c < 6; ++c) {
+      for (int j = 0; j < 2; ++j) out.push_back(benchmark::make_sample(config, config.splits[0], 20 * c + j));
+    }
+    return out;
+  }();
+  return samples;
+}
+
+CmpConfig tiny_config() {
+  CmpConfig c;
+  c.rounds = 1, c.episodes = 12, c.max_steps = 12, c.epochs = 6, c.batch = 16, c.iterations = 4;
+  return c;
+}
+
+TEST(CmpInputs, ARefusedMoveAndTheHorizonReachTheHead) {
+  const benchmark::Sample& s = train_samples()[0];
+  sim::Env env;
+  sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  plan::CmpInputs inputs;
+  inputs.begin();
+  inputs.observe(o, std::nullopt, std::nullopt);
+  EXPECT_EQ(inputs.extra()[6], 0.0f);
+  // Walk ahead until the room refuses: the pose stays, and the flag says so.
+  bool refused = false;
+  for (int k = 0; k < 60 && !refused; ++k) {
+    const sim::StepResult r = env.step(sim::Action::kMoveAhead);
+    inputs.observe(r.observation, std::nullopt, sim::Action::kMoveAhead);
+    refused = !r.success;
+    EXPECT_EQ(inputs.extra()[6], refused ? 1.0f : 0.0f) << k;
+    o = r.observation;
+  }
+  ASSERT_TRUE(refused);
+  // A look is not a move: no flag; the horizon's one-hot follows the camera.
+  const sim::StepResult r = env.step(sim::Action::kLookDown);
+  inputs.observe(r.observation, std::nullopt, sim::Action::kLookDown);
+  EXPECT_EQ(inputs.extra()[6], 0.0f);
+  const int h = (r.observation.pose.horizon_deg + 30) / 30;
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(inputs.extra()[static_cast<size_t>(k)], k == h ? 1.0f : 0.0f);
+  EXPECT_EQ(inputs.extra()[4], 0.0f);  // no detection given
+}
+
+TEST(CmpModelFile, RoundTripsAndBadFilesNameTheProblem) {
+  plan::CmpModel m;
+  m.shape = plan::cmp_shape(15, 8, 10);
+  m.config_hash = "c", m.detector_model_hash = "d", m.states = 42;
+  m.parameters.assign(static_cast<size_t>(m.shape.parameter_count()), 0.25f);
+  m.parameters[3] = -1.5f;
+  const auto path = scratch("cmp.bin");
+  plan::save_cmp_model(path, m);
+  const plan::CmpModel back = plan::load_cmp_model(path);
+  EXPECT_EQ(back.parameters, m.parameters);
+  EXPECT_EQ(back.shape, m.shape);
+  EXPECT_EQ(back.map.size, 15);
+  EXPECT_EQ(back.map.cell_m, 0.25);
+  EXPECT_EQ(back.config_hash, "c");
+  EXPECT_EQ(back.states, 42);
+  // Too few parameters for the header's shape.
+  plan::CmpModel short_model = m;
+  short_model.parameters.pop_back();
+  plan::save_cmp_model(scratch("short.bin"), short_model);
+  EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("short.bin")); }).find("array 'parameters'"),
+            std::string::npos);
+  // An even map.
+  plan::CmpModel even = m;
+  even.shape.size = 14;
+  even.parameters.assign(static_cast<size_t>(even.shape.parameter_count()), 0.0f);
+  plan::save_cmp_model(scratch("even.bin"), even);
+  EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("even.bin")); }).find("field 'size': must be odd"),
+            std::string::npos);
+  // Another model kind's file, and a missing one.
+  std::ofstream(scratch("other.bin")) << "AOSNBV01 not a cmp model";
+  EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("other.bin")); }).find(scratch("other.bin").string()),
+            std::string::npos);
+  EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("none.bin")); }).find("none.bin"), std::string::npos);
+}
+
+TEST(CmpConfigFile, TheShippedConfigIsTheDefaultAndBadKeysAreNamed) {
+  const std::filesystem::path root = AOS_SOURCE_DIR;
+  EXPECT_EQ(load_cmp_config(root / "configs" / "baselines" / "cmp.yaml").canonical(), CmpConfig{}.canonical());
+  EXPECT_EQ(expect_input_error([] { parse_cmp_config("map: {size: 14}\n", "c.yaml"); }),
+            "c.yaml: key 'map.size': must be odd (the agent is the centre cell), got 14");
+  EXPECT_EQ(expect_input_error([] { parse_cmp_config("dagger: {round: 2}\n", "c.yaml"); }),
+            "c.yaml: key 'dagger.round': unknown key");
+  EXPECT_EQ(expect_input_error([] { parse_cmp_config("method: dqn\n", "c.yaml"); }),
+            "c.yaml: key 'method': expected cmp, got 'dqn'");
+}
+
+TEST(CmpTraining, ATinyDaggerRunLearnsTheExpertAndIsDeterministic) {
+  const benchmark::BenchmarkConfig bench;
+  CmpTrainingOptions options;
+  options.threads = 2;
+  std::vector<std::string> lines;
+  options.log = [&](const std::string& line) { lines.push_back(line); };
+  const plan::CmpModel two = train_cmp(tiny_config(), bench, shipped_detector(), train_samples(), options);
+  options.threads = 1;
+  options.log = nullptr;
+  const plan::CmpModel one = train_cmp(tiny_config(), bench, shipped_detector(), train_samples(), options);
+  EXPECT_EQ(one.parameters, two.parameters);
+  EXPECT_GT(one.states, 50);
+  // The last epoch imitates the expert at twice chance (1 in 8) or better on its own data
+  // (measured 29.8 % after two rounds of 12 roll-outs).
+  ASSERT_FALSE(lines.empty());
+  const std::string& last = lines.back();
+  const double accuracy = std::stod(last.substr(last.find("accuracy ") + 9));
+  EXPECT_GT(accuracy, 25.0) << last;
+  // The policy acts with it, deterministically for a seed.
+  auto model = std::make_shared<const plan::CmpModel>(one);
+  auto run = [&](std::uint64_t seed) {
+    plan::CmpPolicy policy(model, std::make_shared<detect::ObjectDetector>(shipped_detector()));
+    const benchmark::Sample& s = train_samples()[5];
+    sim::Env env;
+    sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+    policy.begin_episode(s.id, seed);
+    std::vector<sim::Action> actions;
+    for (int t = 1; t <= 12; ++t) {
+      actions.push_back(policy.act(o, s.target, t));
+      o = env.step(actions.back()).observation;
+    }
+    return actions;
+  };
+  EXPECT_EQ(run(3), run(3));
+  // Bad inputs.
+  std::vector<benchmark::Sample> val{benchmark::make_sample(bench, bench.splits[1], 0)};
+  EXPECT_NE(expect_input_error([&] { train_cmp(tiny_config(), bench, shipped_detector(), val, {}); })
+                .find("is not from the train split"),
+            std::string::npos);
+  std::vector<benchmark::Sample> boxes{train_samples()[0], train_samples()[1]};
+  EXPECT_NE(expect_input_error([&] { train_cmp(tiny_config(), bench, shipped_detector(), boxes, {}); })
+                .find("miss a category"),
+            std::string::npos);
+}
+
+TEST(CmpMethod, IsARowOfTable2WithItsModelAndConfig) {
+  const plan::Method& m = plan::find_method("cmp");
+  EXPECT_EQ(m.policy, "cmp");
+  EXPECT_EQ(m.planner_model, "baselines/cmp.bin");
+  EXPECT_EQ(m.config, "configs/baselines/cmp.yaml");
+}
+
+}  // namespace
+}  // namespace aos::train
