@@ -23,18 +23,7 @@ using testing_support::expect_input_error;
 using testing_support::scratch;
 using testing_support::shipped_detector;
 
-// Train samples of every category in two rooms each (runs of 20 a category, one a room).
-const std::vector<benchmark::Sample>& train_samples() {
-  static const std::vector<benchmark::Sample> samples = [] {
-    const benchmark::BenchmarkConfig config;
-    std::vector<benchmark::Sample> out;
-    for (int c = 0; c < 6; ++c) {
-      for (int j = 0; j < 2; ++j) out.push_back(benchmark::make_sample(config, config.splits[0], 20 * c + j));
-    }
-    return out;
-  }();
-  return samples;
-}
+const std::vector<benchmark::Sample>& train_samples() { return testing_support::every_category_train_samples(); }
 
 CmpConfig tiny_config() {
   CmpConfig c;

@@ -56,7 +56,7 @@ expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/base
 for name in dnn-rl:dnn_rl dqn:dqn; do
   expect "$bin/aos_train_baseline --method ${name%%:*} --benchmark $work/benchmark --config configs/baselines/${name#*:}.yaml --detector-model $m/detector.json --out $m/baselines/${name#*:}.bin --threads 2"
 done
-[ "$(wc -l < "$work/train.txt")" = 13 ] || { cat "$work/train.txt"; fail "expected 13 trainings"; }
+[ "$(wc -l < "$work/train.txt")" = 14 ] || { cat "$work/train.txt"; fail "expected 14 trainings"; }
 
 # Bad input.
 set +e

@@ -38,19 +38,7 @@ PlannerConfig td_rl_config() {
   return c;
 }
 
-// Train samples of every category in two rooms each (the split holds each category's
-// samples in runs of 20, one a room).
-const std::vector<benchmark::Sample>& train_samples() {
-  static const std::vector<benchmark::Sample> samples = [] {
-    const benchmark::BenchmarkConfig config;
-    std::vector<benchmark::Sample> out;
-    for (int c = 0; c < 6; ++c) {
-      for (int j = 0; j < 2; ++j) out.push_back(benchmark::make_sample(config, config.splits[0], 20 * c + j));
-    }
-    return out;
-  }();
-  return samples;
-}
+const std::vector<benchmark::Sample>& train_samples() { return testing_support::every_category_train_samples(); }
 
 using testing_support::scratch;
 using testing_support::expect_input_error;
