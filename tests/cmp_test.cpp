@@ -12,6 +12,7 @@
 #include "src/detect/detector.h"
 #include "src/plan/cmp_policy.h"
 #include "src/plan/methods.h"
+#include "src/plan/planner_model.h"
 #include "tests/planner_test_support.h"
 #include "tests/shipped_models.h"
 #include "train/baselines/cmp_training.h"
@@ -154,6 +155,12 @@ TEST(CmpMethod, IsARowOfTable2WithItsModelAndConfig) {
   EXPECT_EQ(m.policy, "cmp");
   EXPECT_EQ(m.planner_model, "baselines/cmp.bin");
   EXPECT_EQ(m.config, "configs/baselines/cmp.yaml");
+  // The shipped model was trained with the shipped config and detector.
+  const std::filesystem::path root = AOS_SOURCE_DIR;
+  const plan::CmpModel shipped = plan::load_cmp_model(root / "models" / m.planner_model);
+  EXPECT_EQ(shipped.config_hash, benchmark::hash_hex(load_cmp_config(root / m.config).canonical()));
+  EXPECT_EQ(shipped.detector_model_hash, plan::file_hash(root / "models" / "detector.json"));
+  EXPECT_EQ(shipped.shape, plan::cmp_shape(15, 8, 10));
 }
 
 }  // namespace

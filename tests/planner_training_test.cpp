@@ -165,8 +165,8 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
   const std::string detector_hash = plan::file_hash(root / "models" / "detector.json");
   int checked_models = 0;
   for (const plan::Method& method : plan::methods()) {
-    if (method.policy == "dnn-rl" || method.policy == "dqn") {  // configs of their own, checked in their tests
-      EXPECT_EQ(method.config, "configs/baselines/" + std::string(method.policy == "dqn" ? "dqn" : "dnn_rl") + ".yaml");
+    if (method.policy == "dnn-rl" || method.policy == "dqn" || method.policy == "cmp") {  // configs of their own
+      EXPECT_EQ(method.config, "configs/baselines/" + std::string(method.policy == "dnn-rl" ? "dnn_rl" : method.policy) + ".yaml");
       continue;
     }
     if (method.policy != "learned") {
