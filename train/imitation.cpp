@@ -114,7 +114,9 @@ class SequenceFitter {
       throw InputError("pretraining: a batch of " + std::to_string(chunks_) + " chunks cannot be shared by " +
                        std::to_string(dist::ranks()) + " ranks (raise a2c.chunks)");
     }
-    const auto [first, last] = dist::my_block(chunks_);
+    // Plain ints, not a structured binding: the lambda below captures them (clang 14 cannot).
+    const std::pair<int, int> chunk_block = dist::my_block(chunks_);
+    const int first = chunk_block.first, last = chunk_block.second;
     grads_.assign(static_cast<size_t>(chunks_), std::vector<float>(params.size(), 0.0f));
     sum_.assign(params.size(), 0.0f);
     dlogits_.assign(static_cast<size_t>(chunks_), std::vector<Eigen::MatrixXf>(longest, Eigen::MatrixXf(shape_.actions, per_chunk)));

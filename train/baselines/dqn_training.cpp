@@ -192,7 +192,9 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
     throw InputError("dqn: envs: " + std::to_string(config.envs) + " environments cannot be shared by " +
                      std::to_string(dist::ranks()) + " ranks");
   }
-  const auto [first_env, last_env] = dist::my_block(config.envs);
+  // Plain ints, not a structured binding: the lambdas below capture them (clang 14 cannot).
+  const std::pair<int, int> env_block = dist::my_block(config.envs);
+  const int first_env = env_block.first, last_env = env_block.second;
   std::vector<Slot> slots(static_cast<size_t>(config.envs));
   for (int i = first_env; i < last_env; ++i) {
     Slot& s = slots[static_cast<size_t>(i)];
