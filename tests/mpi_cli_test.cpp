@@ -126,10 +126,8 @@ TEST_F(MpiCli, DetectorFitOnTwoRanksIsTheSingleProcessModel) {
   o = run(2, AOS_FIT_DETECTOR_BINARY, args + path("two.json"));
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.out.find("on 2 ranks"), std::string::npos) << o.out;
-  auto one = nlohmann::json::parse(slurp(dir / "one.json")), two = nlohmann::json::parse(slurp(dir / "two.json"));
-  // The fit's wall time is the one field that may differ.
-  one["metadata"].erase("fit_seconds"), two["metadata"].erase("fit_seconds");
-  EXPECT_EQ(one.dump(), two.dump());
+  // Byte for byte: the model holds no wall time (the planners record its file hash).
+  EXPECT_EQ(slurp(dir / "one.json"), slurp(dir / "two.json"));
 }
 
 TEST_F(MpiCli, PlannerTrainingHasTheSameBytesOnOneTwoAndFourRanks) {

@@ -191,9 +191,8 @@ std::string evaluation_json(const DetectorEvaluation& e, const std::string& spli
   return j.dump(1) + "\n";
 }
 
-std::string with_val_metrics(const std::string& metadata_json, const DetectorEvaluation& e, double fit_seconds) {
+std::string with_val_metrics(const std::string& metadata_json, const DetectorEvaluation& e) {
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(metadata_json);
-  j["fit_seconds"] = std::round(fit_seconds);
   j["val_oracle_views"] = summary_json(summarise(e.views));
   return j.dump();
 }

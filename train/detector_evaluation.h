@@ -35,8 +35,9 @@ EvaluationSummary summarise(const std::vector<ViewResult>& views);
 std::string evaluation_table(const DetectorEvaluation& e);
 /// The JSON report (docs/formats.md, "Detector evaluation report").
 std::string evaluation_json(const DetectorEvaluation& e, const std::string& split, const std::string& model_path);
-/// The model's metadata with the val figures and the fit time added.
-std::string with_val_metrics(const std::string& metadata_json, const DetectorEvaluation& e, double fit_seconds);
+/// The model's metadata with the val figures added. No wall time: a model file is the same
+/// bytes for the same config and benchmark, and the planners record its file hash.
+std::string with_val_metrics(const std::string& metadata_json, const DetectorEvaluation& e);
 /// Predicted against true IoU: a scatter of detections, binned means and the diagonal
 /// (PNG, written atomically). @throws InputError if the file cannot be written.
 void write_calibration_plot(const DetectorEvaluation& e, const std::filesystem::path& path);

@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
     // Held-out numbers on the val split's rooms (never the test split).
     const auto val = split_samples(benchmark_dir, "val", limit > 0 ? std::max(30, limit / 4) : -1);
     const auto evaluation = aos::train::evaluate_detector(model, val, threads, [&](int d, int t) { bar("val", d, t); });
-    model.metadata_json = aos::train::with_val_metrics(model.metadata_json, evaluation, fit_seconds);
+    model.metadata_json = aos::train::with_val_metrics(model.metadata_json, evaluation);
     std::printf("\nval (%zu oracle final views):\n%s", val.size(), aos::train::evaluation_table(evaluation).c_str());
     aos::write_file_atomically(out, aos::detect::detector_model_json(model));
     std::printf("wrote %s\n", out.c_str());
