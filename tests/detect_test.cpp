@@ -172,6 +172,119 @@ TEST(Proposals, SmallPartsSeenFromAfarBecomeTheirOwnSegments) {
                                              << whole_on << " with it";
 }
 
+// Views of the target of each (room, seed) scene from free poses r_min..r_max metres away,
+// turned to it (yaw snapped to 45 deg, horizon 30), at least half of it visible; `visit`
+// gets each observation and its instance image.
+template <typename Visit>
+int visit_target_views(sim::Category category, int rooms_from, int rooms_to, int seeds, double r_min, double r_max,
+                       int per_scene, Visit visit) {
+  sim::Env env;
+  Random rng(11);
+  int views = 0;
+  for (int room = rooms_from; room <= rooms_to; ++room) {
+    for (std::uint64_t seed = 0; seed < static_cast<std::uint64_t>(seeds); ++seed) {
+      const auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({room, seed, category}));
+      const geometry::FreeSpace free_space(scene->room, env.options().agent.body);
+      sim::TargetViews target_views(*scene, env.options().camera);
+      const Eigen::Vector3d c = scene->object(scene->target_instance).box.center;
+      for (int attempt = 0, found = 0; attempt < 400 && found < per_scene; ++attempt) {
+        const double r = rng.uniform(r_min, r_max), a = rng.uniform(0.0, 6.283185307179586);
+        sim::AgentPose pose;
+        pose.x = c.x() + r * std::sin(a);
+        pose.z = c.z() + r * std::cos(a);
+        if (!free_space.is_free({pose.x, pose.z})) continue;
+        pose.yaw_deg = std::fmod(std::round(std::atan2(-std::sin(a), -std::cos(a)) * 180.0 / 3.141592653589793 / 45.0) * 45.0 + 360.0, 360.0);
+        pose.horizon_deg = 30;
+        if (target_views.visible_fraction(pose) < 0.5) continue;
+        ++found, ++views;
+        const sim::Observation o = env.reset(scene, pose);
+        visit(o, sim::EnvGroundTruth::instance_image(env), scene->target_instance);
+      }
+    }
+  }
+  return views;
+}
+
+// 1 when a proposal of `gen`'s frame is the target: purity >= 0.7, coverage >= 0.6.
+int target_is_one_proposal(const ProposalGenerator& gen, std::span<const std::uint16_t> instance, int target) {
+  int visible = 0;
+  for (const auto id : instance) visible += id == target;
+  std::vector<int> pixels;
+  for (int k = 0; k < static_cast<int>(gen.proposals().size()); ++k) {
+    gen.proposal_pixels(k, pixels);
+    int in = 0;
+    for (const int i : pixels) in += instance[i] == target;
+    if (in >= 0.7 * pixels.size() && in >= 0.6 * visible) return 1;
+  }
+  return 0;
+}
+
+// Without the sharp-crease rule, the pixels on the line where a watering can's face meets
+// the table top lie on both faces' planes, pass the convexity test both ways, and the can
+// leaks into its support (the cause of most watering cans missed at the oracle's view).
+// Watering cans of the val and test rooms from 1-2.5 m: with the rule, clearly more views have one
+// proposal that is the can, and the segments still partition their pixels.
+TEST(Proposals, SharpCreasesJoinOnlyWhereConvexSoObjectsStayOffTheirSupport) {
+  ProposalOptions on_options;
+  on_options.small_part_interior_pixels = 4;
+  ProposalOptions off_options = on_options;
+  on_options.sharp_crease_deg = 45.0f;
+  ProposalGenerator off(off_options), on(on_options);
+  int whole_off = 0, whole_on = 0;
+  const int views = visit_target_views(sim::Category::kWateringCan, 21, 30, 6, 1.0, 2.5, 3,
+                                       [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
+                                         off.run(o), on.run(o);
+                                         whole_off += target_is_one_proposal(off, instance, target);
+                                         whole_on += target_is_one_proposal(on, instance, target);
+                                         int labelled = 0, counted = 0;
+                                         for (const int s : on.segment_image()) labelled += s >= 0;
+                                         for (int s = 0; s < on.segment_count(); ++s) {
+                                           const auto [b, e] = on.segment_pixels(s);
+                                           counted += static_cast<int>(e - b);
+                                         }
+                                         EXPECT_EQ(counted, labelled);
+                                       });
+  std::printf("%d views: the watering can is one proposal in %d without the rule, %d with it\n", views, whole_off, whole_on);
+  // Measured: 166 of 180 without, 179 with.
+  ASSERT_GE(views, 150);
+  EXPECT_GE(whole_on, whole_off + views / 20) << "of " << views << " views";
+  EXPECT_GE(whole_on, 0.95 * views);
+}
+
+// A statue on a shelf seen from afar: its small-part component reaches along the shelf's
+// front edge (a face a pixel or two high, unreliable normals like the statue's). With the
+// trim the segment keeps the statue's interior and its rim, the strip is swept as before:
+// statues seen from afar are one proposal in more views, and
+// every trimmed pixel is either in a segment or left for the sweep (the partition holds).
+// (Val and test rooms, 2-3.5 m.)
+TEST(Proposals, TrimmedSmallPartsLeaveTheThinStripsTheyReach) {
+  ProposalOptions off_options;
+  off_options.small_part_interior_pixels = 4;
+  off_options.sharp_crease_deg = 45.0f;
+  ProposalOptions on_options = off_options;
+  on_options.small_part_trim = true;
+  ProposalGenerator off(off_options), on(on_options);
+  int whole_off = 0, whole_on = 0;
+  const int views = visit_target_views(sim::Category::kStatue, 21, 30, 6, 2.0, 3.5, 3,
+                                       [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
+                                         off.run(o), on.run(o);
+                                         whole_off += target_is_one_proposal(off, instance, target);
+                                         whole_on += target_is_one_proposal(on, instance, target);
+                                         int labelled = 0, counted = 0;
+                                         for (const int s : on.segment_image()) labelled += s >= 0;
+                                         for (int s = 0; s < on.segment_count(); ++s) {
+                                           const auto [b, e] = on.segment_pixels(s);
+                                           counted += static_cast<int>(e - b);
+                                           for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
+                                         }
+                                         EXPECT_EQ(counted, labelled);
+                                       });
+  std::printf("%d views: the statue is one proposal in %d without the trim, %d with it\n", views, whole_off, whole_on);
+  // Measured: 133 of 180 without, 138 with.
+  ASSERT_GE(views, 150);
+  EXPECT_GE(whole_on, whole_off + 3) << "of " << views << " views";
+}
+
 // The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
 // and must give the bits of the x86-64 baseline. The constant is the baseline's: this
 // test's hash from a build configured with -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (and the same
@@ -295,6 +408,18 @@ TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
   EXPECT_NE(on_text.find("\"small_part_interior_pixels\": 4"), std::string::npos);
   EXPECT_EQ(parse_detector_model(on_text, "m.json").proposals.small_part_interior_pixels, 4);
   EXPECT_EQ(detector_model_json(parse_detector_model(on_text, "m.json")), on_text);
+  // So are the sharp creases and the trim.
+  EXPECT_EQ(text.find("sharp_crease_deg"), std::string::npos);
+  EXPECT_EQ(text.find("small_part_trim"), std::string::npos);
+  EXPECT_EQ(back.proposals.sharp_crease_deg, 0.0f);
+  EXPECT_FALSE(back.proposals.small_part_trim);
+  on.proposals.sharp_crease_deg = 45.0f;
+  on.proposals.small_part_trim = true;
+  const std::string all_text = detector_model_json(on);
+  const DetectorModel all_back = parse_detector_model(all_text, "m.json");
+  EXPECT_EQ(all_back.proposals.sharp_crease_deg, 45.0f);
+  EXPECT_TRUE(all_back.proposals.small_part_trim);
+  EXPECT_EQ(detector_model_json(all_back), all_text);
 }
 
 std::string error_of(const std::string& text) {
@@ -333,6 +458,12 @@ TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
             "m.json: field 'proposals.small_part_interior_pixels': must be >= 0");
   EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_interior_pixels\": 2.5")),
             "m.json: field 'proposals.small_part_interior_pixels': expected an integer");
+  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"sharp_crease_deg\": 180")),
+            "m.json: field 'proposals.sharp_crease_deg': must be in [0, 180)");
+  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"sharp_crease_deg\": \"45\"")),
+            "m.json: field 'proposals.sharp_crease_deg': expected a number");
+  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_trim\": 1")),
+            "m.json: field 'proposals.small_part_trim': expected true or false");
   try {
     read_detector_model("/nonexistent/detector.json");
     FAIL();

@@ -94,15 +94,26 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(config_error("views: [1\n").rfind("det.yaml:", 0), 0u);
   EXPECT_EQ(config_error("proposals: {small_part_interior_pixels: -2}\n"),
             "det.yaml: key 'proposals.small_part_interior_pixels': must be in 0..100000, got -2");
+  EXPECT_EQ(config_error("proposals: {sharp_crease_deg: 180}\n"),
+            "det.yaml: key 'proposals.sharp_crease_deg': must be in [0, 179], got 180");
+  EXPECT_EQ(config_error("proposals: {small_part_trim: 2}\n"),
+            "det.yaml: key 'proposals.small_part_trim': expected a boolean");
   // The shipped config parses and equals the defaults but for the small-part segments,
-  // which it turns on (off by default, as in the models before them; off, the key stays
-  // out of the canonical text, so those models' config hashes hold).
+  // which it turns on (off by default, as in the models before them; off, the keys stay out
+  // of the canonical text, so those models' config hashes hold). The next detector's config
+  // adds their trim and the sharp creases.
   const DetectorFitConfig shipped = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector.yaml");
   DetectorFitConfig expected;
   EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
+  EXPECT_EQ(expected.canonical().find("sharp_crease"), std::string::npos);
+  EXPECT_EQ(benchmark::hash_hex(expected.canonical()), "fd6c2abce97bf50a");
   expected.proposals.small_part_interior_pixels = 4;
   EXPECT_EQ(shipped.canonical(), expected.canonical());
   EXPECT_EQ(benchmark::hash_hex(shipped.canonical()), "3c665a90b2764b41");
+  const DetectorFitConfig next = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector_next.yaml");
+  expected.proposals.small_part_trim = true;
+  expected.proposals.sharp_crease_deg = 45.0f;
+  EXPECT_EQ(next.canonical(), expected.canonical());
 }
 
 }  // namespace

@@ -27,6 +27,8 @@ std::string DetectorFitConfig::canonical() const {
     << p.min_proposal_pixels << " " << p.max_proposals;
   // Written only when set, so that the configs before the key keep their hashes.
   if (p.small_part_interior_pixels > 0) s << " small_part_interior_pixels=" << p.small_part_interior_pixels;
+  if (p.sharp_crease_deg > 0.0f) s << " sharp_crease_deg=" << p.sharp_crease_deg;
+  if (p.small_part_trim) s << " small_part_trim=true";
   s << "\n";
   s << "classifier hidden=" << classifier.hidden << " l2=" << classifier.l2 << " max_iterations=" << classifier.max_iterations
     << " seed=" << classifier.seed << "\n";
@@ -82,7 +84,9 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
                       {"min_segment_pixels", positive_int(p.min_segment_pixels, 1, 100000)},
                       {"min_proposal_pixels", positive_int(p.min_proposal_pixels, 1, 100000)},
                       {"max_proposals", positive_int(p.max_proposals, 1, 100000)},
-                      {"small_part_interior_pixels", positive_int(p.small_part_interior_pixels, 0, 100000)}});
+                      {"small_part_interior_pixels", positive_int(p.small_part_interior_pixels, 0, 100000)},
+                      {"sharp_crease_deg", realf(p.sharp_crease_deg, 0.0, 179.0)},
+                      {"small_part_trim", r.into(p.small_part_trim)}});
        }},
       {"classifier", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"hidden", positive_int(c.classifier.hidden, 0, 4096)},

@@ -133,6 +133,8 @@ std::string detector_model_json(const DetectorModel& model) {
   props["max_proposals"] = p.max_proposals;
   // Written only when on, so that the models before the option keep their bytes.
   if (p.small_part_interior_pixels > 0) props["small_part_interior_pixels"] = p.small_part_interior_pixels;
+  if (p.sharp_crease_deg > 0.0f) props["sharp_crease_deg"] = floats(&p.sharp_crease_deg, 1)[0];
+  if (p.small_part_trim) props["small_part_trim"] = true;
   j["proposals"] = props;
   j["presence_threshold"] = floats(&model.presence_threshold, 1)[0];
   j["feature_mean"] = vector(model.feature_mean);
@@ -201,6 +203,14 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
                                      ? r.integer(props, "small_part_interior_pixels", "proposals.")
                                      : 0;  // the models before the option
   if (p.small_part_interior_pixels < 0) r.fail("proposals.small_part_interior_pixels", "must be >= 0");
+  if (props.contains("sharp_crease_deg")) {
+    num("sharp_crease_deg", p.sharp_crease_deg);
+    if (!(p.sharp_crease_deg >= 0.0f && p.sharp_crease_deg < 180.0f)) r.fail("proposals.sharp_crease_deg", "must be in [0, 180)");
+  }  // else 0: the models before the option
+  if (props.contains("small_part_trim")) {
+    if (!props["small_part_trim"].is_boolean()) r.fail("proposals.small_part_trim", "expected true or false");
+    p.small_part_trim = props["small_part_trim"].get<bool>();
+  }
   m.presence_threshold = r.number(r.at(j, "presence_threshold", ""), "presence_threshold");
   m.feature_mean = r.vector(r.at(j, "feature_mean", ""), "feature_mean", kRegionFeatureCount);
   m.feature_scale = r.vector(r.at(j, "feature_scale", ""), "feature_scale", kRegionFeatureCount);

@@ -12,6 +12,8 @@ namespace {
 
 struct JoinParameters {
   float gap_m, gap_per_m, tolerance_m, tolerance_per_m;
+  /// cos of ProposalOptions::sharp_crease_deg; -2 (no pair is sharp) when off.
+  float sharp_cos = -2.0f;
 };
 
 // flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end).
@@ -28,7 +30,12 @@ AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict
     const float along_a = NX[a] * dx + NY[a] * dy + NZ[a] * dz;
     const float along_b = NX[b] * dx + NY[b] * dy + NZ[b] * dz;
     const bool near = !(dx * dx + dy * dy + dz * dz > gap * gap);
-    flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol));
+    // A sharp crease joins only when convex by a margin: (n_a - n_b) . (p_a - p_b) > tol.
+    // Points on a concave crease's line sit on both planes and give ~0 there.
+    const bool sharp = NX[a] * NX[b] + NY[a] * NY[b] + NZ[a] * NZ[b] < p.sharp_cos;
+    const bool convex = along_b - along_a > tol;
+    flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol) &
+                                         (!sharp | convex));
   }
 }
 
@@ -173,12 +180,39 @@ int ProposalGenerator::small_part_segments(int segments) {
           component_queue_.push_back(static_cast<int>(j));
         }
       }
-      interior += inside == 4;
+      if (inside == 4) ++interior, loose_[i] = 3;  // 3: reached and interior
     }
     if (interior < options_.small_part_interior_pixels) continue;
+    // With the trim, only the interior and the pixels next to it: a thin strip that the
+    // component reaches (the front edge of the shelf a statue stands on) has no interior
+    // and stays loose, for the sweep below.
+    int kept = 0;
+    if (options_.small_part_trim) {
+      component_core_.assign(component_queue_.size(), 0);
+      for (size_t q = 0; q < component_queue_.size(); ++q) {
+        const size_t i = static_cast<size_t>(component_queue_[q]);
+        bool core = loose_[i] == 3;
+        const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+        for (int k = 0; k < 4 && !core; ++k) {
+          const int uu = u + du[k], vv = v + dv[k];
+          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+          const size_t j = static_cast<size_t>(vv) * w + uu;
+          const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
+          core = loose_[j] == 3 && (points_.p_W[j] - points_.p_W[i]).squaredNorm() <= gap * gap;
+        }
+        component_core_[q] = core;
+      }
+    }
     // A segment now: no longer loose for the components after it.
-    for (const int i : component_queue_) segment_of_pixel_[static_cast<size_t>(i)] = segments, loose_[static_cast<size_t>(i)] = 0;
-    segment_offset_.push_back(static_cast<int>(component_queue_.size()));
+    for (size_t q = 0; q < component_queue_.size(); ++q) {
+      const size_t i = static_cast<size_t>(component_queue_[q]);
+      if (options_.small_part_trim && !component_core_[q]) {
+        loose_[i] = 2;
+        continue;
+      }
+      segment_of_pixel_[i] = segments, loose_[i] = 0, ++kept;
+    }
+    segment_offset_.push_back(kept);
     ++segments;
   }
   return segments;
@@ -201,7 +235,10 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   for (size_t i = 0; i < n; ++i) candidate_[i] = points_.valid[i] == 2 && !structure_[i];
   join_left_.resize(n);
   join_up_.resize(n);
-  const JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m};
+  const JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m,
+                          options_.sharp_crease_deg > 0.0f
+                              ? static_cast<float>(std::cos(options_.sharp_crease_deg * 3.14159265358979323846 / 180.0))
+                              : -2.0f};
   for (int v = 0; v < h; ++v) {
     const size_t row = static_cast<size_t>(v) * w;
     join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row + 1, row + w, 1, jp, join_left_.data());

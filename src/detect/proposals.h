@@ -46,6 +46,16 @@ struct ProposalOptions {
   /// narrow for reliable normals, instead of being swept into the surface it stands on.
   /// Thin components (the creases between faces) have no interior and are swept as before.
   int small_part_interior_pixels = 0;
+  /// 0: off (the models before it). Otherwise two neighbours whose normals differ by more
+  /// than this many degrees join only where their step shows the crease convex by more
+  /// than the plane tolerance. Without it, the pixels lying on the line where an object's
+  /// face meets the table top pass the convexity test of both faces (each point is on the
+  /// other's plane) and the object leaks into its support through them.
+  float sharp_crease_deg = 0.0f;
+  /// false: off (the models before it). With small_part_interior_pixels, a small-part
+  /// segment keeps only its component's interior pixels and their 4-neighbours; the
+  /// component's thin strips (no interior) stay for the sweep of unreliable pixels.
+  bool small_part_trim = false;
   int min_proposal_pixels = 12;
   int max_proposals = 600;
 };
@@ -138,7 +148,8 @@ class ProposalGenerator {
   std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;
   std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
-  std::vector<int> component_queue_;                                        // small parts
+  std::vector<int> component_queue_;
+  std::vector<std::uint8_t> component_core_;                                        // small parts
   std::vector<std::uint8_t> loose_;
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;

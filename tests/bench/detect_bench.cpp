@@ -100,6 +100,16 @@ void BM_ProposalsSmallParts300(benchmark::State& state) {
 }
 BENCHMARK(BM_ProposalsSmallParts300)->Unit(benchmark::kMillisecond);
 
+// With configs/detector_next.yaml's options: the small parts trimmed, the sharp creases.
+void BM_ProposalsNext300(benchmark::State& state) {
+  detect::ProposalOptions options;
+  options.small_part_interior_pixels = 4;
+  options.small_part_trim = true;
+  options.sharp_crease_deg = 45.0f;
+  run_proposals(state, options);
+}
+BENCHMARK(BM_ProposalsNext300)->Unit(benchmark::kMillisecond);
+
 void BM_DetectAndConfidence300(benchmark::State& state) {
   const Frames& f = frames();
   detect::ObjectDetector detector(model());
