@@ -220,6 +220,17 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("aos_eval: " + path("a.bin") + ": field 'detector_model_hash': "), std::string::npos) << o.err;
   EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1);
+  // So are the shipped baselines that read the detector (each names why).
+  const std::pair<const char*, const char*> baselines[] = {{"dnn-rl", "dnn_rl.bin"}, {"dqn", "dqn.bin"}, {"cmp", "cmp.bin"}};
+  for (const auto& [policy, file] : baselines) {
+    const std::string model_path = std::string(AOS_SOURCE_DIR) + "/models/baselines/" + file;
+    o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy " + policy + " --detector learned --stop learned "
+             "--detector-model " + path("other_detector.json") + " --planner-model " + model_path);
+    EXPECT_EQ(o.code, 2) << policy;
+    EXPECT_EQ(o.err.rfind("aos_eval: " + model_path + ": field 'detector_model_hash': ", 0), 0u) << o.err;
+    EXPECT_NE(o.err.find(" hashes to "), std::string::npos) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  }
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop policy "
            "--detector-model " + kDetector + " --planner-model " + path("a.bin"));
   EXPECT_EQ(o.code, 2);

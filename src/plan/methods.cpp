@@ -180,6 +180,33 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
   options->stop = method.stop;
 }
 
+namespace {
+
+// A learned model is only valid with the detector whose file it recorded: one line naming
+// both files and why (exit 2 in the tools).
+void check_detector_hash(const std::string& model_path, const std::string& recorded, const std::string& detector_path,
+                         const std::string& detector_hash, const std::string& why) {
+  if (recorded == detector_hash) return;
+  throw InputError(model_path + ": field 'detector_model_hash': " + recorded + ", but " + detector_path + " hashes to " +
+                   detector_hash + " (" + why + ")");
+}
+
+// A policy that reads the learned detector's frame analysis: alone (--detector gt) it has a
+// detector of its own; with the learned detector and stop, the three share one analysis per
+// step. `make(detector)` builds the policy on a detector.
+template <typename MakePolicy>
+void attach_policy_on_detector(std::shared_ptr<const detect::DetectorModel> model, MakePolicy make,
+                               benchmark::EvaluationOptions* options) {
+  options->make_policy = [model, make] { return make(std::make_shared<detect::ObjectDetector>(model)); };
+  options->make_learned = [model, make] {
+    auto shared = std::make_shared<detect::ObjectDetector>(model);
+    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+    return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), make(shared)};
+  };
+}
+
+}  // namespace
+
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options) {
   const bool learned_policy = options->policy == "learned";
   const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl",
@@ -196,77 +223,51 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
   };
+  const std::string path = files.planner_model.string();
   if (frontier) {
-    // The frontier policy approaches the learned detector's reports: one frame analysis.
-    options->make_policy = [model] { return std::make_unique<FrontierPolicy>(std::make_shared<detect::ObjectDetector>(model)); };
-    options->make_learned = [model] {
-      auto shared = std::make_shared<detect::ObjectDetector>(model);
-      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
-      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                   std::make_unique<FrontierPolicy>(shared)};
-    };
+    // The frontier policy approaches the learned detector's reports.
+    attach_policy_on_detector(
+        model, [](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<FrontierPolicy>(std::move(d)); },
+        options);
     return;
   }
   if (dnn_rl) {
-    const std::string path = files.planner_model.string();
     auto scorer = std::make_shared<const NbvModel>(load_nbv_model(files.planner_model));
-    if (scorer->detector_model_hash != detector_hash) {
-      throw InputError(path + ": field 'detector_model_hash': " + scorer->detector_model_hash + ", but " +
-                       detector_path + " hashes to " + detector_hash + " (its labels came from the detector it names)");
-    }
+    check_detector_hash(path, scorer->detector_model_hash, detector_path, detector_hash,
+                        "its labels came from the detector it names");
     options->model_files.push_back({"dnn-rl", path, file_hash(files.planner_model)});
-    options->make_policy = [scorer, model] {
-      return std::make_unique<DnnRlPolicy>(scorer, std::make_shared<detect::ObjectDetector>(model));
-    };
-    options->make_learned = [scorer, model] {
-      auto shared = std::make_shared<detect::ObjectDetector>(model);
-      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
-      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
-                                   std::make_unique<DnnRlPolicy>(scorer, shared)};
-    };
+    attach_policy_on_detector(
+        model,
+        [scorer](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DnnRlPolicy>(scorer, std::move(d)); },
+        options);
     return;
   }
   if (dqn) {
-    const std::string path = files.planner_model.string();
     auto q = std::make_shared<const DqnModel>(load_dqn_model(files.planner_model));
-    if (q->detector_model_hash != detector_hash) {
-      throw InputError(path + ": field 'detector_model_hash': " + q->detector_model_hash + ", but " + detector_path +
-                       " hashes to " + detector_hash + " (its features came from the detector it names)");
-    }
+    check_detector_hash(path, q->detector_model_hash, detector_path, detector_hash,
+                        "its features came from the detector it names");
     options->model_files.push_back({"dqn", path, file_hash(files.planner_model)});
-    options->make_policy = [q, model] { return std::make_unique<DqnPolicy>(q, std::make_shared<detect::ObjectDetector>(model)); };
-    options->make_learned = [q, model] {
-      auto shared = std::make_shared<detect::ObjectDetector>(model);
-      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
-      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), std::make_unique<DqnPolicy>(q, shared)};
-    };
+    attach_policy_on_detector(
+        model, [q](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DqnPolicy>(q, std::move(d)); },
+        options);
     return;
   }
   if (cmp) {
-    const std::string path = files.planner_model.string();
     auto m = std::make_shared<const CmpModel>(load_cmp_model(files.planner_model));
-    if (m->detector_model_hash != detector_hash) {
-      throw InputError(path + ": field 'detector_model_hash': " + m->detector_model_hash + ", but " + detector_path +
-                       " hashes to " + detector_hash + " (its maps hold the reports of the detector it names)");
-    }
+    check_detector_hash(path, m->detector_model_hash, detector_path, detector_hash,
+                        "its maps hold the reports of the detector it names");
     options->model_files.push_back({"cmp", path, file_hash(files.planner_model)});
-    options->make_policy = [m, model] { return std::make_unique<CmpPolicy>(m, std::make_shared<detect::ObjectDetector>(model)); };
-    options->make_learned = [m, model] {
-      auto shared = std::make_shared<detect::ObjectDetector>(model);
-      detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
-      return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), std::make_unique<CmpPolicy>(m, shared)};
-    };
+    attach_policy_on_detector(
+        model, [m](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d)); },
+        options);
     return;
   }
   if (!learned_policy) return;
 
-  const std::string planner_path = files.planner_model.string();
+  const std::string& planner_path = path;
   auto planner = std::make_shared<const PlannerModel>(load_planner_model(files.planner_model));
-  if (planner->detector_model_hash != detector_hash) {
-    throw InputError(planner_path + ": field 'detector_model_hash': " + planner->detector_model_hash + ", but " +
-                     detector_path + " hashes to " + detector_hash +
-                     " (the planner's features come from the detector it was trained with)");
-  }
+  check_detector_hash(planner_path, planner->detector_model_hash, detector_path, detector_hash,
+                      "the planner's features come from the detector it was trained with");
   if (options->stop == "policy" && !planner->stop_action) {
     throw InputError("--stop policy: " + planner_path + " has no stop action (trained with stop_action: false)");
   }
