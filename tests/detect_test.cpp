@@ -219,70 +219,67 @@ int target_is_one_proposal(const ProposalGenerator& gen, std::span<const std::ui
   return 0;
 }
 
+// Views of a category's targets (val and test rooms 21-30, 6 seeds, 3 views each, r_min..r_max
+// metres away) where the target is one proposal, with `off` and with `on`; the segments of
+// `on` partition their pixels (checked on every view).
+struct WholeViews {
+  int views = 0, off = 0, on = 0;
+};
+WholeViews whole_views(sim::Category category, double r_min, double r_max, const ProposalOptions& off_options,
+                       const ProposalOptions& on_options) {
+  ProposalGenerator off(off_options), on(on_options);
+  WholeViews w;
+  w.views = visit_target_views(category, 21, 30, 6, r_min, r_max, 3,
+                               [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
+                                 off.run(o), on.run(o);
+                                 w.off += target_is_one_proposal(off, instance, target);
+                                 w.on += target_is_one_proposal(on, instance, target);
+                                 int labelled = 0, counted = 0;
+                                 for (const int s : on.segment_image()) labelled += s >= 0;
+                                 for (int s = 0; s < on.segment_count(); ++s) {
+                                   const auto [b, e] = on.segment_pixels(s);
+                                   counted += static_cast<int>(e - b);
+                                   for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
+                                 }
+                                 EXPECT_EQ(counted, labelled);
+                               });
+  return w;
+}
+
 // Without the sharp-crease rule, the pixels on the line where a watering can's face meets
 // the table top lie on both faces' planes, pass the convexity test both ways, and the can
 // leaks into its support (the cause of most watering cans missed at the oracle's view).
-// Watering cans of the val and test rooms from 1-2.5 m: with the rule, clearly more views have one
-// proposal that is the can, and the segments still partition their pixels.
+// Watering cans from 1-2.5 m: with the rule, clearly more views have one proposal that is
+// the can.
 TEST(Proposals, SharpCreasesJoinOnlyWhereConvexSoObjectsStayOffTheirSupport) {
-  ProposalOptions on_options;
-  on_options.small_part_interior_pixels = 4;
-  ProposalOptions off_options = on_options;
-  on_options.sharp_crease_deg = 45.0f;
-  ProposalGenerator off(off_options), on(on_options);
-  int whole_off = 0, whole_on = 0;
-  const int views = visit_target_views(sim::Category::kWateringCan, 21, 30, 6, 1.0, 2.5, 3,
-                                       [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
-                                         off.run(o), on.run(o);
-                                         whole_off += target_is_one_proposal(off, instance, target);
-                                         whole_on += target_is_one_proposal(on, instance, target);
-                                         int labelled = 0, counted = 0;
-                                         for (const int s : on.segment_image()) labelled += s >= 0;
-                                         for (int s = 0; s < on.segment_count(); ++s) {
-                                           const auto [b, e] = on.segment_pixels(s);
-                                           counted += static_cast<int>(e - b);
-                                         }
-                                         EXPECT_EQ(counted, labelled);
-                                       });
-  std::printf("%d views: the watering can is one proposal in %d without the rule, %d with it\n", views, whole_off, whole_on);
+  ProposalOptions off;
+  off.small_part_interior_pixels = 4;
+  ProposalOptions on = off;
+  on.sharp_crease_deg = 45.0f;
+  const WholeViews w = whole_views(sim::Category::kWateringCan, 1.0, 2.5, off, on);
+  std::printf("%d views: the watering can is one proposal in %d without the rule, %d with it\n", w.views, w.off, w.on);
   // Measured: 166 of 180 without, 179 with.
-  ASSERT_GE(views, 150);
-  EXPECT_GE(whole_on, whole_off + views / 20) << "of " << views << " views";
-  EXPECT_GE(whole_on, 0.95 * views);
+  ASSERT_GE(w.views, 150);
+  EXPECT_GE(w.on, w.off + w.views / 20) << "of " << w.views << " views";
+  EXPECT_GE(w.on, 0.95 * w.views);
 }
 
 // A statue on a shelf seen from afar: its small-part component reaches along the shelf's
 // front edge (a face a pixel or two high, unreliable normals like the statue's). With the
-// trim the segment keeps the statue's interior and its rim, the strip is swept as before:
-// statues seen from afar are one proposal in more views, and
-// every trimmed pixel is either in a segment or left for the sweep (the partition holds).
-// (Val and test rooms, 2-3.5 m.)
+// trim the segment keeps the statue's interior and its rim and the strip is swept as
+// before: statues from 2-3.5 m are one proposal in more views, and every trimmed pixel is
+// either in a segment or left for the sweep (the partition holds).
 TEST(Proposals, TrimmedSmallPartsLeaveTheThinStripsTheyReach) {
-  ProposalOptions off_options;
-  off_options.small_part_interior_pixels = 4;
-  off_options.sharp_crease_deg = 45.0f;
-  ProposalOptions on_options = off_options;
-  on_options.small_part_trim = true;
-  ProposalGenerator off(off_options), on(on_options);
-  int whole_off = 0, whole_on = 0;
-  const int views = visit_target_views(sim::Category::kStatue, 21, 30, 6, 2.0, 3.5, 3,
-                                       [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
-                                         off.run(o), on.run(o);
-                                         whole_off += target_is_one_proposal(off, instance, target);
-                                         whole_on += target_is_one_proposal(on, instance, target);
-                                         int labelled = 0, counted = 0;
-                                         for (const int s : on.segment_image()) labelled += s >= 0;
-                                         for (int s = 0; s < on.segment_count(); ++s) {
-                                           const auto [b, e] = on.segment_pixels(s);
-                                           counted += static_cast<int>(e - b);
-                                           for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
-                                         }
-                                         EXPECT_EQ(counted, labelled);
-                                       });
-  std::printf("%d views: the statue is one proposal in %d without the trim, %d with it\n", views, whole_off, whole_on);
+  ProposalOptions off;
+  off.small_part_interior_pixels = 4;
+  off.sharp_crease_deg = 45.0f;
+  ProposalOptions on = off;
+  on.small_part_trim = true;
+  const WholeViews w = whole_views(sim::Category::kStatue, 2.0, 3.5, off, on);
+  std::printf("%d views: the statue is one proposal in %d without the trim, %d with it\n", w.views, w.off, w.on);
   // Measured: 133 of 180 without, 138 with.
-  ASSERT_GE(views, 150);
-  EXPECT_GE(whole_on, whole_off + 3) << "of " << views << " views";
+  ASSERT_GE(w.views, 150);
+  EXPECT_GE(w.on, w.off + 3) << "of " << w.views << " views";
 }
 
 // The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
