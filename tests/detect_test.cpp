@@ -107,79 +107,14 @@ TEST(Proposals, TheTargetAtItsBestViewHasAWholeProposalAndTheFloorIsNeverInOne) 
   EXPECT_GE(whole, 5) << "of " << cases;
 }
 
-// A small target seen from afar: its faces are too narrow for reliable normals, and without
-// the small-part option its pixels are swept into the surface it stands on. Statues of the
-// val rooms, seen from free poses 2-3.5 m away facing them: with the option, clearly more
-// views have one proposal that is the statue (purity >= 0.7, coverage >= 0.6), and a pixel
-// never lands in two segments.
-TEST(Proposals, SmallPartsSeenFromAfarBecomeTheirOwnSegments) {
-  int whole_off = 0, whole_on = 0, views = 0;
-  ProposalOptions on_options;
-  on_options.small_part_interior_pixels = 4;
-  ProposalGenerator off, on(on_options);
-  sim::Env env;
-  Random rng(5);
-  for (int room = 21; room <= 25; ++room) {
-    for (std::uint64_t seed = 0; seed < 4; ++seed) {
-      const auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({room, seed, sim::Category::kStatue}));
-      // A free space of its own: every env.reset below replaces the environment's.
-      const geometry::FreeSpace free_space(scene->room, env.options().agent.body);
-      sim::TargetViews target_views(*scene, env.options().camera);
-      const Eigen::Vector3d c = scene->object(scene->target_instance).box.center;
-      for (int attempt = 0, found = 0; attempt < 400 && found < 3; ++attempt) {
-        const double r = rng.uniform(2.0, 3.5), a = rng.uniform(0.0, 6.283185307179586);
-        sim::AgentPose pose;
-        pose.x = c.x() + r * std::sin(a);
-        pose.z = c.z() + r * std::cos(a);
-        if (!free_space.is_free({pose.x, pose.z})) continue;
-        pose.yaw_deg = std::fmod(std::round(std::atan2(-std::sin(a), -std::cos(a)) * 180.0 / 3.141592653589793 / 45.0) * 45.0 + 360.0, 360.0);
-        pose.horizon_deg = 30;
-        if (target_views.visible_fraction(pose) < 0.5) continue;
-        ++found, ++views;
-        const sim::Observation o = env.reset(scene, pose);
-        const auto instance = sim::EnvGroundTruth::instance_image(env);
-        int visible = 0;
-        for (const auto id : instance) visible += id == scene->target_instance;
-        auto whole = [&](ProposalGenerator& gen) {
-          gen.run(o);
-          std::vector<int> pixels;
-          for (int k = 0; k < static_cast<int>(gen.proposals().size()); ++k) {
-            gen.proposal_pixels(k, pixels);
-            int in = 0;
-            for (const int i : pixels) in += instance[i] == scene->target_instance;
-            if (in >= 0.7 * pixels.size() && in >= 0.6 * visible) return 1;
-          }
-          return 0;
-        };
-        whole_off += whole(off);
-        whole_on += whole(on);
-        // Segments partition their pixels: the offsets add up to the labelled pixels.
-        int labelled = 0;
-        for (const int s : on.segment_image()) labelled += s >= 0;
-        int counted = 0;
-        for (int s = 0; s < on.segment_count(); ++s) {
-          const auto [b, e] = on.segment_pixels(s);
-          counted += static_cast<int>(e - b);
-          for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
-        }
-        EXPECT_EQ(counted, labelled);
-      }
-    }
-  }
-  std::printf("%d views: the statue is one proposal in %d without small parts, %d with them\n", views, whole_off, whole_on);
-  ASSERT_GE(views, 30);
-  EXPECT_GE(whole_on, whole_off + views / 10) << "of " << views << " views: " << whole_off << " whole without the option, "
-                                             << whole_on << " with it";
-}
-
 // Views of the target of each (room, seed) scene from free poses r_min..r_max metres away,
 // turned to it (yaw snapped to 45 deg, horizon 30), at least half of it visible; `visit`
-// gets each observation and its instance image.
+// gets each observation and its instance image; `pose_seed` draws the poses.
 template <typename Visit>
 int visit_target_views(sim::Category category, int rooms_from, int rooms_to, int seeds, double r_min, double r_max,
-                       int per_scene, Visit visit) {
+                       int per_scene, Visit visit, std::uint64_t pose_seed = 11) {
   sim::Env env;
-  Random rng(11);
+  Random rng(pose_seed);
   int views = 0;
   for (int room = rooms_from; room <= rooms_to; ++room) {
     for (std::uint64_t seed = 0; seed < static_cast<std::uint64_t>(seeds); ++seed) {
@@ -219,17 +154,16 @@ int target_is_one_proposal(const ProposalGenerator& gen, std::span<const std::ui
   return 0;
 }
 
-// Views of a category's targets (val and test rooms 21-30, 6 seeds, 3 views each, r_min..r_max
-// metres away) where the target is one proposal, with `off` and with `on`; the segments of
-// `on` partition their pixels (checked on every view).
+// The views of visit_target_views (3 per scene) where the target is one proposal, with
+// `off` and with `on`; the segments of `on` partition their pixels (checked on every view).
 struct WholeViews {
   int views = 0, off = 0, on = 0;
 };
-WholeViews whole_views(sim::Category category, double r_min, double r_max, const ProposalOptions& off_options,
-                       const ProposalOptions& on_options) {
+WholeViews whole_views(sim::Category category, int rooms_from, int rooms_to, int seeds, double r_min, double r_max,
+                       const ProposalOptions& off_options, const ProposalOptions& on_options, std::uint64_t pose_seed = 11) {
   ProposalGenerator off(off_options), on(on_options);
   WholeViews w;
-  w.views = visit_target_views(category, 21, 30, 6, r_min, r_max, 3,
+  w.views = visit_target_views(category, rooms_from, rooms_to, seeds, r_min, r_max, 3,
                                [&](const sim::Observation& o, std::span<const std::uint16_t> instance, int target) {
                                  off.run(o), on.run(o);
                                  w.off += target_is_one_proposal(off, instance, target);
@@ -242,21 +176,36 @@ WholeViews whole_views(sim::Category category, double r_min, double r_max, const
                                    for (const int* p = b; p != e; ++p) EXPECT_EQ(on.segment_image()[static_cast<size_t>(*p)], s);
                                  }
                                  EXPECT_EQ(counted, labelled);
-                               });
+                               },
+                               pose_seed);
   return w;
+}
+
+// A small target seen from afar: its faces are too narrow for reliable normals, and without
+// the small-part option its pixels are swept into the surface it stands on. Statues of the
+// val rooms, seen from free poses 2-3.5 m away facing them: with the option, clearly more
+// views have one proposal that is the statue (purity >= 0.7, coverage >= 0.6), and a pixel
+// never lands in two segments.
+TEST(Proposals, SmallPartsSeenFromAfarBecomeTheirOwnSegments) {
+  ProposalOptions on;
+  on.small_part_interior_pixels = 4;
+  const WholeViews w = whole_views(sim::Category::kStatue, 21, 25, 4, 2.0, 3.5, ProposalOptions{}, on, 5);
+  std::printf("%d views: the statue is one proposal in %d without small parts, %d with them\n", w.views, w.off, w.on);
+  ASSERT_GE(w.views, 30);
+  EXPECT_GE(w.on, w.off + w.views / 10) << "of " << w.views << " views";
 }
 
 // Without the sharp-crease rule, the pixels on the line where a watering can's face meets
 // the table top lie on both faces' planes, pass the convexity test both ways, and the can
 // leaks into its support (the cause of most watering cans missed at the oracle's view).
-// Watering cans from 1-2.5 m: with the rule, clearly more views have one proposal that is
+// Watering cans of the val and test rooms from 1-2.5 m: with the rule, clearly more views have one proposal that is
 // the can.
 TEST(Proposals, SharpCreasesJoinOnlyWhereConvexSoObjectsStayOffTheirSupport) {
   ProposalOptions off;
   off.small_part_interior_pixels = 4;
   ProposalOptions on = off;
   on.sharp_crease_deg = 45.0f;
-  const WholeViews w = whole_views(sim::Category::kWateringCan, 1.0, 2.5, off, on);
+  const WholeViews w = whole_views(sim::Category::kWateringCan, 21, 30, 6, 1.0, 2.5, off, on);
   std::printf("%d views: the watering can is one proposal in %d without the rule, %d with it\n", w.views, w.off, w.on);
   // Measured: 166 of 180 without, 179 with.
   ASSERT_GE(w.views, 150);
@@ -267,7 +216,7 @@ TEST(Proposals, SharpCreasesJoinOnlyWhereConvexSoObjectsStayOffTheirSupport) {
 // A statue on a shelf seen from afar: its small-part component reaches along the shelf's
 // front edge (a face a pixel or two high, unreliable normals like the statue's). With the
 // trim the segment keeps the statue's interior and its rim and the strip is swept as
-// before: statues from 2-3.5 m are one proposal in more views, and every trimmed pixel is
+// before: statues of the val and test rooms from 2-3.5 m are one proposal in more views, and every trimmed pixel is
 // either in a segment or left for the sweep (the partition holds).
 TEST(Proposals, TrimmedSmallPartsLeaveTheThinStripsTheyReach) {
   ProposalOptions off;
@@ -275,7 +224,7 @@ TEST(Proposals, TrimmedSmallPartsLeaveTheThinStripsTheyReach) {
   off.sharp_crease_deg = 45.0f;
   ProposalOptions on = off;
   on.small_part_trim = true;
-  const WholeViews w = whole_views(sim::Category::kStatue, 2.0, 3.5, off, on);
+  const WholeViews w = whole_views(sim::Category::kStatue, 21, 30, 6, 2.0, 3.5, off, on);
   std::printf("%d views: the statue is one proposal in %d without the trim, %d with it\n", w.views, w.off, w.on);
   // Measured: 133 of 180 without, 138 with.
   ASSERT_GE(w.views, 150);
@@ -451,16 +400,18 @@ TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
             "m.json: field 'feature_scale[0]': must be > 0");
   EXPECT_EQ(error_of(edit("\"presence_threshold\": 0", "\"presence_threshold\": \"0\"")),
             "m.json: field 'presence_threshold': expected a number");
-  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_interior_pixels\": -1")),
-            "m.json: field 'proposals.small_part_interior_pixels': must be >= 0");
-  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_interior_pixels\": 2.5")),
-            "m.json: field 'proposals.small_part_interior_pixels': expected an integer");
-  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"sharp_crease_deg\": 180")),
-            "m.json: field 'proposals.sharp_crease_deg': must be in [0, 180)");
-  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"sharp_crease_deg\": \"45\"")),
-            "m.json: field 'proposals.sharp_crease_deg': expected a number");
-  EXPECT_EQ(error_of(edit("\"max_proposals\": 600", "\"max_proposals\": 600, \"small_part_trim\": 1")),
-            "m.json: field 'proposals.small_part_trim': expected true or false");
+  // The optional proposal keys, each added after max_proposals.
+  const std::pair<const char*, const char*> optional_keys[] = {
+      {"\"small_part_interior_pixels\": -1", "'proposals.small_part_interior_pixels': must be >= 0"},
+      {"\"small_part_interior_pixels\": 2.5", "'proposals.small_part_interior_pixels': expected an integer"},
+      {"\"sharp_crease_deg\": 180", "'proposals.sharp_crease_deg': must be in [0, 180)"},
+      {"\"sharp_crease_deg\": \"45\"", "'proposals.sharp_crease_deg': expected a number"},
+      {"\"small_part_trim\": 1", "'proposals.small_part_trim': expected true or false"},
+  };
+  for (const auto& [added, error] : optional_keys) {
+    EXPECT_EQ(error_of(edit("\"max_proposals\": 600", std::string("\"max_proposals\": 600, ") + added)),
+              std::string("m.json: field ") + error);
+  }
   try {
     read_detector_model("/nonexistent/detector.json");
     FAIL();
