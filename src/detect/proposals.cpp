@@ -16,11 +16,27 @@ struct JoinParameters {
   float sharp_cos = -2.0f;
 };
 
-// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end).
+// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end). Two copies
+// of the loop, with and without the sharp-crease rule, so that the models without it pay
+// nothing for it (measured: 3-8 % of the proposals' time in one loop).
 AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
                 const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
                 const float* __restrict depth, const std::uint8_t* __restrict candidate, size_t begin, size_t end,
                 size_t stride, const JoinParameters& p, std::uint8_t* __restrict flags) {
+  if (p.sharp_cos < -1.0f) {
+    for (size_t b = begin; b < end; ++b) {
+      const size_t a = b - stride;
+      const float z = depth[a];
+      const float dx = X[b] - X[a], dy = Y[b] - Y[a], dz = Z[b] - Z[a];
+      const float gap = p.gap_m + p.gap_per_m * z;
+      const float tol = p.tolerance_m + p.tolerance_per_m * z;
+      const float along_a = NX[a] * dx + NY[a] * dy + NZ[a] * dz;
+      const float along_b = NX[b] * dx + NY[b] * dy + NZ[b] * dz;
+      const bool near = !(dx * dx + dy * dy + dz * dz > gap * gap);
+      flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol));
+    }
+    return;
+  }
   for (size_t b = begin; b < end; ++b) {
     const size_t a = b - stride;
     const float z = depth[a];
