@@ -18,7 +18,7 @@ struct JoinParameters {
 
 // flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end). Two copies
 // of the loop, with and without the sharp-crease rule, so that the models without it pay
-// nothing for it (measured: 3-8 % of the proposals' time in one loop).
+// nothing for it (measured: 2-8 % of the proposals' time in one loop).
 AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
                 const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
                 const float* __restrict depth, const std::uint8_t* __restrict candidate, size_t begin, size_t end,
