@@ -209,11 +209,11 @@ int ProposalGenerator::small_part_segments(int segments) {
         const size_t i = static_cast<size_t>(component_queue_[q]);
         bool core = loose_[i] == 3;
         const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+        const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
         for (int k = 0; k < 4 && !core; ++k) {
           const int uu = u + du[k], vv = v + dv[k];
           if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
           const size_t j = static_cast<size_t>(vv) * w + uu;
-          const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
           core = loose_[j] == 3 && (points_.p_W[j] - points_.p_W[i]).squaredNorm() <= gap * gap;
         }
         component_core_[q] = core;
