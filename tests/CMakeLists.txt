@@ -126,7 +126,7 @@ target_link_libraries(fit_bench PRIVATE aos_solvers benchmark::benchmark aos_war
 set_target_properties(fit_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
 add_executable(detector_training_tests detector_training_test.cpp detector_range_test.cpp)
-target_link_libraries(detector_training_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
+target_link_libraries(detector_training_tests PRIVATE aos_train GTest::gtest_main nlohmann_json::nlohmann_json aos_warnings)
 target_compile_definitions(detector_training_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(detector_training_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -2,6 +2,8 @@
 // count, a model that detects on the views it was fitted on, and config/input errors.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
@@ -62,6 +64,31 @@ TEST(DetectorTraining, DetectsOnTheViewsItWasFittedOn) {
   EXPECT_GT(s.mean_iou, 0.3);
 }
 
+// The controller's extra views feed the controller alone: the classifier and the box heads
+// are the plain fit's to the bit, the controller sees more detections (most of them with the
+// target out of sight) and comes out different.
+TEST(DetectorTraining, ControllerViewsAddControllerRowsOnly) {
+  const detect::DetectorModel plain = fit_detector(tiny_train(), tiny_config(), {});
+  DetectorFitConfig config = tiny_config();
+  config.controller_views = {3, 20, 3};
+  const detect::DetectorModel more = fit_detector(tiny_train(), config, {});
+  EXPECT_EQ(more.classifier.w1, plain.classifier.w1);
+  EXPECT_EQ(more.classifier.w2, plain.classifier.w2);
+  for (size_t c = 0; c < plain.box_heads.size(); ++c) EXPECT_EQ(more.box_heads[c].weights, plain.box_heads[c].weights);
+  EXPECT_NE(more.controller.w1, plain.controller.w1);
+  const auto meta_plain = nlohmann::json::parse(plain.metadata_json);
+  const auto meta_more = nlohmann::json::parse(more.metadata_json);
+  EXPECT_EQ(meta_more["classifier_rows"], meta_plain["classifier_rows"]);
+  const int rows_plain = meta_plain["controller_rows"].get<int>(), rows_more = meta_more["controller_rows"].get<int>();
+  // 12 samples x 6 extra views, each with a detection or not.
+  EXPECT_GT(rows_more, rows_plain + 12);
+  EXPECT_LE(rows_more, rows_plain + 12 * 6);
+  // The extra rows are mostly negatives: the share of positives falls.
+  EXPECT_LT(meta_more["controller_positives"].get<double>() / rows_more,
+            meta_plain["controller_positives"].get<double>() / rows_plain);
+  EXPECT_NE(config.canonical(), tiny_config().canonical());
+}
+
 TEST(DetectorTraining, RefusesSamplesOutsideTheTrainSplit) {
   std::vector<benchmark::Sample> samples = {tiny_train()[0]};
   samples[0].split = "val";
@@ -96,6 +123,12 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
             "det.yaml: key 'proposals.small_part_interior_pixels': must be in 0..100000, got -2");
   EXPECT_EQ(config_error("proposals: {sharp_crease_deg: 180}\n"),
             "det.yaml: key 'proposals.sharp_crease_deg': must be in [0, 179], got 180");
+  EXPECT_EQ(config_error("controller_views: {random_walk: -1}\n"),
+            "det.yaml: key 'controller_views.random_walk': must be in 0..1000, got -1");
+  EXPECT_EQ(config_error("controller_views: {random_walk_max_steps: 0}\n"),
+            "det.yaml: key 'controller_views.random_walk_max_steps': must be in 1..1000, got 0");
+  EXPECT_EQ(config_error("controller_views: {random_frees: 3}\n"),
+            "det.yaml: key 'controller_views.random_frees': unknown key");
   EXPECT_EQ(config_error("proposals: {small_part_trim: 2}\n"),
             "det.yaml: key 'proposals.small_part_trim': expected a boolean");
   // The shipped config parses and equals the defaults but for the small-part segments,
@@ -106,6 +139,7 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   DetectorFitConfig expected;
   EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
   EXPECT_EQ(expected.canonical().find("sharp_crease"), std::string::npos);
+  EXPECT_EQ(expected.canonical().find("controller_views"), std::string::npos);
   EXPECT_EQ(benchmark::hash_hex(expected.canonical()), "fd6c2abce97bf50a");
   expected.proposals.small_part_interior_pixels = 4;
   EXPECT_EQ(shipped.canonical(), expected.canonical());

@@ -18,6 +18,11 @@ std::string DetectorFitConfig::canonical() const {
   s << "views start=" << views.start << " oracle_path=" << views.oracle_path << " viewpoint=" << views.viewpoint
     << " random_walk=" << views.random_walk << " random_walk_steps=" << views.random_walk_steps
     << " random_free=" << views.random_free << "\n";
+  if (controller_views.any()) {  // written only when set, as the proposals' newer keys
+    s << "controller_views random_walk=" << controller_views.random_walk
+      << " random_walk_max_steps=" << controller_views.random_walk_max_steps
+      << " random_free=" << controller_views.random_free << "\n";
+  }
   s << "labels min_purity=" << labels.min_purity << " min_coverage=" << labels.min_coverage
     << " ignore_coverage=" << labels.ignore_coverage << " negatives_per_view=" << labels.negatives_per_view << "\n";
   const detect::ProposalOptions& p = proposals;
@@ -62,6 +67,11 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
                       {"random_walk", positive_int(c.views.random_walk, 0, 100)},
                       {"random_walk_steps", positive_int(c.views.random_walk_steps, 1, 1000)},
                       {"random_free", positive_int(c.views.random_free, 0, 100)}});
+       }},
+      {"controller_views", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"random_walk", positive_int(c.controller_views.random_walk, 0, 1000)},
+                      {"random_walk_max_steps", positive_int(c.controller_views.random_walk_max_steps, 1, 1000)},
+                      {"random_free", positive_int(c.controller_views.random_free, 0, 1000)}});
        }},
       {"labels", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"min_purity", real(c.labels.min_purity, 0.0, 1.0)},

@@ -22,6 +22,16 @@ struct ViewConfig {
   int random_free = 2;        ///< Uniform free poses, any yaw, horizon 0/30/60.
 };
 
+/// Extra views for the stop controller's fit only (stage 4), off by default. The planner
+/// walks mostly where the target is out of sight, so the controller must see many more
+/// of the false detections there than the detector's own views hold (docs/detector.md).
+struct ControllerViewConfig {
+  int random_walk = 0;             ///< Walks from the start, 1..random_walk_max_steps random actions.
+  int random_walk_max_steps = 30;
+  int random_free = 0;             ///< Uniform free poses, as ViewConfig::random_free.
+  bool any() const { return random_walk > 0 || random_free > 0; }
+};
+
 struct LabelConfig {
   double min_purity = 0.7;    ///< Share of a proposal's pixels on its dominant instance...
   double min_coverage = 0.6;  ///< ...and share of that instance's visible pixels it holds:
@@ -34,6 +44,7 @@ struct DetectorFitConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
   ViewConfig views;
+  ControllerViewConfig controller_views;
   LabelConfig labels;
   detect::ProposalOptions proposals;
   solvers::SoftmaxFitOptions classifier = {64, 1e-4, 300, 1};

@@ -43,20 +43,11 @@ sim::AgentPose random_walk(sim::AgentPose pose, int steps, const geometry::FreeS
   return pose;
 }
 
-std::vector<sim::AgentPose> training_views(const benchmark::Sample& s, const sim::Scene& scene,
-                                           const geometry::FreeSpace& free_space, const ViewConfig& v, Random& rng) {
-  std::vector<sim::AgentPose> poses;
-  if (v.start) poses.push_back(s.start);
-  const std::vector<sim::AgentPose> path = oracle_path(s, free_space);
-  for (int k = 0; k < v.oracle_path; ++k) {
-    // Evenly spread, the last one the final pose.
-    const size_t i = static_cast<size_t>(std::llround((k + 1.0) / v.oracle_path * (path.size() - 1)));
-    poses.push_back(path[std::min(i, path.size() - 1)]);
-  }
-  for (int k = 0; k < v.viewpoint; ++k) poses.push_back(random_walk(path.back(), 1 + rng.index(2), free_space, rng));
-  for (int k = 0; k < v.random_walk; ++k) poses.push_back(random_walk(s.start, v.random_walk_steps, free_space, rng));
+// `count` uniform free poses, any yaw, horizon 0/30/60 (a pose is skipped after 200 misses).
+void add_random_free(const sim::Scene& scene, const geometry::FreeSpace& free_space, int count, Random& rng,
+                     std::vector<sim::AgentPose>& poses) {
   const Eigen::AlignedBox2d plan = geometry::polygon_bounds(scene.room.floor);
-  for (int k = 0; k < v.random_free; ++k) {
+  for (int k = 0; k < count; ++k) {
     for (int attempt = 0; attempt < 200; ++attempt) {
       sim::AgentPose p;
       p.x = rng.uniform(plan.min().x(), plan.max().x());
@@ -70,6 +61,35 @@ std::vector<sim::AgentPose> training_views(const benchmark::Sample& s, const sim
       }
     }
   }
+}
+
+std::vector<sim::AgentPose> training_views(const benchmark::Sample& s, const sim::Scene& scene,
+                                           const geometry::FreeSpace& free_space, const ViewConfig& v, Random& rng) {
+  std::vector<sim::AgentPose> poses;
+  if (v.start) poses.push_back(s.start);
+  const std::vector<sim::AgentPose> path = oracle_path(s, free_space);
+  for (int k = 0; k < v.oracle_path; ++k) {
+    // Evenly spread, the last one the final pose.
+    const size_t i = static_cast<size_t>(std::llround((k + 1.0) / v.oracle_path * (path.size() - 1)));
+    poses.push_back(path[std::min(i, path.size() - 1)]);
+  }
+  for (int k = 0; k < v.viewpoint; ++k) poses.push_back(random_walk(path.back(), 1 + rng.index(2), free_space, rng));
+  for (int k = 0; k < v.random_walk; ++k) poses.push_back(random_walk(s.start, v.random_walk_steps, free_space, rng));
+  add_random_free(scene, free_space, v.random_free, rng, poses);
+  return poses;
+}
+
+// Stage 4's extra views for the controller, from a generator of their own so that the
+// detector's views (and everything fitted on them) do not depend on them.
+std::vector<sim::AgentPose> controller_views(const benchmark::Sample& s, int index, const sim::Scene& scene,
+                                             const geometry::FreeSpace& free_space, const DetectorFitConfig& config) {
+  const ControllerViewConfig& v = config.controller_views;
+  Random rng(mix_seed(mix_seed(config.seed, 0xC0417), static_cast<std::uint64_t>(index)));
+  std::vector<sim::AgentPose> poses;
+  for (int k = 0; k < v.random_walk; ++k) {
+    poses.push_back(random_walk(s.start, 1 + rng.index(v.random_walk_max_steps), free_space, rng));
+  }
+  add_random_free(scene, free_space, v.random_free, rng, poses);
   return poses;
 }
 
@@ -237,19 +257,26 @@ std::vector<T> collect_shared(int n, int threads, const std::function<T(int, int
 struct ControllerSample {
   Eigen::Matrix<float, detect::kControllerInputCount, 1> inputs;
   double iou = 0.0;
+  bool extra = false;  ///< From the controller's own views (ControllerViewConfig).
 };
 
 std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int index, const DetectorFitConfig& config,
                                                  sim::Env& env, detect::ObjectDetector& detector) {
   std::vector<ControllerSample> out;
-  const SampleViews views = sample_views(s, index, config, env);  // the same views as stage 1
+  SampleViews views = sample_views(s, index, config, env);  // the same views as stage 1...
   const auto& scene = views.scene;
   const geometry::OrientedBox truth = scene->object(scene->target_instance).box;
-  for (const sim::AgentPose& pose : views.poses) {
-    const sim::Observation o = env.reset(scene, pose);
+  const size_t own = views.poses.size();
+  if (config.controller_views.any()) {  // ...and the controller's own (env holds the scene)
+    const std::vector<sim::AgentPose> extra =
+        controller_views(s, index, *scene, sim::EnvGroundTruth::free_space(env), config);
+    views.poses.insert(views.poses.end(), extra.begin(), extra.end());
+  }
+  for (size_t k = 0; k < views.poses.size(); ++k) {
+    const sim::Observation o = env.reset(scene, views.poses[k]);
     const auto d = detector.detect(o, s.target);
     if (!d) continue;
-    out.push_back({d->controller_inputs, geometry::box_iou_exact(d->box, truth).iou});
+    out.push_back({d->controller_inputs, geometry::box_iou_exact(d->box, truth).iou, k >= own});
   }
   return out;
 }
@@ -425,25 +452,31 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
         [](const Detections& d) {
           ByteWriter w;
           w.put<std::uint64_t>(d.size());
-          for (const ControllerSample& c : d) w.put_plain(c.inputs), w.put(c.iou);
+          for (const ControllerSample& c : d) w.put_plain(c.inputs), w.put(c.iou), w.put<std::uint8_t>(c.extra);
           return w.take();
         },
         [](const std::string& bytes) {
           ByteReader r(bytes);
           Detections d(r.get<std::uint64_t>());
-          for (ControllerSample& c : d) r.get_plain(c.inputs), c.iou = r.get<double>();
+          for (ControllerSample& c : d) r.get_plain(c.inputs), c.iou = r.get<double>(), c.extra = r.get<std::uint8_t>() != 0;
           return d;
         },
         [&](int done, int total) {
           if (options.progress) options.progress("detect on views", done, total);
         });
   }
-  size_t m = 0, positives = 0;
+  size_t m = 0, positives = 0, own = 0, own_positives = 0;
   for (const auto& d : detections) {
     m += d.size();
-    for (const auto& c : d) positives += c.iou > 0.25;
+    for (const auto& c : d) {
+      positives += c.iou > 0.25;
+      own += !c.extra;
+      own_positives += !c.extra && c.iou > 0.25;
+    }
   }
-  if (positives == 0 || positives == m) throw std::runtime_error("controller: need both positive and negative detections");
+  if (own_positives == 0 || own_positives == own) {
+    throw std::runtime_error("controller: need both positive and negative detections");
+  }
   Eigen::MatrixXd CX(m, detect::kControllerInputCount);
   Eigen::VectorXd CY(m), CW(m);
   {
@@ -452,8 +485,10 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
       for (const auto& c : d) {
         CX.row(static_cast<Eigen::Index>(r)) = c.inputs.cast<double>().transpose();
         CY(static_cast<Eigen::Index>(r)) = c.iou;
-        // Positives and negatives resampled to balance: equal total weight.
-        CW(static_cast<Eigen::Index>(r)) = c.iou > 0.25 ? 0.5 * m / positives : 0.5 * m / (m - positives);
+        // The detector's views: positives and negatives resampled to balance (equal total
+        // weight). A row of the controller's own views weighs as one of those of its kind,
+        // so that the near misses of the detector's views keep their weight.
+        CW(static_cast<Eigen::Index>(r)) = c.iou > 0.25 ? 0.5 * own / own_positives : 0.5 * own / (own - own_positives);
         ++r;
       }
     }
@@ -461,6 +496,11 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   char buf[160];
   std::snprintf(buf, sizeof buf, "detections %zu (IoU > 0.25: %zu, %.1f%%)", m, positives, 100.0 * positives / m);
   log(buf);
+  if (own < m) {
+    std::snprintf(buf, sizeof buf, "of them from the controller's views %zu (IoU > 0.25: %zu)", m - own,
+                  positives - own_positives);
+    log(buf);
+  }
   standardisation(CX, model.controller_mean, model.controller_scale);
   for (Eigen::Index f = 0; f < CX.cols(); ++f) {
     CX.col(f) = (CX.col(f).array() - model.controller_mean(f)) / model.controller_scale(f);
