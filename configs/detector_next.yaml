@@ -14,6 +14,13 @@ views:
   random_walk_steps: 8
   random_free: 2        # uniform free poses, any yaw, horizon 0/30/60
 
+# Extra views for the stop controller only: the planner walks mostly where the target is
+# out of sight, where the detector's best proposal is a wrong object.
+controller_views:
+  random_walk: 8             # from the start, 1-30 random actions
+  random_walk_max_steps: 30
+  random_free: 8
+
 # Proposal labels from the instance image.
 labels:
   min_purity: 0.7

@@ -134,7 +134,7 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   // The shipped config parses and equals the defaults but for the small-part segments,
   // which it turns on (off by default, as in the models before them; off, the keys stay out
   // of the canonical text, so those models' config hashes hold). The next detector's config
-  // adds their trim and the sharp creases.
+  // adds their trim, the sharp creases and the controller's views.
   const DetectorFitConfig shipped = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector.yaml");
   DetectorFitConfig expected;
   EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
@@ -147,7 +147,9 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   const DetectorFitConfig next = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector_next.yaml");
   expected.proposals.small_part_trim = true;
   expected.proposals.sharp_crease_deg = 45.0f;
+  expected.controller_views = {8, 30, 8};
   EXPECT_EQ(next.canonical(), expected.canonical());
+  EXPECT_EQ(benchmark::hash_hex(next.canonical()), "ec6222232d46b249");
 }
 
 }  // namespace
