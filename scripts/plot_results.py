@@ -6,7 +6,8 @@
         [--detector-report REPORT.json]
 
 - recall_vs_T.png: R@T against T for every method with a report in DIR (DIR/<method>.json,
-  `aos_eval --T 5,10,...,30 --out`), 95 % interval bands.
+  `aos_eval --T 5,10,...,30 --out`), 95 % interval bands; two panels, CSASR's rows and the
+  competitors', with RA, CSASR and the oracle policy in both.
 - lambda_sweep.png: R@30 (with its interval) and MEL@30 against lambda (ASR at lambda 0).
 - learning_curves.png: val R@30 on the training's validation subset and the training
   success rate against env steps, one line per --curves CSV (aos_train_planner's).
@@ -44,8 +45,6 @@ for _name, _colour in (("lambda-1e-4", "#9ecae1"), ("lambda-1e-2", "#6baed6"), (
     STYLE[_name] = (_colour, "-", 1.0)
 
 
-
-
 def save(fig, path):
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
@@ -60,8 +59,18 @@ def save(fig, path):
     plt.close(fig)
 
 
-def recall_vs_T(reports, methods, path):
-    fig, ax = plt.subplots(figsize=(8, 5.2))
+# The rows drawn in both panels of recall_vs_T.png, as references for the others.
+REFERENCES = ("ra", "csasr", "oracle")
+# The paper's competitors and ours (docs/baselines.md); a new one counts here too when its
+# config lives in configs/baselines/.
+COMPETITORS = ("frontier", "nav", "td-rl", "dnn-rl", "dqn", "cmp")
+
+
+def is_competitor(method):
+    return method["name"] in COMPETITORS or (method.get("config") or "").startswith("configs/baselines/")
+
+
+def draw_recall(ax, reports, methods):
     for m in methods:
         r = reports.get(m["name"])
         if not r:
@@ -73,16 +82,31 @@ def recall_vs_T(reports, methods, path):
         lo = [r["metrics"][str(T)]["all"]["R_ci"][0] for T in budgets]
         hi = [r["metrics"][str(T)]["all"]["R_ci"][1] for T in budgets]
         colour, line, width = STYLE.get(m["name"], (None, "-", 1.0))
+        # CSASR on top of the lines it lies among.
         drawn = ax.plot(budgets, rs, marker="o", markersize=3, color=colour, linestyle=line, linewidth=width,
-                        label=f"{m['row']} ({m['name']})")
+                        label=f"{m['row']} ({m['name']})", zorder=3 if m["name"] == "csasr" else 2)
         ax.fill_between(budgets, lo, hi, color=drawn[0].get_color(), alpha=0.10, linewidth=0)
     ax.set_xlabel("budget T (steps)")
     ax.set_ylabel("R@T (% of episodes, 95 % interval shaded)")
     ax.set_ylim(0, 100)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right", ncol=2)
-    split = next(iter(reports.values()))["split"]
-    ax.set_title(f"R@T against the budget, {split} split ({next(iter(reports.values()))['episodes']} episodes)")
+    ax.legend(fontsize=8, loc="lower right")
+
+
+def recall_vs_T(reports, methods, path):
+    """Two panels: the paper's own rows (ours) and the competitors, RA, CSASR and the oracle
+    policy in both, so that neither panel carries more than a dozen lines."""
+    ours = [m for m in methods if not is_competitor(m)]
+    theirs = [m for m in methods if m["name"] in REFERENCES] + [m for m in methods if is_competitor(m)]
+    panels = [(title, rows) for title, rows in (("CSASR, its variants and the references", ours),
+                                                  ("the competitors beside RA, CSASR and the oracle policy", theirs))
+              if any(m["name"] in reports for m in rows)]
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 5.2), squeeze=False)
+    for ax, (title, rows) in zip(axes[0], panels):
+        draw_recall(ax, reports, rows)
+        ax.set_title(title, fontsize=10)
+    first = next(iter(reports.values()))
+    fig.suptitle(f"R@T against the budget, {first['split']} split ({first['episodes']} episodes)")
     fig.tight_layout()
     save(fig, path)
 
