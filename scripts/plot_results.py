@@ -97,10 +97,14 @@ def recall_vs_T(reports, methods, path):
     """Two panels: the paper's own rows (ours) and the competitors, RA, CSASR and the oracle
     policy in both, so that neither panel carries more than a dozen lines."""
     ours = [m for m in methods if not is_competitor(m)]
-    theirs = [m for m in methods if m["name"] in REFERENCES] + [m for m in methods if is_competitor(m)]
-    panels = [(title, rows) for title, rows in (("CSASR, its variants and the references", ours),
-                                                  ("the competitors beside RA, CSASR and the oracle policy", theirs))
-              if any(m["name"] in reports for m in rows)]
+    competitors = [m for m in methods if is_competitor(m)]
+    panels = []
+    if any(m["name"] in reports for m in ours):
+        panels.append(("CSASR, its variants and the references", ours))
+    # Without a competitor's report the second panel would only repeat the references.
+    if any(m["name"] in reports for m in competitors):
+        references = [m for m in methods if m["name"] in REFERENCES]
+        panels.append(("the competitors beside RA, CSASR and the oracle policy", references + competitors))
     fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 5.2), squeeze=False)
     for ax, (title, rows) in zip(axes[0], panels):
         draw_recall(ax, reports, rows)
