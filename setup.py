@@ -39,7 +39,7 @@ class CMakeBuild(build_ext):
         models = os.path.join(os.path.dirname(target), "models")
         shutil.rmtree(models, ignore_errors=True)
         shutil.copytree(os.path.join(SOURCE, "models"), models,
-                        ignore=shutil.ignore_patterns("*.ckpt", "*_curves.*", "next"))  # next: not shipped yet
+                        ignore=shutil.ignore_patterns("*.ckpt", "*_curves.*"))
 
 
 setup(ext_modules=[Extension("aos._core", sources=[])], cmdclass={"build_ext": CMakeBuild})

@@ -12,6 +12,13 @@ views:
   random_walk_steps: 8
   random_free: 2        # uniform free poses, any yaw, horizon 0/30/60
 
+# Extra views for the stop controller only: the planner walks mostly where the target is
+# out of sight, where the detector's best proposal is a wrong object.
+controller_views:
+  random_walk: 8             # from the start, 1-30 random actions
+  random_walk_max_steps: 30
+  random_free: 8
+
 # Proposal labels from the instance image.
 labels:
   min_purity: 0.7
@@ -35,6 +42,8 @@ proposals:
   min_proposal_pixels: 12
   max_proposals: 600
   small_part_interior_pixels: 4   # small objects seen from afar become segments of their own
+  small_part_trim: true           # ... without the thin strips (a shelf's front edge) they reach
+  sharp_crease_deg: 45            # creases sharper than this join only where convex by a margin
 
 # Softmax cross-entropy, class-balanced, L-BFGS (Ceres GradientProblemSolver).
 classifier: {hidden: 64, l2: 1.0e-4, max_iterations: 300, seed: 1}

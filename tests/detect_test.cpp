@@ -269,7 +269,7 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
       if (d) hash.value(d->box.center), hash.value(d->box.size), hash.value(d->confidence);
     }
   }
-  EXPECT_EQ(hash.digest(), 0xf890ffb52583375bull) << "hash 0x" << std::hex << hash.digest();
+  EXPECT_EQ(hash.digest(), 0x3979780aeda257cull) << "hash 0x" << std::hex << hash.digest();
 }
 
 TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {

@@ -131,10 +131,10 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
             "det.yaml: key 'controller_views.random_frees': unknown key");
   EXPECT_EQ(config_error("proposals: {small_part_trim: 2}\n"),
             "det.yaml: key 'proposals.small_part_trim': expected a boolean");
-  // The shipped config parses and equals the defaults but for the small-part segments,
-  // which it turns on (off by default, as in the models before them; off, the keys stay out
-  // of the canonical text, so those models' config hashes hold). The next detector's config
-  // adds their trim, the sharp creases and the controller's views.
+  // The shipped config parses and equals the defaults but for the small-part segments (with
+  // their trim), the sharp creases and the controller's views, which it turns on (off by
+  // default, as in the models before them; off, the keys stay out of the canonical text, so
+  // those models' config hashes hold).
   const DetectorFitConfig shipped = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector.yaml");
   DetectorFitConfig expected;
   EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
@@ -142,14 +142,11 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(expected.canonical().find("controller_views"), std::string::npos);
   EXPECT_EQ(benchmark::hash_hex(expected.canonical()), "fd6c2abce97bf50a");
   expected.proposals.small_part_interior_pixels = 4;
-  EXPECT_EQ(shipped.canonical(), expected.canonical());
-  EXPECT_EQ(benchmark::hash_hex(shipped.canonical()), "3c665a90b2764b41");
-  const DetectorFitConfig next = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector_next.yaml");
   expected.proposals.small_part_trim = true;
   expected.proposals.sharp_crease_deg = 45.0f;
   expected.controller_views = {8, 30, 8};
-  EXPECT_EQ(next.canonical(), expected.canonical());
-  EXPECT_EQ(benchmark::hash_hex(next.canonical()), "ec6222232d46b249");
+  EXPECT_EQ(shipped.canonical(), expected.canonical());
+  EXPECT_EQ(benchmark::hash_hex(shipped.canonical()), "ec6222232d46b249");
 }
 
 }  // namespace

@@ -92,7 +92,7 @@ void run_proposals(benchmark::State& state, const detect::ProposalOptions& optio
 void BM_Proposals300(benchmark::State& state) { run_proposals(state, {}); }
 BENCHMARK(BM_Proposals300)->Unit(benchmark::kMillisecond);
 
-// With the small-part segments of configs/detector.yaml (small_part_interior_pixels: 4).
+// With the small-part segments alone (small_part_interior_pixels: 4), the detector before.
 void BM_ProposalsSmallParts300(benchmark::State& state) {
   detect::ProposalOptions options;
   options.small_part_interior_pixels = 4;
@@ -100,7 +100,7 @@ void BM_ProposalsSmallParts300(benchmark::State& state) {
 }
 BENCHMARK(BM_ProposalsSmallParts300)->Unit(benchmark::kMillisecond);
 
-// With configs/detector_next.yaml's options: the small parts trimmed, the sharp creases.
+// With configs/detector.yaml's options: the small parts trimmed, the sharp creases.
 void BM_ProposalsNext300(benchmark::State& state) {
   detect::ProposalOptions options;
   options.small_part_interior_pixels = 4;
