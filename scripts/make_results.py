@@ -1,12 +1,13 @@
 #!/usr/bin/python3
 """Writes docs/results.md: the paper's Tables 1-4 with our rows beside the paper's.
 
-    scripts/make_results.py --reports DIR --methods METHODS.json --out docs/results.md
+    scripts/make_results.py --reports DIR --episodes LOGS --methods METHODS.json --out docs/results.md
         [--paper docs/paper_tables.json] [--timings TIMINGS.json] [--command TEXT]
         [--commit HASH] [--figures-dir docs/figures] [--benchmark-note TEXT]
 
-DIR holds one `aos_eval --out` report per method, DIR/<method>.json, all of one split;
-METHODS.json is `aos_eval --list-methods --json`. Everything in the tables comes from
+DIR holds one `aos_eval --out` report per method, DIR/<method>.json, all of one split, and
+LOGS its episode log, LOGS/<method>.jsonl (`aos_eval --episodes`: the paired differences
+between rows, scripts/paired.py); METHODS.json is `aos_eval --list-methods --json`. Everything in the tables comes from
 those reports; the timings (a JSON list of [stage, seconds]) go in the last section only,
 so that two runs give the same file apart from that section. Written atomically.
 """
@@ -14,6 +15,7 @@ import argparse
 import os
 import tempfile
 
+import paired
 from results_io import fail, load_json
 
 # Which of our methods fills which row of the paper's tables; a row whose method is not
@@ -32,9 +34,10 @@ CATEGORIES = ["Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "St
 
 
 class Reports:
-    def __init__(self, folder, methods):
+    def __init__(self, folder, logs_folder, methods):
         self.methods = {m["name"]: m for m in methods}
         self.reports = {}
+        self.logs_folder, self.logs = logs_folder, {}
         for name in self.methods:
             path = os.path.join(folder, name + ".json")
             if os.path.exists(path):
@@ -62,6 +65,16 @@ class Reports:
 
     def cell(self, name, T, subset, field):
         return self.reports[name]["metrics"][str(T)][subset][field]
+
+    def difference(self, a, b, T):
+        """`a` minus `b` at R@T over the same episodes: '+x.xx [lo, hi]' and whether 0 is outside."""
+        logs = [self.episode_log(name) for name in (a, b)]
+        return paired.describe(*paired.difference(logs[0], logs[1], T, names=(a, b)))
+
+    def episode_log(self, name):
+        if name not in self.logs:
+            self.logs[name] = paired.load_episodes(os.path.join(self.logs_folder, name + ".jsonl"))
+        return self.logs[name]
 
 
 def fmt(v):
@@ -123,10 +136,8 @@ def budget_table(out, reports, paper, table, rows, ours_only=()):
     out.append("")
 
 
-def within(r, ref, T=30):
-    """True when r's R@T lies inside ref's 95 % interval and ref's inside r's."""
-    a, b = r["metrics"][str(T)]["all"], ref["metrics"][str(T)]["all"]
-    return b["R_ci"][0] <= a["R"] <= b["R_ci"][1] and a["R_ci"][0] <= b["R"] <= a["R_ci"][1]
+PAIRED = ("[a, b] after a difference is its 95 % interval, paired over the same episodes (a bootstrap over "
+          "episodes, scripts/paired.py): a difference is significant when its interval excludes 0.")
 
 
 def table2_note(out, reports):
@@ -136,16 +147,18 @@ def table2_note(out, reports):
               if name not in ("csasr", "nd", "bc", "oracle") and reports.get(name)]
     if not csasr or not rivals:
         return
-    parts = []
+    parts, level = [], []
     for name, row in rivals:
         gaps = []
         for T in (10, 30):
-            ours, theirs = reports.cell("csasr", T, "all", "R"), reports.cell(name, T, "all", "R")
-            lo, hi = csasr["metrics"][str(T)]["all"]["R_ci"]
-            where = "inside" if lo <= theirs <= hi else "outside"
-            gaps.append(f"{ours - theirs:+.2f} at R@{T} ({where} CSASR's interval)")
+            text, significant = reports.difference("csasr", name, T)
+            gaps.append(f"{text} at R@{T}")
+            if T == 30 and not significant:
+                level.append(row)
         parts.append(f"{row}: " + ", ".join(gaps))
-    text = "CSASR minus each competitor, same detector, stop and episodes: " + "; ".join(parts) + "."
+    text = (f"CSASR minus each competitor, same detector, stop and episodes. {PAIRED} " + "; ".join(parts) + ". ")
+    text += ("At R@30 CSASR is significantly ahead of or behind every competitor." if not level else
+             "At R@30 no significant difference from: " + ", ".join(level) + ".")
     missing = [row for name, row in TABLE2 if not reports.get(name)]
     if missing:
         text += " Not re-implemented yet: " + ", ".join(missing) + "."
@@ -158,17 +171,16 @@ def table3_note(out, reports):
     if not csasr or not rows:
         out.append("The sweep is not complete: the rows without a report above have no shipped model yet.\n")
         return
-    inside = [row for name, row in rows if within(reports.get(name), csasr)]
-    outside = [(row, reports.cell(name, 30, "all", "R")) for name, row in rows if not within(reports.get(name), csasr)]
+    diffs = [(row,) + reports.difference(name, "csasr", 30) for name, row in rows]
+    level = [f"{row} ({text})" for row, text, significant in diffs if not significant]
+    apart = [f"{row} ({text})" for row, text, significant in diffs if significant]
     c = csasr["metrics"]["30"]["all"]
-    text = (f"Against CSASR (lambda = 1e-3: R@30 {fmt_r(c)}), measured on this split with the same pretraining, "
-            f"budget and seed: ")
-    if inside:
-        text += ("inside each other's 95 % intervals at R@30, so lambda makes no measurable difference between them: "
-                 + ", ".join(f"{row} ({fmt(reports.cell(name, 30, 'all', 'R'))} %)" for name, row in rows
-                             if row in inside) + ". ")
-    if outside:
-        text += "Outside the interval: " + ", ".join(f"{row} ({fmt(v)} %)" for row, v in outside) + ". "
+    text = (f"Each row minus CSASR (lambda = 1e-3: R@30 {fmt_r(c)}) at R@30, measured on this split with the same "
+            f"pretraining, budget and seed. {PAIRED} ")
+    if level:
+        text += "No significant difference, so lambda makes no measurable difference between these: " + ", ".join(level) + ". "
+    if apart:
+        text += "Significant: " + ", ".join(apart) + ". "
     missing = [row for name, row in TABLE3 if not reports.get(name)]
     if missing:
         text += "Not measured (no shipped model): " + ", ".join(missing) + "."
@@ -188,8 +200,9 @@ def table4(out, reports, paper):
     nc, csasr, gt = reports.get("nc-csasr"), reports.get("csasr"), reports.get("gt-csasr")
     if nc and csasr:
         a, b = nc["metrics"]["30"]["all"], csasr["metrics"]["30"]["all"]
-        order = ("inside each other's intervals" if within(nc, csasr) else
-                 "above CSASR" if a["R"] > b["R"] else "below CSASR")
+        gap, significant = reports.difference("nc-csasr", "csasr", 30)
+        order = (f"the paired difference {gap}, " +
+                 ("significant" if significant else "not significant"))
         out.append(
             f"Where the ordering differs from the paper's: the paper's NC-CSASR (a Stop action learned by A2C "
             f"alone) fails almost always (R@30 7.27 % against CSASR's 65.65 %, stop error 46.41 %). Ours reaches "
@@ -255,6 +268,7 @@ def figures(out, figures_dir, results_dir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reports", required=True)
+    parser.add_argument("--episodes", required=True)
     parser.add_argument("--methods", required=True)
     parser.add_argument("--out", required=True)
     parser.add_argument("--paper", default=os.path.join(os.path.dirname(__file__), "..", "docs", "paper_tables.json"))
@@ -267,7 +281,7 @@ def main():
 
     methods = load_json(args.methods, "method list (aos_eval --list-methods --json)")
     paper = load_json(args.paper, "paper table file")
-    reports = Reports(args.reports, methods)
+    reports = Reports(args.reports, args.episodes, methods)
     out = ["# Results: the paper's tables on the AOS benchmark", ""]
     out.append(
         f"Generated by `{args.command}` at commit `{args.commit}`: the {reports.split} split, {reports.episodes} "

@@ -134,6 +134,13 @@ add_executable(detect_alloc_tests detect_alloc_test.cpp)
 target_link_libraries(detect_alloc_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
 gtest_discover_tests(detect_alloc_tests DISCOVERY_TIMEOUT 60)
 
+# The results scripts' own units (scripts/paired.py: the paired differences of docs/results.md).
+if(Python3_EXECUTABLE)
+  add_test(NAME Scripts.paired_differences
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_paired.py)
+  set_tests_properties(Scripts.paired_differences PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # The Python package's pytest suites (docs/python.md), one ctest entry per file.
 if(AOS_BUILD_PYTHON)
   foreach(suite test_env test_gym_contract test_iou_metrics test_vector_env)
