@@ -7,8 +7,8 @@
 
 DIR holds one `aos_eval --out` report per method, DIR/<method>.json, all of one split, and
 LOGS its episode log, LOGS/<method>.jsonl (`aos_eval --episodes`: the paired differences
-between rows, scripts/paired.py); METHODS.json is `aos_eval --list-methods --json`. Everything in the tables comes from
-those reports; the timings (a JSON list of [stage, seconds]) go in the last section only,
+between rows, scripts/paired.py); METHODS.json is `aos_eval --list-methods --json`.
+Everything in the tables comes from those reports and logs; the timings (a JSON list of [stage, seconds]) go in the last section only,
 so that two runs give the same file apart from that section. Written atomically.
 """
 import argparse
@@ -68,8 +68,7 @@ class Reports:
 
     def difference(self, a, b, T):
         """`a` minus `b` at R@T over the same episodes: '+x.xx [lo, hi]' and whether 0 is outside."""
-        logs = [self.episode_log(name) for name in (a, b)]
-        return paired.describe(*paired.difference(logs[0], logs[1], T, names=(a, b)))
+        return paired.describe(*paired.difference(self.episode_log(a), self.episode_log(b), T, names=(a, b)))
 
     def episode_log(self, name):
         if name not in self.logs:
