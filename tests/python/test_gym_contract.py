@@ -30,6 +30,7 @@ def snapshot(obs):
 
 def test_reset_without_arguments_draws_a_random_episode_from_the_train_rooms():
     env = small()
+    env.reset(seed=1)  # Gymnasium: later resets without a seed go on from this stream, so the draws are fixed
     rooms, targets = set(), set()
     for _ in range(40):
         obs, info = env.reset()
