@@ -42,6 +42,8 @@ class Reports:
             path = os.path.join(folder, name + ".json")
             if os.path.exists(path):
                 self.reports[name] = load_json(path, "aos_eval report")
+                if "diagnostic" in self.reports[name]:  # aos_eval --allow-detector-mismatch
+                    fail(f"{path}: a diagnostic run, not a result ({self.reports[name]['diagnostic']})")
         splits = {r["split"] for r in self.reports.values()}
         if len(splits) != 1:
             fail(f"{folder}: expected the reports of one split, found {sorted(splits) or 'none'}")

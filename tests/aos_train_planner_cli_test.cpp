@@ -231,6 +231,26 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
     EXPECT_NE(o.err.find(" hashes to "), std::string::npos) << o.err;
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
   }
+  // ...unless the mismatch is allowed: then the run is a diagnostic, and says so on its
+  // first lines and in its report.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + path("other_detector.json") + " --planner-model " + path("a.bin") +
+           " --allow-detector-mismatch --T 5 --out " + path("mismatch.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(o.out.find("\nDIAGNOSTIC, detector mismatch allowed: " + path("a.bin") + ": field 'detector_model_hash': "),
+            o.out.find('\n'))
+      << o.out;
+  const nlohmann::json mismatch = nlohmann::json::parse(slurp(dir / "mismatch.json"));
+  EXPECT_EQ(mismatch["diagnostic"].get<std::string>().rfind("detector mismatch allowed: " + path("a.bin"), 0), 0u)
+      << mismatch.dump();
+  EXPECT_NE(mismatch["diagnostic"].get<std::string>().find(" hashes to "), std::string::npos);
+  // A matching pair is no diagnostic, allowed or not.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + kDetector + " --planner-model " + path("a.bin") +
+           " --allow-detector-mismatch --T 5 --out " + path("match.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(o.out.find("DIAGNOSTIC"), std::string::npos) << o.out;
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir / "match.json")).contains("diagnostic"));
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop policy "
            "--detector-model " + kDetector + " --planner-model " + path("a.bin"));
   EXPECT_EQ(o.code, 2);

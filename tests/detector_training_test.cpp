@@ -1,13 +1,19 @@
 // Fitting the detector end to end on a tiny train set: the same bytes whatever the thread
 // count, a model that detects on the views it was fitted on, and config/input errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/episode_log.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
+#include "src/sim/agent.h"
 #include "train/detector_evaluation.h"
 #include "train/detector_training.h"
 
@@ -89,6 +95,158 @@ TEST(DetectorTraining, ControllerViewsAddControllerRowsOnly) {
   EXPECT_NE(config.canonical(), tiny_config().canonical());
 }
 
+// Hard negatives refit the classifier on more "other" rows, the most target-like of each
+// view's pool; the box heads (fitted on positives) stay the plain fit's to the bit.
+TEST(DetectorTraining, HardNegativesRefitTheClassifierOnly) {
+  const detect::DetectorModel plain = fit_detector(tiny_train(), tiny_config(), {});
+  DetectorFitConfig config = tiny_config();
+  config.labels.hard_negatives_per_view = 3;
+  config.labels.hard_negative_pool = 10;
+  std::vector<std::string> log;
+  DetectorFitOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  one.log = [&](const std::string& line) { log.push_back(line); };
+  const detect::DetectorModel hard = fit_detector(tiny_train(), config, one);
+  EXPECT_EQ(detect::detector_model_json(fit_detector(tiny_train(), config, two)), detect::detector_model_json(hard));
+  EXPECT_NE(hard.classifier.w1, plain.classifier.w1);
+  for (size_t c = 0; c < plain.box_heads.size(); ++c) EXPECT_EQ(hard.box_heads[c].weights, plain.box_heads[c].weights);
+  const auto meta_plain = nlohmann::json::parse(plain.metadata_json);
+  const auto meta_hard = nlohmann::json::parse(hard.metadata_json);
+  EXPECT_FALSE(meta_plain.contains("hard_negatives"));
+  const int added = meta_hard["hard_negatives"].get<int>();
+  const int views = 12 * (1 + 3 + 2 + 1 + 1);  // tiny_config's views of 12 samples
+  EXPECT_GT(added, views);  // most views have more than 8 + 3 "other" proposals
+  EXPECT_LE(added, 3 * views);
+  EXPECT_EQ(meta_hard["classifier_rows"].get<int>(), meta_plain["classifier_rows"].get<int>() + added);
+  EXPECT_EQ(meta_hard["class_counts"][6].get<int>(), meta_plain["class_counts"][6].get<int>() + added);
+  int refits = 0;
+  for (const std::string& line : log) refits += line.rfind("classifier with hard negatives", 0) == 0;
+  EXPECT_EQ(refits, 1);
+  EXPECT_NE(config.canonical().find("hard_negatives_per_view=3 hard_negative_pool=10"), std::string::npos);
+  EXPECT_EQ(tiny_config().canonical().find("hard_negatives"), std::string::npos);
+}
+
+// A scratch folder of this test process.
+std::filesystem::path scratch_dir() {
+  const auto dir = std::filesystem::temp_directory_path() / ("aos_detector_training_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// An episode log of `samples`, each searched by `actions` and then stopped.
+std::string search_log(const std::vector<benchmark::Sample>& samples, const std::vector<std::string>& actions) {
+  std::string lines;
+  for (const benchmark::Sample& s : samples) {
+    benchmark::EpisodeRecord r;
+    r.sample_id = s.id;
+    r.difficulty = s.difficulty;
+    r.target = std::string(sim::category_name(s.target));
+    for (size_t t = 0; t <= actions.size(); ++t) {
+      benchmark::StepRecord step;
+      step.t = static_cast<int>(t) + 1;
+      step.action = t < actions.size() ? actions[t] : "";
+      r.steps.push_back(step);
+    }
+    r.stop_step = static_cast<int>(actions.size()) + 1;
+    lines += benchmark::episode_json_line(r) + "\n";
+  }
+  return lines;
+}
+
+std::filesystem::path write_log(const std::string& name, const std::string& text) {
+  const auto path = scratch_dir() / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The config with a rollout log `name` (read from the scratch folder, as a relative path
+// from a config file there is).
+DetectorFitConfig rollout_config(const std::string& name, int views) {
+  const std::string yaml = "controller_views: {rollouts: " + name + ", rollout_views: " + std::to_string(views) + "}\n";
+  DetectorFitConfig c = parse_detector_fit_config(yaml, "det.yaml", scratch_dir());
+  const DetectorFitConfig tiny = tiny_config();
+  c.views = tiny.views, c.classifier = tiny.classifier, c.box_head = tiny.box_head, c.controller = tiny.controller;
+  return c;
+}
+
+// A planner's logged searches become controller views: replayed from each sample's start,
+// `rollout_views` of each, the classifier and box heads untouched.
+TEST(DetectorTraining, RolloutsReplayLoggedSearchesForTheController) {
+  const std::vector<std::string> walk = {"RotateLeft", "MoveAhead", "MoveAhead", "RotateRight", "LookDown", "MoveAhead"};
+  std::vector<benchmark::Sample> searched(tiny_train().begin(), tiny_train().begin() + 8);
+  write_log("searches.jsonl", search_log(searched, walk));
+  const DetectorFitConfig config = rollout_config("searches.jsonl", 4);
+  EXPECT_EQ(config.controller_views.rollouts, scratch_dir() / "searches.jsonl");
+  EXPECT_NE(config.canonical().find("rollouts=" + config.controller_views.rollouts_hash + " rollout_views=4"),
+            std::string::npos);
+  const detect::DetectorModel plain = fit_detector(tiny_train(), tiny_config(), {});
+  std::vector<std::string> log;
+  DetectorFitOptions options;
+  options.log = [&](const std::string& line) { log.push_back(line); };
+  const detect::DetectorModel more = fit_detector(tiny_train(), config, options);
+  EXPECT_EQ(more.classifier.w1, plain.classifier.w1);
+  for (size_t c = 0; c < plain.box_heads.size(); ++c) EXPECT_EQ(more.box_heads[c].weights, plain.box_heads[c].weights);
+  EXPECT_NE(more.controller.w1, plain.controller.w1);
+  const auto meta_plain = nlohmann::json::parse(plain.metadata_json);
+  const auto meta_more = nlohmann::json::parse(more.metadata_json);
+  EXPECT_EQ(meta_more["controller_rollout_episodes"].get<int>(), 8);
+  const int extra = meta_more["controller_rows"].get<int>() - meta_plain["controller_rows"].get<int>();
+  EXPECT_GT(extra, 8);       // 8 searches x 4 views, most with a detection
+  EXPECT_LE(extra, 8 * 4);
+  EXPECT_NE(std::find(log.begin(), log.end(), "rollouts: 8 searches of " + config.controller_views.rollouts.string()),
+            log.end());
+  // A different search is a different fit, with a different config hash.
+  write_log("other.jsonl", search_log(searched, {"MoveAhead", "MoveAhead", "MoveAhead"}));
+  const DetectorFitConfig other = rollout_config("other.jsonl", 4);
+  EXPECT_NE(other.controller_views.rollouts_hash, config.controller_views.rollouts_hash);
+  EXPECT_NE(detect::detector_model_json(fit_detector(tiny_train(), other, {})), detect::detector_model_json(more));
+}
+
+std::string rollout_error(const std::string& log_text) {
+  write_log("bad.jsonl", log_text);
+  try {
+    fit_detector(tiny_train(), rollout_config("bad.jsonl", 4), {});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DetectorTraining, RolloutErrorsNameTheLogAndTheSample) {
+  const std::string path = (scratch_dir() / "bad.jsonl").string();
+  const std::vector<benchmark::Sample> one = {tiny_train()[0]};
+  benchmark::Sample val = tiny_train()[0];
+  val.id = "val-00003";
+  EXPECT_EQ(rollout_error(search_log({val}, {"MoveAhead"})),
+            path + ": episode of sample 'val-00003': not a train sample (controller_views.rollouts replays searches "
+                   "of train rooms only)");
+  benchmark::Sample other_target = tiny_train()[0];
+  other_target.target = tiny_train()[0].target == sim::Category::kStatue ? sim::Category::kBox : sim::Category::kStatue;
+  EXPECT_EQ(rollout_error(search_log({other_target}, {"MoveAhead"})),
+            path + ": episode of sample '" + one[0].id + "': target " + std::string(sim::category_name(other_target.target)) +
+                ", but the sample's is " + std::string(sim::category_name(one[0].target)) + " (a log of another benchmark?)");
+  EXPECT_EQ(rollout_error(search_log({one[0], one[0]}, {"MoveAhead"})),
+            path + ": sample '" + one[0].id + "' has two episodes");
+  EXPECT_EQ(rollout_error(search_log(one, {"Jump"})), path + ": sample '" + one[0].id + "', step 1: unknown action 'Jump'");
+  benchmark::Sample unused = tiny_train()[0];
+  unused.id = "train-99999";
+  EXPECT_EQ(rollout_error(search_log({unused}, {"MoveAhead"})),
+            path + ": no episode of the fit's train samples (controller_views.rollouts)");
+  EXPECT_EQ(rollout_error("{\"sample_id\": 3}\n").rfind(path + ":1:", 0), 0u);
+  // The log is hashed when the config is read; a log changed since is refused.
+  write_log("changing.jsonl", search_log(one, {"MoveAhead"}));
+  const DetectorFitConfig config = rollout_config("changing.jsonl", 4);
+  write_log("changing.jsonl", search_log(one, {"MoveBack"}));
+  try {
+    fit_detector(tiny_train(), config, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (scratch_dir() / "changing.jsonl").string() + ": changed since the config was read (controller_views.rollouts)");
+  }
+}
+
 TEST(DetectorTraining, RefusesSamplesOutsideTheTrainSplit) {
   std::vector<benchmark::Sample> samples = {tiny_train()[0]};
   samples[0].split = "val";
@@ -129,6 +287,19 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
             "det.yaml: key 'controller_views.random_walk_max_steps': must be in 1..1000, got 0");
   EXPECT_EQ(config_error("controller_views: {random_frees: 3}\n"),
             "det.yaml: key 'controller_views.random_frees': unknown key");
+  EXPECT_EQ(config_error("controller_views: {rollout_views: 0}\n"),
+            "det.yaml: key 'controller_views.rollout_views': must be in 1..1000, got 0");
+  EXPECT_EQ(config_error("controller_views: {rollouts: ''}\n"),
+            "det.yaml: key 'controller_views.rollouts': an episode log's path, got ''");
+  EXPECT_EQ(config_error("controller_views: {rollouts: /no/such/log.jsonl}\n").rfind(
+                "det.yaml: key 'controller_views.rollouts': ", 0),
+            0u);
+  EXPECT_NE(config_error("controller_views: {rollouts: /no/such/log.jsonl}\n").find("/no/such/log.jsonl"),
+            std::string::npos);
+  EXPECT_EQ(config_error("labels: {hard_negatives_per_view: 9, hard_negative_pool: 8}\n"),
+            "det.yaml: key 'labels.hard_negatives_per_view': must be <= labels.hard_negative_pool (8), got 9");
+  EXPECT_EQ(config_error("labels: {hard_negative_pool: 0}\n"),
+            "det.yaml: key 'labels.hard_negative_pool': must be in 1..100000, got 0");
   EXPECT_EQ(config_error("proposals: {small_part_trim: 2}\n"),
             "det.yaml: key 'proposals.small_part_trim': expected a boolean");
   // The shipped config parses and equals the defaults but for the small-part segments (with

@@ -79,4 +79,12 @@ out=$(scripts/reproduce --resume --bin "$bin" 2>&1); code=$?
 [ $code = 2 ] && [ "$out" = "reproduce: --resume: applies with --train only" ] || fail "--resume: $code '$out'"
 out=$(scripts/reproduce --dry-run --bin "$bin" 2>&1); code=$?
 [ $code = 2 ] && [ "$out" = "reproduce: --dry-run: applies with --train only" ] || fail "--dry-run: $code '$out'"
+# A diagnostic run (aos_eval --allow-detector-mismatch) is never a table's row.
+cp -r "$work/b" "$work/d"
+python3 -c 'import json, sys; p = sys.argv[1]; r = json.load(open(p)); r["diagnostic"] = "detector mismatch allowed: x"; json.dump(r, open(p, "w"))' \
+  "$work/d/reports/csasr.json"
+scripts/reproduce --quick --bin "$bin" --benchmark "$work/benchmark" --work "$work/d" --threads 2 --keep-reports \
+  --results "$work/d/results.md" --figures "$work/d/figures" > /dev/null 2> "$work/d.err"; code=$?
+[ $code != 0 ] && grep -qF "$work/d/reports/csasr.json: a diagnostic run, not a result (detector mismatch allowed: x)" "$work/d.err" \
+  || { cat "$work/d.err"; fail "a diagnostic report made a table: $code"; }
 echo "reproduce --quick: same tables twice, the trainings of --train, bad options refused"

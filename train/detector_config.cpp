@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "src/benchmark/benchmark_config.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
 #include "train/config_reader.h"
@@ -21,10 +22,20 @@ std::string DetectorFitConfig::canonical() const {
   if (controller_views.any()) {  // written only when set, as the proposals' newer keys
     s << "controller_views random_walk=" << controller_views.random_walk
       << " random_walk_max_steps=" << controller_views.random_walk_max_steps
-      << " random_free=" << controller_views.random_free << "\n";
+      << " random_free=" << controller_views.random_free;
+    // The log's bytes, not its path, so that a moved log keeps the hash.
+    if (!controller_views.rollouts.empty()) {
+      s << " rollouts=" << controller_views.rollouts_hash << " rollout_views=" << controller_views.rollout_views;
+    }
+    s << "\n";
   }
   s << "labels min_purity=" << labels.min_purity << " min_coverage=" << labels.min_coverage
-    << " ignore_coverage=" << labels.ignore_coverage << " negatives_per_view=" << labels.negatives_per_view << "\n";
+    << " ignore_coverage=" << labels.ignore_coverage << " negatives_per_view=" << labels.negatives_per_view;
+  if (labels.hard_negatives_per_view > 0) {  // written only when set
+    s << " hard_negatives_per_view=" << labels.hard_negatives_per_view
+      << " hard_negative_pool=" << labels.hard_negative_pool;
+  }
+  s << "\n";
   const detect::ProposalOptions& p = proposals;
   s << "proposals " << p.floor_height_m << " " << p.ceiling_height_m << " " << p.plane_tolerance_m << " "
     << p.plane_tolerance_per_m << " " << p.gap_m << " " << p.gap_per_m << " " << p.touch_m << " " << p.touch_per_m << " "
@@ -44,7 +55,8 @@ std::string DetectorFitConfig::canonical() const {
   return s.str();
 }
 
-DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source) {
+DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source,
+                                            const std::filesystem::path& base_dir) {
   const YAML::Node root = ConfigReader::parse(text, source);
   DetectorFitConfig c;
   const ConfigReader r(source);
@@ -71,13 +83,28 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
       {"controller_views", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"random_walk", positive_int(c.controller_views.random_walk, 0, 1000)},
                       {"random_walk_max_steps", positive_int(c.controller_views.random_walk_max_steps, 1, 1000)},
-                      {"random_free", positive_int(c.controller_views.random_free, 0, 1000)}});
+                      {"random_free", positive_int(c.controller_views.random_free, 0, 1000)},
+                      {"rollouts", [&](const YAML::Node& v, const std::string& kk) {
+                         const std::filesystem::path given = r.get<std::string>(v, kk);
+                         if (given.empty()) r.fail(kk, "an episode log's path, got ''");
+                         c.controller_views.rollouts = given.is_absolute() ? given : base_dir / given;
+                         std::string bytes;
+                         try {
+                           bytes = read_text_file(c.controller_views.rollouts);
+                         } catch (const std::exception& e) {
+                           r.fail(kk, e.what());
+                         }
+                         c.controller_views.rollouts_hash = benchmark::hash_hex(bytes);
+                       }},
+                      {"rollout_views", positive_int(c.controller_views.rollout_views, 1, 1000)}});
        }},
       {"labels", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"min_purity", real(c.labels.min_purity, 0.0, 1.0)},
                       {"min_coverage", real(c.labels.min_coverage, 0.0, 1.0)},
                       {"ignore_coverage", real(c.labels.ignore_coverage, 0.0, 1.0)},
-                      {"negatives_per_view", positive_int(c.labels.negatives_per_view, 0, 10000)}});
+                      {"negatives_per_view", positive_int(c.labels.negatives_per_view, 0, 10000)},
+                      {"hard_negatives_per_view", positive_int(c.labels.hard_negatives_per_view, 0, 10000)},
+                      {"hard_negative_pool", positive_int(c.labels.hard_negative_pool, 1, 100000)}});
        }},
       {"proposals", [&](const YAML::Node& n, const std::string& k) {
          detect::ProposalOptions& p = c.proposals;
@@ -117,6 +144,11 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
                       {"seed", [&](const YAML::Node& v, const std::string& kk) { c.controller.seed = r.get<std::uint64_t>(v, kk); }}});
        }},
   });
+  if (c.labels.hard_negatives_per_view > c.labels.hard_negative_pool) {
+    r.fail("labels.hard_negatives_per_view", "must be <= labels.hard_negative_pool (" +
+                                                 std::to_string(c.labels.hard_negative_pool) + "), got " +
+                                                 std::to_string(c.labels.hard_negatives_per_view));
+  }
   if (c.labels.ignore_coverage > c.labels.min_coverage) {
     r.fail("labels.ignore_coverage", "must be <= labels.min_coverage");
   }
@@ -124,7 +156,7 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
 }
 
 DetectorFitConfig load_detector_fit_config(const std::filesystem::path& path) {
-  return parse_detector_fit_config(read_text_file(path), path.string());
+  return parse_detector_fit_config(read_text_file(path), path.string(), path.parent_path());
 }
 
 }  // namespace aos::train

@@ -29,7 +29,15 @@ struct ControllerViewConfig {
   int random_walk = 0;             ///< Walks from the start, 1..random_walk_max_steps random actions.
   int random_walk_max_steps = 30;
   int random_free = 0;             ///< Uniform free poses, as ViewConfig::random_free.
-  bool any() const { return random_walk > 0 || random_free > 0; }
+  /// A planner's searches of the train samples: an episode log (aos_eval --split train
+  /// --episodes; docs/formats.md). Each episode's actions are replayed from its sample's
+  /// start (the simulator is deterministic) and `rollout_views` of its steps, evenly
+  /// spread with the last (the stop) included, become views. Empty: none. A relative path
+  /// is read from the config file's folder.
+  std::filesystem::path rollouts;
+  int rollout_views = 8;
+  std::string rollouts_hash;  ///< FNV-1a 64 of the log's bytes (set on loading; in canonical()).
+  bool any() const { return random_walk > 0 || random_free > 0 || !rollouts.empty(); }
 };
 
 struct LabelConfig {
@@ -38,6 +46,13 @@ struct LabelConfig {
                               ///< both met -> the instance's class; purity met but coverage
   double ignore_coverage = 0.3;  ///< in [ignore_coverage, min_coverage) -> left out.
   int negatives_per_view = 8;    ///< "other" proposals kept per view (seeded choice).
+  /// Hard negatives, off at 0: after a first classifier fit, the `hard_negatives_per_view`
+  /// "other" proposals of each view that it takes most for a target class (of a seeded
+  /// pool of `hard_negative_pool` beyond the random ones) are added and the classifier is
+  /// fitted again. The box heads do not use negatives; the controller sees the new one's
+  /// detections.
+  int hard_negatives_per_view = 0;
+  int hard_negative_pool = 48;
 };
 
 struct DetectorFitConfig {
@@ -58,6 +73,9 @@ struct DetectorFitConfig {
 
 /// @throws InputError "PATH: key 'a.b': problem".
 DetectorFitConfig load_detector_fit_config(const std::filesystem::path& path);
-DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source);
+/// `base_dir`: where a relative controller_views.rollouts is read from (load_...: the
+/// config file's folder).
+DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::string& source,
+                                            const std::filesystem::path& base_dir = ".");
 
 }  // namespace aos::train

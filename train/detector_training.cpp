@@ -6,15 +6,18 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "geometry/box_iou.h"
 #include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/episode_log.h"
 #include "src/common/byte_buffer.h"
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/common/text_file.h"
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
@@ -93,6 +96,27 @@ std::vector<sim::AgentPose> controller_views(const benchmark::Sample& s, int ind
   return poses;
 }
 
+// The poses of a planner's search, step by step: the start, then each logged action
+// replayed (a refused move leaves the pose, as in the simulator).
+std::vector<sim::AgentPose> replayed_poses(const benchmark::Sample& s, const std::vector<sim::Action>& actions,
+                                           const geometry::FreeSpace& free_space) {
+  std::vector<sim::AgentPose> poses = {s.start};
+  for (const sim::Action a : actions) poses.push_back(sim::apply_action(poses.back(), a, free_space).pose);
+  return poses;
+}
+
+// `count` of a search's poses, evenly spread, the last (where it stopped) included.
+void add_rollout_views(const std::vector<sim::AgentPose>& search, int count, std::vector<sim::AgentPose>& poses) {
+  const size_t n = search.size();
+  if (n <= static_cast<size_t>(count)) {
+    poses.insert(poses.end(), search.begin(), search.end());
+    return;
+  }
+  for (int k = 0; k < count; ++k) {
+    poses.push_back(search[static_cast<size_t>(std::llround((k + 1.0) / count * (n - 1)))]);
+  }
+}
+
 // A train sample's scene and views, and the generator that drew them: stage 1 goes on
 // drawing from it, stage 4 renders the same views again.
 struct SampleViews {
@@ -163,6 +187,10 @@ struct SampleData {
   std::vector<int> labels;
   std::vector<BoxSample> boxes;
   int views = 0;
+  /// LabelConfig::hard_negative_pool: "other" proposals beyond the random ones, and the
+  /// view (0-based) of each, for the hard-negative round.
+  std::vector<detect::RegionFeatures> pool;
+  std::vector<int> pool_view;
 };
 
 SampleData collect_proposals(const benchmark::Sample& s, int index, const DetectorFitConfig& config, sim::Env& env,
@@ -171,6 +199,9 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
   SampleViews views = sample_views(s, index, config, env);
   const auto& scene = views.scene;
   Random& rng = views.rng;  // goes on to choose the negatives
+  // The pool of candidate hard negatives, from a generator of its own so that the random
+  // negatives are those of a fit without them.
+  Random pool_rng(mix_seed(mix_seed(config.seed, 0x4A4D), static_cast<std::uint64_t>(index)));
   std::vector<int> pixels;
   std::vector<Eigen::Vector3f> points;
   for (const sim::AgentPose& pose : views.poses) {
@@ -204,13 +235,62 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
       out.features.push_back(detect::region_features(gen.proposals()[k].stats, gen.points().camera_W, o.width, o.height));
       out.labels.push_back(kOtherClass);
     }
+    if (config.labels.hard_negatives_per_view > 0) {
+      const int rest = static_cast<int>(negatives.size()) - keep;
+      const int pooled = std::min(config.labels.hard_negative_pool, rest);
+      for (int q = 0; q < pooled; ++q) {
+        const int j = keep + q + pool_rng.index(rest - q);
+        std::swap(negatives[keep + q], negatives[j]);
+        const int k = negatives[keep + q];
+        out.pool.push_back(detect::region_features(gen.proposals()[k].stats, gen.points().camera_W, o.width, o.height));
+        out.pool_view.push_back(out.views - 1);
+      }
+    }
   }
   return out;
 }
 
+// The hard-negative round: each view's `per_view` pooled "other" proposals with the
+// largest probability of a target class under `classifier` (features standardised as
+// the model's), appended to X and labels. Returns how many were added.
+size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::DetectorModel& model, int per_view,
+                          Eigen::MatrixXd& X, std::vector<int>& labels) {
+  std::vector<Eigen::VectorXf> chosen;
+  Eigen::VectorXf x(kRegionFeatureCount), y(kClassCount), h;
+  std::vector<std::pair<float, size_t>> scored;
+  for (const SampleData& d : data) {
+    for (size_t begin = 0; begin < d.pool.size();) {
+      size_t end = begin;
+      while (end < d.pool.size() && d.pool_view[end] == d.pool_view[begin]) ++end;
+      scored.clear();
+      for (size_t i = begin; i < end; ++i) {
+        for (int f = 0; f < kRegionFeatureCount; ++f) x(f) = (d.pool[i][f] - model.feature_mean(f)) / model.feature_scale(f);
+        model.classifier.forward(x, y, h);
+        const Eigen::VectorXf p = (y.array() - y.maxCoeff()).exp();
+        scored.push_back({1.0f - p(kOtherClass) / p.sum(), i});
+      }
+      // Most target-like first; ties by pool order, so the choice is deterministic.
+      std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+      });
+      for (size_t q = 0; q < std::min<size_t>(per_view, scored.size()); ++q) {
+        Eigen::VectorXf f(kRegionFeatureCount);
+        for (int c = 0; c < kRegionFeatureCount; ++c) f(c) = (d.pool[scored[q].second][c] - model.feature_mean(c)) / model.feature_scale(c);
+        chosen.push_back(f);
+      }
+      begin = end;
+    }
+  }
+  const Eigen::Index old_rows = X.rows();
+  X.conservativeResize(old_rows + static_cast<Eigen::Index>(chosen.size()), Eigen::NoChange);
+  for (size_t i = 0; i < chosen.size(); ++i) X.row(old_rows + static_cast<Eigen::Index>(i)) = chosen[i].cast<double>().transpose();
+  labels.insert(labels.end(), chosen.size(), kOtherClass);
+  return chosen.size();
+}
+
 std::string sample_data_bytes(const SampleData& d) {
   ByteWriter w;
-  w.put_vector(d.features), w.put_vector(d.labels), w.put(d.views);
+  w.put_vector(d.features), w.put_vector(d.labels), w.put(d.views), w.put_vector(d.pool), w.put_vector(d.pool_view);
   w.put<std::uint64_t>(d.boxes.size());
   for (const BoxSample& b : d.boxes) w.put(b.cls), w.put_plain(b.frame), w.put_plain(b.inputs), w.put_plain(b.truth);
   return w.take();
@@ -220,6 +300,7 @@ SampleData sample_data_from_bytes(const std::string& bytes) {
   ByteReader r(bytes);
   SampleData d;
   d.features = r.get_vector<detect::RegionFeatures>(), d.labels = r.get_vector<int>(), d.views = r.get<int>();
+  d.pool = r.get_vector<detect::RegionFeatures>(), d.pool_view = r.get_vector<int>();
   d.boxes.resize(r.get<std::uint64_t>());
   for (BoxSample& b : d.boxes) b.cls = r.get<int>(), r.get_plain(b.frame), r.get_plain(b.inputs), r.get_plain(b.truth);
   return d;
@@ -260,17 +341,20 @@ struct ControllerSample {
   bool extra = false;  ///< From the controller's own views (ControllerViewConfig).
 };
 
+// `rollout`: the logged actions of a planner's search of this sample (empty: none).
 std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int index, const DetectorFitConfig& config,
-                                                 sim::Env& env, detect::ObjectDetector& detector) {
+                                                 const std::vector<sim::Action>* rollout, sim::Env& env,
+                                                 detect::ObjectDetector& detector) {
   std::vector<ControllerSample> out;
   SampleViews views = sample_views(s, index, config, env);  // the same views as stage 1...
   const auto& scene = views.scene;
   const geometry::OrientedBox truth = scene->object(scene->target_instance).box;
   const size_t own = views.poses.size();
   if (config.controller_views.any()) {  // ...and the controller's own (env holds the scene)
-    const std::vector<sim::AgentPose> extra =
-        controller_views(s, index, *scene, sim::EnvGroundTruth::free_space(env), config);
+    const geometry::FreeSpace& free_space = sim::EnvGroundTruth::free_space(env);
+    const std::vector<sim::AgentPose> extra = controller_views(s, index, *scene, free_space, config);
     views.poses.insert(views.poses.end(), extra.begin(), extra.end());
+    if (rollout) add_rollout_views(replayed_poses(s, *rollout, free_space), config.controller_views.rollout_views, views.poses);
   }
   for (size_t k = 0; k < views.poses.size(); ++k) {
     const sim::Observation o = env.reset(scene, views.poses[k]);
@@ -278,6 +362,50 @@ std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int
     if (!d) continue;
     out.push_back({d->controller_inputs, geometry::box_iou_exact(d->box, truth).iou, k >= own});
   }
+  return out;
+}
+
+// The logged searches of controller_views.rollouts, by train sample (null: not searched).
+// Every episode must be of a train sample (the rollouts replay on train rooms only), of
+// one of `train`'s, with its target, and its actions must be action names.
+std::vector<std::optional<std::vector<sim::Action>>> read_rollouts(const ControllerViewConfig& config,
+                                                                   const std::vector<benchmark::Sample>& train,
+                                                                   int* episodes_used) {
+  std::vector<std::optional<std::vector<sim::Action>>> out(train.size());
+  *episodes_used = 0;
+  if (config.rollouts.empty()) return out;
+  const std::string source = config.rollouts.string();
+  const std::string bytes = read_text_file(config.rollouts);
+  if (benchmark::hash_hex(bytes) != config.rollouts_hash) {
+    throw InputError(source + ": changed since the config was read (controller_views.rollouts)");
+  }
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < train.size(); ++i) index[train[i].id] = i;
+  for (const benchmark::EpisodeRecord& r : benchmark::parse_episode_log(bytes, source)) {
+    if (r.sample_id.rfind("train-", 0) != 0) {
+      throw InputError(source + ": episode of sample '" + r.sample_id +
+                       "': not a train sample (controller_views.rollouts replays searches of train rooms only)");
+    }
+    const auto it = index.find(r.sample_id);
+    if (it == index.end()) continue;  // a sample this fit does not use (--samples)
+    const benchmark::Sample& s = train[it->second];
+    if (!r.target.empty() && r.target != sim::category_name(s.target)) {
+      throw InputError(source + ": episode of sample '" + r.sample_id + "': target " + r.target + ", but the sample's is " +
+                       std::string(sim::category_name(s.target)) + " (a log of another benchmark?)");
+    }
+    if (out[it->second]) throw InputError(source + ": sample '" + r.sample_id + "' has two episodes");
+    std::vector<sim::Action> actions;
+    for (const benchmark::StepRecord& step : r.steps) {
+      if (step.action.empty()) break;  // the last step (stop or budget)
+      const auto a = sim::action_from_name(step.action);
+      if (!a) throw InputError(source + ": sample '" + r.sample_id + "', step " + std::to_string(step.t) +
+                               ": unknown action '" + step.action + "'");
+      actions.push_back(*a);
+    }
+    out[it->second] = std::move(actions);
+    ++*episodes_used;
+  }
+  if (*episodes_used == 0) throw InputError(source + ": no episode of the fit's train samples (controller_views.rollouts)");
   return out;
 }
 
@@ -332,6 +460,10 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   };
   const int n = static_cast<int>(train.size());
   const int threads = std::max(1, options.threads);
+  // Read first, so that a bad log fails before the renders.
+  int rollout_episodes = 0;
+  const auto rollouts = read_rollouts(config.controller_views, train, &rollout_episodes);
+  if (rollout_episodes > 0) log("rollouts: " + std::to_string(rollout_episodes) + " searches of " + config.controller_views.rollouts.string());
 
   // Stage 1: proposals and labels.
   std::vector<SampleData> data;
@@ -381,13 +513,12 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   }
 
   // Stage 2: the classifier, every class with the same total weight.
-  Eigen::VectorXd weights(rows);
-  for (size_t i = 0; i < rows; ++i) weights(static_cast<Eigen::Index>(i)) = static_cast<double>(rows) / (kClassCount * class_counts[labels[i]]);
-  const solvers::FitSummary cls_summary =
-      solvers::fit_softmax_mlp(X, labels, weights, kClassCount, config.classifier, &model.classifier);
-  log(summary_line("classifier (softmax cross-entropy, L-BFGS)", cls_summary));
-  if (!cls_summary.usable) throw std::runtime_error("classifier fit failed: " + cls_summary.message);
-  {
+  auto fit_classifier = [&](const std::string& what) {
+    Eigen::VectorXd weights(rows);
+    for (size_t i = 0; i < rows; ++i) weights(static_cast<Eigen::Index>(i)) = static_cast<double>(rows) / (kClassCount * class_counts[labels[i]]);
+    const solvers::FitSummary summary = solvers::fit_softmax_mlp(X, labels, weights, kClassCount, config.classifier, &model.classifier);
+    log(summary_line(what, summary));
+    if (!summary.usable) throw std::runtime_error("classifier fit failed: " + summary.message);
     // Training accuracy (balanced).
     std::array<int, kClassCount> right{};
     Eigen::VectorXf x(kRegionFeatureCount), y(kClassCount), h;
@@ -403,6 +534,16 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     char buf[96];
     std::snprintf(buf, sizeof buf, "classifier balanced train accuracy %.3f", bal);
     log(buf);
+    return summary;
+  };
+  solvers::FitSummary cls_summary = fit_classifier("classifier (softmax cross-entropy, L-BFGS)");
+  size_t hard_negatives = 0;
+  if (config.labels.hard_negatives_per_view > 0) {
+    hard_negatives = add_hard_negatives(data, model, config.labels.hard_negatives_per_view, X, labels);
+    rows = labels.size();
+    class_counts[kOtherClass] += static_cast<int>(hard_negatives);
+    log("hard negatives " + std::to_string(hard_negatives) + " (the pooled \"other\" proposals most taken for a target)");
+    cls_summary = fit_classifier("classifier with hard negatives (softmax cross-entropy, L-BFGS)");
   }
 
   // Stage 3: the box heads.
@@ -448,7 +589,11 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     std::vector<detect::ObjectDetector> detectors(threads, detect::ObjectDetector(shared));
     using Detections = std::vector<ControllerSample>;
     detections = collect_shared<Detections>(
-        n, threads, [&](int i, int w) { return collect_detections(train[i], i, config, envs[w], detectors[w]); },
+        n, threads,
+        [&](int i, int w) {
+          const auto& rollout = rollouts[static_cast<size_t>(i)];
+          return collect_detections(train[i], i, config, rollout ? &*rollout : nullptr, envs[w], detectors[w]);
+        },
         [](const Detections& d) {
           ByteWriter w;
           w.put<std::uint64_t>(d.size());
@@ -513,10 +658,12 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   meta["train_samples"] = n;
   meta["train_views"] = views;
   meta["classifier_rows"] = rows;
+  if (hard_negatives > 0) meta["hard_negatives"] = hard_negatives;  // absent before the key
   meta["class_counts"] = class_counts;
   meta["box_samples"] = boxes;
   meta["controller_rows"] = m;
   meta["controller_positives"] = positives;
+  if (rollout_episodes > 0) meta["controller_rollout_episodes"] = rollout_episodes;  // absent before the key
   meta["classifier_fit"] = summary_json(cls_summary);
   meta["box_head_fits"] = box_json;
   meta["controller_fit"] = summary_json(ctl_summary);

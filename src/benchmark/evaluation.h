@@ -42,6 +42,9 @@ struct EvaluationOptions {
   double planner_temperature = 1.0;        ///< sample: softmax(logits / temperature)
   int threads = 2;
   std::vector<ModelFileRecord> model_files;  ///< Recorded in the report ("models").
+  /// Non-empty: why this run is a diagnostic and not a result (a planner evaluated on a
+  /// detector it was not trained with). Recorded in the report as "diagnostic".
+  std::string diagnostic;
   /// Makes the learned detector and controller (set by the tool for "learned": this
   /// library does not know how they are built). Called once per worker thread.
   std::function<AgentParts()> make_learned;
@@ -67,7 +70,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
 
 /// The JSON report (docs/formats.md, "Evaluation report"): {["method"], "split", "policy",
 /// "detector", "stop", "stop_threshold", ["planner_actions", "planner_temperature"],
-/// "oracle_diagnostic", "episodes", "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|
+/// "oracle_diagnostic", ["diagnostic"], "episodes", "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|
 /// <category>: {"R", "MIoU", "MEL", "SPL", "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci",
 /// "SPL_ci", "stop_error_rate_ci", "episodes"}}}, ["models": {role: {"path", "hash"}}]}; R,
 /// MIoU, SPL and the stop error rate in percent; a category ("Box", ...) only when it has

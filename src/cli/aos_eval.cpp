@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
       models_dir = "models", figures_dir;
   int figure_count = 6;
-  bool by_category = false, list_methods = false, list_json = false;
+  bool by_category = false, list_methods = false, list_json = false, allow_detector_mismatch = false;
   aos::plan::AgentFiles files;
   std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
   aos::benchmark::EvaluationOptions options;
@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"sample", "greedy"}));
   app.add_option("--planner-temperature", options.planner_temperature,
                  "--planner-actions sample: draw from softmax(logits / this) (default 1, the policy itself)");
+  app.add_flag("--allow-detector-mismatch", allow_detector_mismatch,
+               "Run a planner on a detector file it was not trained with (a diagnostic: the report says so)");
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
   app.add_flag("--by-category", by_category, "Table rows per target category too (the JSON report always has them)");
   app.add_option("--out", report, "Write the JSON report here");
@@ -180,6 +182,7 @@ int main(int argc, char** argv) {
       files.detector_model = detector_model;
       files.planner_model = planner_model;
     }
+    files.allow_detector_mismatch = allow_detector_mismatch;
     aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
     aos::plan::attach_learned_agent(files, &options);
@@ -214,10 +217,11 @@ int main(int argc, char** argv) {
                             aos::benchmark::is_oracle_diagnostic(options.policy);
     const std::string method_text = options.method.empty() ? "" : "method " + options.method + ": ";
     const std::string ranks_text = aos::dist::ranks() == 1 ? "" : " on " + std::to_string(aos::dist::ranks()) + " ranks";
-    std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s%s\n\n%s", method_text.c_str(),
+    const std::string mismatch_text = options.diagnostic.empty() ? "" : "DIAGNOSTIC, " + options.diagnostic + "\n";
+    std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s%s\n%s\n%s", method_text.c_str(),
                 split.c_str(), options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
                 diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
-                records.size(), seconds, ranks_text.c_str(),
+                records.size(), seconds, ranks_text.c_str(), mismatch_text.c_str(),
                 aos::benchmark::metrics_table(records, budgets, by_category).c_str());
     if (!report.empty()) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));

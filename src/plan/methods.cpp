@@ -184,11 +184,15 @@ namespace {
 
 // A learned model is only valid with the detector whose file it recorded: one line naming
 // both files and why (exit 2 in the tools).
+// A mismatch is an error, or with files.allow_detector_mismatch the run's diagnostic note.
 void check_detector_hash(const std::string& model_path, const std::string& recorded, const std::string& detector_path,
-                         const std::string& detector_hash, const std::string& why) {
+                         const std::string& detector_hash, const std::string& why, const AgentFiles& files,
+                         benchmark::EvaluationOptions* options) {
   if (recorded == detector_hash) return;
-  throw InputError(model_path + ": field 'detector_model_hash': " + recorded + ", but " + detector_path + " hashes to " +
-                   detector_hash + " (" + why + ")");
+  const std::string problem = model_path + ": field 'detector_model_hash': " + recorded + ", but " + detector_path +
+                              " hashes to " + detector_hash;
+  if (!files.allow_detector_mismatch) throw InputError(problem + " (" + why + ")");
+  options->diagnostic = "detector mismatch allowed: " + problem;
 }
 
 // A policy that reads the learned detector's frame analysis: alone (--detector gt) it has a
@@ -234,7 +238,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   if (dnn_rl) {
     auto scorer = std::make_shared<const NbvModel>(load_nbv_model(files.planner_model));
     check_detector_hash(path, scorer->detector_model_hash, detector_path, detector_hash,
-                        "its labels came from the detector it names");
+                        "its labels came from the detector it names", files, options);
     options->model_files.push_back({"dnn-rl", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
         model,
@@ -245,7 +249,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   if (dqn) {
     auto q = std::make_shared<const DqnModel>(load_dqn_model(files.planner_model));
     check_detector_hash(path, q->detector_model_hash, detector_path, detector_hash,
-                        "its features came from the detector it names");
+                        "its features came from the detector it names", files, options);
     options->model_files.push_back({"dqn", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
         model, [q](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DqnPolicy>(q, std::move(d)); },
@@ -255,7 +259,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   if (cmp) {
     auto m = std::make_shared<const CmpModel>(load_cmp_model(files.planner_model));
     check_detector_hash(path, m->detector_model_hash, detector_path, detector_hash,
-                        "its maps hold the reports of the detector it names");
+                        "its maps hold the reports of the detector it names", files, options);
     options->model_files.push_back({"cmp", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
         model, [m](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d)); },
@@ -267,7 +271,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   const std::string& planner_path = path;
   auto planner = std::make_shared<const PlannerModel>(load_planner_model(files.planner_model));
   check_detector_hash(planner_path, planner->detector_model_hash, detector_path, detector_hash,
-                      "the planner's features come from the detector it was trained with");
+                      "the planner's features come from the detector it was trained with", files, options);
   if (options->stop == "policy" && !planner->stop_action) {
     throw InputError("--stop policy: " + planner_path + " has no stop action (trained with stop_action: false)");
   }

@@ -47,6 +47,11 @@ std::string method_listing_json(const std::filesystem::path& models_dir);
 struct AgentFiles {
   std::filesystem::path detector_model = "models/detector.json";
   std::filesystem::path planner_model = "models/planner.bin";
+  /// A planner whose recorded detector hash differs from the detector file's is an error,
+  /// unless this is set (aos_eval --allow-detector-mismatch): then the run goes on and its
+  /// report is marked a diagnostic ("diagnostic" names both hashes). For measuring a
+  /// refitted detector or controller under an existing planner before retraining it.
+  bool allow_detector_mismatch = false;
 };
 
 /// The files of `method` under `models_dir` (detector.json and the method's planner).
@@ -59,7 +64,7 @@ void apply_method(const Method& method, benchmark::EvaluationOptions* options);
 /// make_learned (and the learned planner, sharing the detector's frame analysis) and the
 /// options' model records. Nothing is loaded for a run without learned parts.
 /// @throws InputError "PATH: problem" for a missing or bad model, a planner trained with
-/// another detector file, or `--stop policy` with a planner that has no stop action.
+/// another detector file (unless files.allow_detector_mismatch), or `--stop policy` with a planner that has no stop action.
 void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions* options);
 
 }  // namespace aos::plan
