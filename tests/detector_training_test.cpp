@@ -318,6 +318,19 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   expected.controller_views = {8, 30, 8};
   EXPECT_EQ(shipped.canonical(), expected.canonical());
   EXPECT_EQ(benchmark::hash_hex(shipped.canonical()), "ec6222232d46b249");
+  // The next config: the shipped one with hard negatives and the logged searches, read
+  // from the config's folder; its hash holds the log's bytes (models/searches/README.md).
+  const DetectorFitConfig next = load_detector_fit_config(AOS_SOURCE_DIR "/configs/detector_next.yaml");
+  EXPECT_EQ(next.controller_views.rollouts,
+            std::filesystem::path(AOS_SOURCE_DIR "/configs") / "../models/searches/csasr_train.jsonl");
+  EXPECT_EQ(next.controller_views.rollouts_hash, "d53c684b5d813130");
+  expected.labels.hard_negatives_per_view = 8;
+  expected.labels.hard_negative_pool = 48;
+  expected.controller_views.rollouts = next.controller_views.rollouts;
+  expected.controller_views.rollouts_hash = "d53c684b5d813130";
+  expected.controller_views.rollout_views = 8;
+  EXPECT_EQ(next.canonical(), expected.canonical());
+  EXPECT_EQ(benchmark::hash_hex(next.canonical()), "811cb0d035fcf515");
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+# The next learned detector and stop controller (docs/detector.md, "The wrong stops"):
+# configs/detector.yaml plus hard negatives for the classifier and the shipped planner's
+# searches of the train split as controller views. Every key maps onto DetectorFitConfig
+# (train/detector_config.h); unknown keys are an error.
+format_version: 1
+seed: 20211020
+
+# Views rendered per train sample (rooms 1-20 only).
+views:
+  start: true
+  oracle_path: 4        # spread along the oracle's path, the final pose included
+  viewpoint: 3          # the oracle's final pose after 1-2 random actions
+  random_walk: 2        # after random_walk_steps random actions from the start
+  random_walk_steps: 8
+  random_free: 2        # uniform free poses, any yaw, horizon 0/30/60
+
+# Extra views for the stop controller only: the planner walks mostly where the target is
+# out of sight, where the detector's best proposal is a wrong object.
+controller_views:
+  random_walk: 8             # from the start, 1-30 random actions
+  random_walk_max_steps: 30
+  random_free: 8
+  # The shipped CSASR's searches of the train split (models/searches/README.md), 8 views
+  # each, the stop included. Read from this file's folder.
+  rollouts: ../models/searches/csasr_train.jsonl
+  rollout_views: 8
+
+# Proposal labels from the instance image.
+labels:
+  min_purity: 0.7
+  min_coverage: 0.6
+  ignore_coverage: 0.3
+  negatives_per_view: 8
+  hard_negatives_per_view: 8   # then the classifier again, with each view's 8 most target-like
+  hard_negative_pool: 48       # of 48 more "other" proposals
+
+# Segmentation and grouping (src/detect/proposals.h).
+proposals:
+  floor_height_m: 0.004
+  ceiling_height_m: 2.3
+  plane_tolerance_m: 0.001
+  plane_tolerance_per_m: 0.0005
+  gap_m: 0.03
+  gap_per_m: 0.02
+  touch_m: 0.04
+  touch_per_m: 0.03
+  max_region_height_m: 1.7
+  max_region_extent_m: 2.0
+  min_segment_pixels: 4
+  min_proposal_pixels: 12
+  max_proposals: 600
+  small_part_interior_pixels: 4   # small objects seen from afar become segments of their own
+  small_part_trim: true           # ... without the thin strips (a shelf's front edge) they reach
+  sharp_crease_deg: 45            # creases sharper than this join only where convex by a margin
+
+# Softmax cross-entropy, class-balanced, L-BFGS (Ceres GradientProblemSolver).
+classifier: {hidden: 64, l2: 1.0e-4, max_iterations: 300, seed: 1}
+# Smooth-L1 (Ceres HuberLoss, delta 1 = 10 cm / 0.1 log / 0.1 rad), Levenberg-Marquardt.
+box_head: {delta: 1.0, l2: 1.0e-3, max_iterations: 50}
+# Two fully connected layers, smooth-L1 on the IoU, positives/negatives balanced.
+controller: {hidden: 32, l2: 1.0e-4, delta: 1.0, max_iterations: 300, seed: 2}
+
+# Smallest p(target) reported as a detection.
+presence_threshold: 0.05
