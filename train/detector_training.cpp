@@ -251,12 +251,17 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
 }
 
 // The hard-negative round: each view's `per_view` pooled "other" proposals with the
-// largest probability of a target class under `classifier` (features standardised as
-// the model's), appended to X and labels. Returns how many were added.
+// largest probability of a target class under the model's classifier, standardised as the
+// model's features and appended to X and labels. Returns how many were added.
 size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::DetectorModel& model, int per_view,
                           Eigen::MatrixXd& X, std::vector<int>& labels) {
-  std::vector<Eigen::VectorXf> chosen;
-  Eigen::VectorXf x(kRegionFeatureCount), y(kClassCount), h;
+  auto standardised = [&](const detect::RegionFeatures& f) {
+    Eigen::VectorXf x(kRegionFeatureCount);
+    for (int c = 0; c < kRegionFeatureCount; ++c) x(c) = (f[c] - model.feature_mean(c)) / model.feature_scale(c);
+    return x;
+  };
+  std::vector<const detect::RegionFeatures*> chosen;
+  Eigen::VectorXf y(kClassCount), h;
   std::vector<std::pair<float, size_t>> scored;
   for (const SampleData& d : data) {
     for (size_t begin = 0; begin < d.pool.size();) {
@@ -264,8 +269,7 @@ size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::Det
       while (end < d.pool.size() && d.pool_view[end] == d.pool_view[begin]) ++end;
       scored.clear();
       for (size_t i = begin; i < end; ++i) {
-        for (int f = 0; f < kRegionFeatureCount; ++f) x(f) = (d.pool[i][f] - model.feature_mean(f)) / model.feature_scale(f);
-        model.classifier.forward(x, y, h);
+        model.classifier.forward(standardised(d.pool[i]), y, h);
         const Eigen::VectorXf p = (y.array() - y.maxCoeff()).exp();
         scored.push_back({1.0f - p(kOtherClass) / p.sum(), i});
       }
@@ -273,17 +277,15 @@ size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::Det
       std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
         return a.first != b.first ? a.first > b.first : a.second < b.second;
       });
-      for (size_t q = 0; q < std::min<size_t>(per_view, scored.size()); ++q) {
-        Eigen::VectorXf f(kRegionFeatureCount);
-        for (int c = 0; c < kRegionFeatureCount; ++c) f(c) = (d.pool[scored[q].second][c] - model.feature_mean(c)) / model.feature_scale(c);
-        chosen.push_back(f);
-      }
+      for (size_t q = 0; q < std::min<size_t>(per_view, scored.size()); ++q) chosen.push_back(&d.pool[scored[q].second]);
       begin = end;
     }
   }
   const Eigen::Index old_rows = X.rows();
   X.conservativeResize(old_rows + static_cast<Eigen::Index>(chosen.size()), Eigen::NoChange);
-  for (size_t i = 0; i < chosen.size(); ++i) X.row(old_rows + static_cast<Eigen::Index>(i)) = chosen[i].cast<double>().transpose();
+  for (size_t i = 0; i < chosen.size(); ++i) {
+    X.row(old_rows + static_cast<Eigen::Index>(i)) = standardised(*chosen[i]).cast<double>().transpose();
+  }
   labels.insert(labels.end(), chosen.size(), kOtherClass);
   return chosen.size();
 }
@@ -341,7 +343,7 @@ struct ControllerSample {
   bool extra = false;  ///< From the controller's own views (ControllerViewConfig).
 };
 
-// `rollout`: the logged actions of a planner's search of this sample (empty: none).
+// `rollout`: the logged actions of a planner's search of this sample (null: none).
 std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int index, const DetectorFitConfig& config,
                                                  const std::vector<sim::Action>* rollout, sim::Env& env,
                                                  detect::ObjectDetector& detector) {
