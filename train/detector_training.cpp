@@ -255,13 +255,11 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
 // model's features and appended to X and labels. Returns how many were added.
 size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::DetectorModel& model, int per_view,
                           Eigen::MatrixXd& X, std::vector<int>& labels) {
-  auto standardised = [&](const detect::RegionFeatures& f) {
-    Eigen::VectorXf x(kRegionFeatureCount);
+  Eigen::VectorXf x(kRegionFeatureCount), y(kClassCount), h;  // reused for every row
+  auto standardise = [&](const detect::RegionFeatures& f) {
     for (int c = 0; c < kRegionFeatureCount; ++c) x(c) = (f[c] - model.feature_mean(c)) / model.feature_scale(c);
-    return x;
   };
   std::vector<const detect::RegionFeatures*> chosen;
-  Eigen::VectorXf y(kClassCount), h;
   std::vector<std::pair<float, size_t>> scored;
   for (const SampleData& d : data) {
     for (size_t begin = 0; begin < d.pool.size();) {
@@ -269,9 +267,10 @@ size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::Det
       while (end < d.pool.size() && d.pool_view[end] == d.pool_view[begin]) ++end;
       scored.clear();
       for (size_t i = begin; i < end; ++i) {
-        model.classifier.forward(standardised(d.pool[i]), y, h);
-        const Eigen::VectorXf p = (y.array() - y.maxCoeff()).exp();
-        scored.push_back({1.0f - p(kOtherClass) / p.sum(), i});
+        standardise(d.pool[i]);
+        model.classifier.forward(x, y, h);
+        y = (y.array() - y.maxCoeff()).exp();  // unnormalised softmax
+        scored.push_back({1.0f - y(kOtherClass) / y.sum(), i});
       }
       // Most target-like first; ties by pool order, so the choice is deterministic.
       std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) {
@@ -284,7 +283,8 @@ size_t add_hard_negatives(const std::vector<SampleData>& data, const detect::Det
   const Eigen::Index old_rows = X.rows();
   X.conservativeResize(old_rows + static_cast<Eigen::Index>(chosen.size()), Eigen::NoChange);
   for (size_t i = 0; i < chosen.size(); ++i) {
-    X.row(old_rows + static_cast<Eigen::Index>(i)) = standardised(*chosen[i]).cast<double>().transpose();
+    standardise(*chosen[i]);
+    X.row(old_rows + static_cast<Eigen::Index>(i)) = x.cast<double>().transpose();
   }
   labels.insert(labels.end(), chosen.size(), kOtherClass);
   return chosen.size();

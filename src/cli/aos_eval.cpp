@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
     const auto records = run_sharded(samples, options);
     if (!aos::dist::is_root()) return 0;  // rank 0 reports and writes
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const bool diagnostic = aos::benchmark::is_oracle_diagnostic(options.detector) ||
+    const bool oracle_diagnostic = aos::benchmark::is_oracle_diagnostic(options.detector) ||
                             aos::benchmark::is_oracle_diagnostic(options.stop) ||
                             aos::benchmark::is_oracle_diagnostic(options.policy);
     const std::string method_text = options.method.empty() ? "" : "method " + options.method + ": ";
@@ -220,7 +220,7 @@ int main(int argc, char** argv) {
     const std::string mismatch_text = options.diagnostic.empty() ? "" : "DIAGNOSTIC, " + options.diagnostic + "\n";
     std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s%s\n%s\n%s", method_text.c_str(),
                 split.c_str(), options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
-                diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
+                oracle_diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",
                 records.size(), seconds, ranks_text.c_str(), mismatch_text.c_str(),
                 aos::benchmark::metrics_table(records, budgets, by_category).c_str());
     if (!report.empty()) {
