@@ -3,8 +3,10 @@
 // N environments in `chunks` groups. One update: every chunk rolls its environments k
 // steps with the current weights (one batched network step per time step), bootstraps
 // from the value of the state reached, computes k-step returns (or GAE) and backpropagates
-// through the k steps; the chunks run in parallel and their gradients are summed in chunk
-// order; then one optimiser step. The LSTM state is carried across updates (not across
+// through the k steps; then the chunks' gradients are summed in chunk order and one
+// optimiser step is taken. The threads share the chunks' work at the grain of one
+// environment step (run_staged): a thread whose chunk waits for its last environment takes
+// another chunk's, so the chunks never wait for each other within an update. The LSTM state is carried across updates (not across
 // episodes) and no gradient crosses an update boundary.
 //
 // Under mpirun (docs/scaling.md) each rank owns a contiguous block of the chunks: it steps
@@ -27,6 +29,7 @@
 #include "train/a2c_loss.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
+#include "train/staged_work.h"
 #include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
 #include "train/search_environment.h"
@@ -50,6 +53,11 @@ struct EnvSlot {
   EpisodeStart start;
   std::vector<int> actions;  // this episode's so far (replayed on resume)
   double episode_return = 0.0;
+  // The episode this slot's last step ended, moved to Chunk::finished (in slot order) by
+  // the chunk's next network step; timings of this slot's steps (thread-seconds).
+  bool just_finished = false;
+  EpisodeStat finished;
+  double env_seconds = 0, episode_start_seconds = 0;
 };
 
 struct Chunk {
@@ -64,15 +72,15 @@ struct Chunk {
   std::vector<float> grad;
   std::vector<EpisodeStat> finished;
   double policy_loss = 0, value_loss = 0, entropy = 0;
-  double env_seconds = 0, forward_seconds = 0, backward_seconds = 0;
-  double episode_start_seconds = 0;  // part of env_seconds: new episodes (scene, start, first frame)
+  double forward_seconds = 0, backward_seconds = 0;  // the environments' are the slots'
 };
 
 class A2c {
  public:
   A2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
       const std::vector<benchmark::Sample>& train, const PlannerTrainingOptions& options)
-      : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)), sampler_(train),
+      : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)),
+        sampler_(train),
         options_(options), optimizer_(config.a2c.optimizer, plan::planner_parameter_count(shape_)) {
     const int B = a_.envs / a_.chunks;
     if (a_.chunks < dist::ranks()) {
@@ -280,37 +288,53 @@ class A2c {
     }
   }
 
-  void rollout_and_backward(Chunk& c) {
+  // Stage s of a chunk's rollout, its serial part: the batched network step s (after the
+  // slots' finished episodes of step s - 1 are recorded in slot order). Returns the number of
+  // environment steps that follow (one per slot), or 0 after the bootstrap step k, where
+  // the returns and the backward pass run.
+  int network_stage(Chunk& c, int s) {
+    const int k = a_.rollout, B = static_cast<int>(c.slots.size());
+    if (s == 0) c.net->begin_segment(c.h, c.c);
+    for (EnvSlot& slot : c.slots) {
+      if (slot.just_finished) c.finished.push_back(slot.finished), slot.just_finished = false;
+    }
+    const Clock::time_point t0 = Clock::now();
+    fill_inputs(c);
+    c.net->forward_step(model_.parameters.data(), s, c.x, c.target.data(), c.time.data(), c.reset.data());
+    c.forward_seconds += seconds_since(t0);
+    c.values.row(s) = c.net->values(s);
+    if (s < k) return B;
+    returns_and_backward(c);
+    return 0;
+  }
+
+  // Environment j's step s of a chunk's rollout: independent of the chunk's other
+  // environments, so any thread may run it (it writes only its own slot and columns).
+  void environment_step(Chunk& c, int s, int j) {
+    const Clock::time_point t0 = Clock::now();
+    const int B = static_cast<int>(c.slots.size());
+    EnvSlot& slot = c.slots[static_cast<size_t>(j)];
+    const int a = plan::choose_action(c.net->logits(s).col(j).data(), shape_.actions, slot.action_rng.uniform(), false);
+    const SearchStep st = slot.env->step(a);
+    c.actions[static_cast<size_t>(s * B + j)] = a;
+    c.rewards(s, j) = st.reward;
+    c.dones(s, j) = st.done ? 1.0f : 0.0f;
+    slot.episode_return += st.reward;
+    slot.actions.push_back(a);
+    if (st.done) {
+      slot.finished = {static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()};
+      slot.just_finished = true;
+      const Clock::time_point t1 = Clock::now();
+      new_episode(slot);
+      slot.episode_start_seconds += seconds_since(t1);
+    }
+    c.reset[static_cast<size_t>(j)] = st.done ? 1 : 0;
+    slot.env_seconds += seconds_since(t0);
+  }
+
+  void returns_and_backward(Chunk& c) {
     const float* p = model_.parameters.data();
     const int k = a_.rollout, B = static_cast<int>(c.slots.size()), A = shape_.actions;
-    c.net->begin_segment(c.h, c.c);
-    for (int s = 0; s <= k; ++s) {
-      Clock::time_point t0 = Clock::now();
-      fill_inputs(c);
-      c.net->forward_step(p, s, c.x, c.target.data(), c.time.data(), c.reset.data());
-      c.forward_seconds += seconds_since(t0);
-      c.values.row(s) = c.net->values(s);
-      if (s == k) break;  // the bootstrap value only
-      t0 = Clock::now();
-      for (int j = 0; j < B; ++j) {
-        EnvSlot& slot = c.slots[static_cast<size_t>(j)];
-        const int a = plan::choose_action(c.net->logits(s).col(j).data(), A, slot.action_rng.uniform(), false);
-        const SearchStep st = slot.env->step(a);
-        c.actions[static_cast<size_t>(s * B + j)] = a;
-        c.rewards(s, j) = st.reward;
-        c.dones(s, j) = st.done ? 1.0f : 0.0f;
-        slot.episode_return += st.reward;
-        slot.actions.push_back(a);
-        if (st.done) {
-          c.finished.push_back({static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()});
-          const Clock::time_point t1 = Clock::now();
-          new_episode(slot);
-          c.episode_start_seconds += seconds_since(t1);
-        }
-        c.reset[static_cast<size_t>(j)] = st.done ? 1 : 0;
-      }
-      c.env_seconds += seconds_since(t0);
-    }
     c.h = c.net->h(k - 1);
     c.c = c.net->c(k - 1);
 
@@ -352,7 +376,14 @@ class A2c {
   }
 
   void update() {
-    for_my_chunks([&](Chunk& c) { rollout_and_backward(c); });
+    // Each chunk's rollout is a chain of k + 1 network steps with its environments'
+    // steps between them; the chains share the threads without waiting for each other.
+    StagedWork rollouts;
+    rollouts.chains = last_chunk_ - first_chunk_;
+    rollouts.stages = a_.rollout + 1;
+    rollouts.serial = [&](int k, int s) { return network_stage(chunks_[static_cast<size_t>(first_chunk_ + k)], s); };
+    rollouts.item = [&](int k, int s, int j) { environment_step(chunks_[static_cast<size_t>(first_chunk_ + k)], s, j); };
+    run_staged(rollouts, options_.threads);
     grad_.resize(model_.parameters.size());
     std::vector<const float*> parts;
     for (int ci = first_chunk_; ci < last_chunk_; ++ci) parts.push_back(chunks_[static_cast<size_t>(ci)].grad.data());
@@ -401,11 +432,11 @@ class A2c {
   std::string profile_line(std::int64_t steps) const {
     double env = 0, starts = 0, forward = 0, backward = 0;
     for (const Chunk& c : chunks_) {  // this rank's chunks (the others' stay 0)
-      env += c.env_seconds, starts += c.episode_start_seconds;
+      for (const EnvSlot& s : c.slots) env += s.env_seconds, starts += s.episode_start_seconds;
       forward += c.forward_seconds, backward += c.backward_seconds;
     }
     const double total = std::max(1e-9, env + forward + backward + optimizer_seconds_);
-    const int threads = std::min(options_.threads, last_chunk_ - first_chunk_);
+    const int threads = std::min(options_.threads, (last_chunk_ - first_chunk_) * a_.envs / a_.chunks);
     const double busy = (env + forward + backward) / std::max(1e-9, update_seconds_ * threads);
     char line[640];
     std::snprintf(line, sizeof line,

@@ -111,6 +111,24 @@ void BM_TrainingEnvironmentStep(benchmark::State& state) {
   }
 }
 
+// Eight environments stepped in turn, as one A2C chunk steps them: each has its own
+// frame, renderer and detector buffers, so the caches hold less of each than above.
+void BM_TrainingEnvironmentStepChunk8(benchmark::State& state) {
+  TrainingSetup setup;
+  std::vector<std::unique_ptr<aos::train::SearchEnvironment>> envs;
+  aos::Random rng(5);
+  for (int j = 0; j < 8; ++j) {
+    envs.push_back(std::make_unique<aos::train::SearchEnvironment>(TrainingSetup::detector(), aos::train::RewardConfig{}, false));
+    aos::train::begin_training_episode(*envs.back(), setup.sampler, rng);
+  }
+  size_t j = 0;
+  for (auto _ : state) {
+    const aos::train::SearchStep st = envs[j]->step(rng.index(8));
+    if (st.done) aos::train::begin_training_episode(*envs[j], setup.sampler, rng);
+    j = (j + 1) % envs.size();
+  }
+}
+
 // A new training episode (begin_training_episode: draw a sample, generate its scene, the
 // free space, a start pose, render and detect, redrawn while the detector already
 // succeeds). A2C's episodes last about 20 steps, so this is paid about once per 20 steps.
@@ -124,6 +142,7 @@ BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SegmentForwardBackwardPerEnvStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InferenceStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TrainingEnvironmentStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrainingEnvironmentStepChunk8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainingEpisodeStart)->Unit(benchmark::kMillisecond);
 
 }  // namespace
