@@ -260,6 +260,20 @@ benchmark::Sample train_sample(int index) {
   return benchmark::make_sample(config, config.splits[0], index);
 }
 
+TEST(PlannerConfigTest, CategoryWeightsAreAMapByNameAndUniformKeepsTheHash) {
+  const PlannerConfig c = parse_planner_config("a2c: {category_weights: {Statue: 2, WateringCan: 1.5}}\n", "p.yaml");
+  EXPECT_EQ(c.a2c.category_weights, (std::array<double, 6>{1, 1, 1, 1.5, 1, 2}));  // target_categories() order
+  EXPECT_NE(c.canonical().find(" category_weights=1,1,1,1.5,1,2 optimizer"), std::string::npos) << c.canonical();
+  EXPECT_EQ(parse_planner_config("a2c: {category_weights: {Box: 1}}\n", "p.yaml").canonical(),
+            PlannerConfig{}.canonical());
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {category_weights: {Statues: 2}}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.category_weights.Statues': unknown key");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {category_weights: {Box: 0}}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.category_weights.Box': must be in [0.001, 1000], got 0");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("a2c: {category_weights: [1, 2]}\n", "p.yaml"); }),
+            "p.yaml: key 'a2c.category_weights': expected a mapping");
+}
+
 TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   const benchmark::Sample s = train_sample(3);
   std::vector<std::uint8_t> rgb;
@@ -554,6 +568,24 @@ TEST(SearchEnvironmentTest, NavigationEndsAtTheFirstViewThatReachesTheTarget) {
   }
   EXPECT_GE(reached, 10);
   EXPECT_GE(reached_without_box, 1);  // reaching is not finding the box
+}
+
+TEST(EpisodeSamplerTest, EqualWeightsDrawAsTheUniformSamplerAndWeightsSetTheCategoryMix) {
+  std::vector<benchmark::Sample> train;
+  for (int i = 0; i < 6; ++i) train.push_back(train_sample(20 * i));  // one of each category
+  const EpisodeSampler uniform(train), doubled(train, {2, 2, 2, 2, 2, 2});
+  for (std::uint64_t seed = 0; seed < 8; ++seed) {
+    const EpisodeStart a = uniform.draw(seed).first, b = doubled.draw(seed).first;
+    EXPECT_EQ(a.scene.seed, b.scene.seed);
+    EXPECT_EQ(a.start.x, b.start.x);
+    EXPECT_EQ(a.start.yaw_deg, b.start.yaw_deg);
+  }
+  // Statue (the last of target_categories()) at weight 9 against 1 for the other five:
+  // 9/14 of the draws.
+  const EpisodeSampler statues(train, {1, 1, 1, 1, 1, 9});
+  int statue = 0, n = 280;
+  for (int seed = 0; seed < n; ++seed) statue += statues.draw(static_cast<std::uint64_t>(seed)).first.scene.target == sim::Category::kStatue;
+  EXPECT_NEAR(static_cast<double>(statue) / n, 9.0 / 14.0, 0.09);  // 3 standard deviations
 }
 
 TEST(SearchEnvironmentTest, ARefusedActionKeepsTheFrameAndFlagsTheFeatures) {

@@ -80,7 +80,7 @@ class A2c {
   A2c(const PlannerConfig& config, std::shared_ptr<const detect::DetectorModel> detector,
       const std::vector<benchmark::Sample>& train, const PlannerTrainingOptions& options)
       : config_(config), a_(config.a2c), shape_(config.shape()), detector_(std::move(detector)),
-        sampler_(train),
+        sampler_(train, config.a2c.category_weights),
         options_(options), optimizer_(config.a2c.optimizer, plan::planner_parameter_count(shape_)) {
     const int B = a_.envs / a_.chunks;
     if (a_.chunks < dist::ranks()) {

@@ -1,10 +1,12 @@
 #include "train/planner_config.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "src/common/text_file.h"
 #include "train/config_reader.h"
 #include "src/plan/planner_encoder.h"
+#include "src/sim/scene.h"
 
 namespace aos::train {
 
@@ -51,6 +53,11 @@ std::string PlannerConfig::canonical() const {
     << " env_steps=" << a.env_steps << " checkpoint_every=" << a.checkpoint_every
     << " value_warmup_updates=" << a.value_warmup_updates
     << " val_episodes=" << a.val_episodes;
+  // Written only when not uniform (the hashes of the models trained before the key).
+  if (std::any_of(a.category_weights.begin(), a.category_weights.end(), [&](double w) { return w != 1.0; })) {
+    s << " category_weights=";
+    for (size_t i = 0; i < a.category_weights.size(); ++i) s << (i ? "," : "") << a.category_weights[i];
+  }
   opt(a.optimizer);
   const PretrainConfig& p = pretrain;
   s << "\npretrain bc_epochs=" << p.bc_epochs << " dagger_rounds=" << p.dagger_rounds
@@ -135,7 +142,16 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                       {"optimizer", optimizer(a.optimizer)},
                       {"checkpoint_every", integer(a.checkpoint_every, 1, 100000000)},
                       {"value_warmup_updates", integer(a.value_warmup_updates, 0, 100000000)},
-                      {"val_episodes", integer(a.val_episodes, 0, 100000)}});
+                      {"val_episodes", integer(a.val_episodes, 0, 100000)},
+                      {"category_weights", [&](const YAML::Node& v, const std::string& kk) {
+                         // A mapping from target category name to weight (missing ones 1).
+                         std::map<std::string, ConfigReader::Handler> by_name;
+                         const auto& categories = sim::target_categories();
+                         for (size_t i = 0; i < categories.size(); ++i) {
+                           by_name[std::string(sim::category_name(categories[i]))] = real(a.category_weights[i], 1e-3, 1e3);
+                         }
+                         r.map(v, kk, by_name);
+                       }}});
        }},
       {"pretrain", [&](const YAML::Node& n, const std::string& k) {
          PretrainConfig& p = c.pretrain;

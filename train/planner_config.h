@@ -1,4 +1,6 @@
 #pragma once
+
+#include <array>
 // What aos_train_planner trains and how (configs/planner.yaml; docs/planner.md). Every
 // field maps onto one YAML key; unknown keys and bad values are an InputError naming the
 // file and the key. Defaults are the paper's values where it gives them.
@@ -69,6 +71,10 @@ struct A2cConfig {
   /// that a pretrained policy is not steered by an untrained critic.
   int value_warmup_updates = 25;
   int val_episodes = 96;      ///< Val samples scored at every checkpoint (0: none).
+  /// Relative frequency of each target category among the training episodes, in the order
+  /// of sim::target_categories() (YAML: a map from category name to weight, missing ones
+  /// 1). All equal: uniform, the paper's.
+  std::array<double, 6> category_weights = {1, 1, 1, 1, 1, 1};
 };
 
 /// Behaviour cloning of the A* oracle walking to the Ipopt viewpoints, then DAgger.

@@ -103,8 +103,20 @@ bool SearchEnvironment::search_is_over() const {
   return reward_.end_on == EpisodeEnd::kController ? controller_stops() : goal_met();
 }
 
-EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_samples)
+EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_samples,
+                               const std::array<double, 6>& category_weights)
     : samples_(train_samples), by_category_(6) {
+  double total = 0.0;
+  for (const double w : category_weights) {
+    AOS_DEMAND(std::isfinite(w) && w > 0.0);
+    total += w;
+  }
+  if (std::any_of(category_weights.begin(), category_weights.end(),
+                  [&](double w) { return w != category_weights[0]; })) {
+    double sum = 0.0;
+    for (size_t c = 0; c < 6; ++c) cumulative_[c] = (sum += category_weights[c]) / total;
+    cumulative_[5] = 1.0;
+  }
   for (size_t i = 0; i < samples_.size(); ++i) {
     by_category_[static_cast<size_t>(detect::class_index(samples_[i].target))].push_back(static_cast<int>(i));
   }
@@ -119,7 +131,14 @@ EpisodeSampler::EpisodeSampler(const std::vector<benchmark::Sample>& train_sampl
 
 std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> EpisodeSampler::draw(std::uint64_t seed) const {
   Random rng(mix_seed(seed, 0xE915));
-  const std::vector<int>& pool = by_category_[static_cast<size_t>(rng.index(6))];
+  size_t category = 0;
+  if (cumulative_[5] == 0.0) {
+    category = static_cast<size_t>(rng.index(6));
+  } else {
+    const double u = rng.uniform();
+    while (category < 5 && u >= cumulative_[category]) ++category;
+  }
+  const std::vector<int>& pool = by_category_[category];
   const benchmark::Sample& s = samples_[static_cast<size_t>(pool[static_cast<size_t>(rng.index(static_cast<int>(pool.size())))])];
   EpisodeStart start;
   start.scene = sim::SceneSpec{s.room, s.seed, s.target};

@@ -1,4 +1,6 @@
 #pragma once
+
+#include <array>
 // One training environment of the planner (docs/planner.md, "Training environment"): the
 // simulator, the learned detector run on every frame, the observation features and the
 // paper's reward (Eq. 1-2). The reward reads ground truth (the target's box) as the paper's
@@ -100,18 +102,21 @@ class SearchEnvironment {
 /// start pose.
 std::uint64_t target_image_key(const EpisodeStart& start);
 
-/// Draws training episodes: a category uniformly, a train sample of it uniformly (its room
-/// and scene), and a fresh free start pose (yaw a multiple of 45 deg, horizon 0 or 30 deg)
-/// from `seed`.
+/// Draws training episodes: a category (uniformly, or in proportion to `category_weights`
+/// in the order of sim::target_categories()), a train sample of it uniformly (its room and
+/// scene), and a fresh free start pose (yaw a multiple of 45 deg, horizon 0 or 30 deg)
+/// from `seed`. Equal weights draw exactly as the uniform draw does.
 class EpisodeSampler {
  public:
-  explicit EpisodeSampler(const std::vector<benchmark::Sample>& train_samples);
+  explicit EpisodeSampler(const std::vector<benchmark::Sample>& train_samples,
+                          const std::array<double, 6>& category_weights = {1, 1, 1, 1, 1, 1});
   /// Deterministic in `seed`. Returns the start and its scene.
   std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> draw(std::uint64_t seed) const;
 
  private:
   const std::vector<benchmark::Sample>& samples_;
   std::vector<std::vector<int>> by_category_;
+  std::array<double, 6> cumulative_{};  // empty (all 0) when the weights are equal
 };
 
 /// Resets `env` to episodes drawn from `rng` until one starts where the search is not
