@@ -119,6 +119,34 @@ TEST(SceneValidity, EveryRoomManySeeds) {
                  std::to_string(std::min(reports[0].min_best_fraction, reports[1].min_best_fraction)));
 }
 
+// The generator sizes every candidate shape with a bounds-only builder (no triangles): it
+// must give the box and parts a full build gives, bit for bit, for every category.
+TEST(MeshBuilderTest, BoundsOnlyGivesTheFullBuildsBoxAndParts) {
+  int shapes = 0;
+  for (int c = static_cast<int>(Category::kSofa); c < kCategoryCount; ++c) {
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      Random rng(seed);
+      const Shape shape = make_shape(static_cast<Category>(c), rng, 1.0 + 0.05 * static_cast<double>(seed % 5));
+      const Eigen::Vector3d position(1.5, 0.25, -2.0);
+      RenderMesh mesh;
+      MeshBuilder full(mesh, 7, position, 0.7);
+      MeshBuilder bounds = MeshBuilder::bounds_only(position, 0.7);
+      const geometry::OrientedBox a = emit(shape, full), b = emit(shape, bounds);
+      ASSERT_GT(mesh.triangles.size(), 0u);
+      EXPECT_EQ(a.center, b.center);
+      EXPECT_EQ(a.size, b.size);
+      EXPECT_EQ(a.rotation, b.rotation);
+      ASSERT_EQ(full.parts().size(), bounds.parts().size());
+      for (size_t k = 0; k < full.parts().size(); ++k) {
+        EXPECT_EQ(full.parts()[k].center, bounds.parts()[k].center);
+        EXPECT_EQ(full.parts()[k].size, bounds.parts()[k].size);
+      }
+      ++shapes;
+    }
+  }
+  EXPECT_EQ(shapes, 20 * (kCategoryCount - static_cast<int>(Category::kSofa)));
+}
+
 TEST(Scene, DeterministicInRoomSeedAndTarget) {
   const Scene a = generate_scene(SceneSpec{5, 42, Category::kNewspaper});
   const Scene b = generate_scene(SceneSpec{5, 42, Category::kNewspaper});

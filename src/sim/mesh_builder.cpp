@@ -26,27 +26,36 @@ float shade(const Eigen::Vector3f& n) {
 
 MeshBuilder::MeshBuilder(RenderMesh& mesh, std::uint16_t instance,
                          const Eigen::Vector3d& position_W, double yaw_rad)
+    : MeshBuilder(&mesh, instance, position_W, yaw_rad) {}
+
+MeshBuilder MeshBuilder::bounds_only(const Eigen::Vector3d& position_W, double yaw_rad) {
+  return MeshBuilder(nullptr, 0, position_W, yaw_rad);
+}
+
+MeshBuilder::MeshBuilder(RenderMesh* mesh, std::uint16_t instance, const Eigen::Vector3d& position_W, double yaw_rad)
     : mesh_(mesh), instance_(instance), position_W_(position_W), yaw_(yaw_rad),
       R_WO_(geometry::yaw_rotation(yaw_rad)) {
-  object_.first_triangle = static_cast<int>(mesh.triangles.size());
-  object_.first_vertex = static_cast<int>(mesh.positions.size());
+  object_.first_triangle = mesh ? static_cast<int>(mesh->triangles.size()) : 0;
+  object_.first_vertex = mesh ? static_cast<int>(mesh->positions.size()) : 0;
   object_.instance = instance;
   object_.bounds.setEmpty();
   local_bounds_.setEmpty();
 }
 
 int MeshBuilder::add_vertex(const Eigen::Vector3d& p_O, const Eigen::Vector2f& uv) {
-  const Eigen::Vector3d p_W = R_WO_ * p_O + position_W_;
-  mesh_.positions.push_back(p_W.cast<float>());
-  mesh_.pattern_uv.push_back(uv);
-  object_.bounds.extend(p_W.cast<float>());
   local_bounds_.extend(p_O);
-  return static_cast<int>(mesh_.positions.size()) - 1;
+  if (mesh_ == nullptr) return 0;
+  const Eigen::Vector3d p_W = R_WO_ * p_O + position_W_;
+  mesh_->positions.push_back(p_W.cast<float>());
+  mesh_->pattern_uv.push_back(uv);
+  object_.bounds.extend(p_W.cast<float>());
+  return static_cast<int>(mesh_->positions.size()) - 1;
 }
 
 void MeshBuilder::add_triangle(int a, int b, int c, const Surface& s) {
-  const Eigen::Vector3f& pa = mesh_.positions[a];
-  const Eigen::Vector3f n = (mesh_.positions[b] - pa).cross(mesh_.positions[c] - pa);
+  if (mesh_ == nullptr) return;
+  const Eigen::Vector3f& pa = mesh_->positions[a];
+  const Eigen::Vector3f n = (mesh_->positions[b] - pa).cross(mesh_->positions[c] - pa);
   const float length = n.norm();
   if (!(length > 1e-12f)) return;  // degenerate: nothing to draw
   const float light = shade(n / length);
@@ -58,7 +67,7 @@ void MeshBuilder::add_triangle(int a, int b, int c, const Surface& s) {
     t.rgb_a[i] = to_byte(s.color_a[i] * light);
     t.rgb_b[i] = to_byte(s.color_b[i] * light);
   }
-  mesh_.triangles.push_back(t);
+  mesh_->triangles.push_back(t);
 }
 
 void MeshBuilder::add_quad(const std::array<Eigen::Vector3d, 4>& p, const Surface& s) {
@@ -164,9 +173,11 @@ void MeshBuilder::ellipsoid(const Eigen::Vector3d& center, const Eigen::Vector3d
 }
 
 geometry::OrientedBox MeshBuilder::finish() {
-  object_.triangle_count = static_cast<int>(mesh_.triangles.size()) - object_.first_triangle;
-  object_.vertex_count = static_cast<int>(mesh_.positions.size()) - object_.first_vertex;
-  mesh_.objects.push_back(object_);
+  if (mesh_ != nullptr) {
+    object_.triangle_count = static_cast<int>(mesh_->triangles.size()) - object_.first_triangle;
+    object_.vertex_count = static_cast<int>(mesh_->positions.size()) - object_.first_vertex;
+    mesh_->objects.push_back(object_);
+  }
   const Eigen::Vector3d center_O = local_bounds_.center();
   return geometry::OrientedBox{R_WO_ * center_O + position_W_, local_bounds_.sizes(), R_WO_};
 }

@@ -15,6 +15,10 @@ class MeshBuilder {
   /// Starts object `instance`; triangles go to `mesh`. X_WO must be a yaw-only pose.
   MeshBuilder(RenderMesh& mesh, std::uint16_t instance, const Eigen::Vector3d& position_W,
               double yaw_rad);
+  /// A builder that keeps no triangles, only the bounds and the parts' boxes: finish()
+  /// returns what it would with a mesh (the same vertices extend the same bounds), at a
+  /// fraction of the cost. The scene generator sizes every candidate shape this way.
+  static MeshBuilder bounds_only(const Eigen::Vector3d& position_W, double yaw_rad);
 
   /// Axis-aligned box in O (optionally turned by yaw_rad about its own vertical axis).
   void box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size, const Surface& s,
@@ -43,7 +47,9 @@ class MeshBuilder {
   void rotated_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size, const Eigen::Matrix3d& R_OB,
                    const Surface& s);
 
-  RenderMesh& mesh_;
+  MeshBuilder(RenderMesh* mesh, std::uint16_t instance, const Eigen::Vector3d& position_W, double yaw_rad);
+
+  RenderMesh* mesh_;  // null: bounds only
   std::uint16_t instance_;
   Eigen::Vector3d position_W_;
   double yaw_;

@@ -533,8 +533,7 @@ geometry::OrientedBox emit(const Shape& shape, MeshBuilder& b) {
 }
 
 Eigen::AlignedBox3d local_bounds(const Shape& shape) {
-  RenderMesh scratch;
-  MeshBuilder builder(scratch, 0, Eigen::Vector3d::Zero(), 0.0);
+  MeshBuilder builder = MeshBuilder::bounds_only(Eigen::Vector3d::Zero(), 0.0);
   const geometry::OrientedBox box = emit(shape, builder);
   return Eigen::AlignedBox3d(box.center - box.size / 2, box.center + box.size / 2);
 }
