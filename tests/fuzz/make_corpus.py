@@ -56,6 +56,7 @@ for i, name in enumerate(["benchmark", "detector", "planner"]):
     with open(os.path.join("configs", name + ".yaml")) as f:
         put("configs", name, bytes([i]) + f.read().encode())
 put("configs", "planner_short", b"\2" + b"format_version: 1\nseed: 7\nnetwork: {hidden: 8}\na2c: {envs: 4, chunks: 2}\n")
+put("configs", "planner_weights", b"\2" + b"a2c: {envs: 4, chunks: 2, category_weights: {Statue: 2, WateringCan: 1.5}}\n")
 
 put("agent_text", "start", b"\1" + b"2.5,3,90,30")
 put("agent_text", "start_exp", b"\1" + b"1e0,-0.25,315.5,-30")
