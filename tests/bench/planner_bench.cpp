@@ -5,7 +5,8 @@
 //  - one inference step (batch 1), as aos_eval --policy learned takes per action;
 //  - a training environment step (act, render, detect, features, reward) with the
 //    shipped detector (AOS_DETECTOR_MODEL, default models/detector.json from the source
-//    folder), random actions.
+//    folder), random actions; and eight such environments stepped in turn, as one A2C
+//    chunk steps them.
 // Together these give the A2C throughput budget: env steps/s ~ threads / (env step +
 // network share per env step).
 #include <cstdlib>
