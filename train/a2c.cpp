@@ -6,8 +6,9 @@
 // through the k steps; then the chunks' gradients are summed in chunk order and one
 // optimiser step is taken. The threads share the chunks' work at the grain of one
 // environment step (run_staged): a thread whose chunk waits for its last environment takes
-// another chunk's, so the chunks never wait for each other within an update. The LSTM state is carried across updates (not across
-// episodes) and no gradient crosses an update boundary.
+// another chunk's, so the chunks never wait for each other within an update. The LSTM
+// state is carried across updates (not across episodes) and no gradient crosses an update
+// boundary.
 //
 // Under mpirun (docs/scaling.md) each rank owns a contiguous block of the chunks: it steps
 // only their environments, the chunks' gradients are summed across ranks in chunk order
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <deque>
 #include <functional>
+#include <optional>
 #include <tuple>
 
 #include "src/benchmark/evaluation.h"
@@ -55,8 +57,7 @@ struct EnvSlot {
   double episode_return = 0.0;
   // The episode this slot's last step ended, moved to Chunk::finished (in slot order) by
   // the chunk's next network step; timings of this slot's steps (thread-seconds).
-  bool just_finished = false;
-  EpisodeStat finished;
+  std::optional<EpisodeStat> finished;
   double env_seconds = 0, episode_start_seconds = 0;
 };
 
@@ -296,7 +297,7 @@ class A2c {
     const int k = a_.rollout, B = static_cast<int>(c.slots.size());
     if (s == 0) c.net->begin_segment(c.h, c.c);
     for (EnvSlot& slot : c.slots) {
-      if (slot.just_finished) c.finished.push_back(slot.finished), slot.just_finished = false;
+      if (slot.finished) c.finished.push_back(*slot.finished), slot.finished.reset();
     }
     const Clock::time_point t0 = Clock::now();
     fill_inputs(c);
@@ -322,8 +323,7 @@ class A2c {
     slot.episode_return += st.reward;
     slot.actions.push_back(a);
     if (st.done) {
-      slot.finished = {static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()};
-      slot.just_finished = true;
+      slot.finished = EpisodeStat{static_cast<float>(slot.episode_return), st.success, slot.env->steps_taken()};
       const Clock::time_point t1 = Clock::now();
       new_episode(slot);
       slot.episode_start_seconds += seconds_since(t1);

@@ -53,7 +53,7 @@ std::string PlannerConfig::canonical() const {
     << " env_steps=" << a.env_steps << " checkpoint_every=" << a.checkpoint_every
     << " value_warmup_updates=" << a.value_warmup_updates
     << " val_episodes=" << a.val_episodes;
-  // Written only when not uniform (the hashes of the models trained before the key).
+  // Written only when a weight is not 1 (the hashes of the models trained before the key).
   if (std::any_of(a.category_weights.begin(), a.category_weights.end(), [&](double w) { return w != 1.0; })) {
     s << " category_weights=";
     for (size_t i = 0; i < a.category_weights.size(); ++i) s << (i ? "," : "") << a.category_weights[i];

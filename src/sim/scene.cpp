@@ -167,6 +167,8 @@ class Generator {
   bool place_small(Category c, bool is_target);
   void add_supports(std::uint16_t id, const Shape& shape, const V3& position, double yaw, SupportKind kind);
   Footprint footprint_of(const Shape& shape, const V2& c, double yaw) const;
+  /// The same from the shape's local bounds, when the caller has them already.
+  static Footprint footprint_of(const Eigen::AlignedBox3d& local_bounds, const V2& c, double yaw);
   // A point uniform in [x0, x1) x [z0, z1). Every random number is drawn in a statement of
   // its own: C++ leaves the order of a call's arguments unspecified, and the shipped scenes
   // were made by gcc, which evaluates them right to left; so z is drawn first, as it was
@@ -187,7 +189,10 @@ class Generator {
 };
 
 Footprint Generator::footprint_of(const Shape& shape, const V2& c, double yaw) const {
-  const Eigen::AlignedBox3d b = local_bounds(shape);
+  return footprint_of(local_bounds(shape), c, yaw);
+}
+
+Footprint Generator::footprint_of(const Eigen::AlignedBox3d& b, const V2& c, double yaw) {
   Footprint f;
   f.yaw = yaw;
   f.hx = b.sizes().x() / 2;
@@ -473,7 +478,7 @@ bool Generator::place_small(Category c, bool is_target) {
     const Eigen::AlignedBox3d b = local_bounds(shape);
     const double yaw = rng_.uniform(-kPi, kPi);
     if (on_floor) {
-      const Footprint f = footprint_of(shape, uniform_point(x0, z0, x1, z1), yaw);
+      const Footprint f = footprint_of(b, uniform_point(x0, z0, x1, z1), yaw);
       if (!inside_floor(f, base_.floor, 0.03)) continue;
       bool clear = true;
       for (const Footprint& other : furniture_) clear = clear && !overlap(f, other, 0.05);
@@ -499,7 +504,7 @@ bool Generator::place_small(Category c, bool is_target) {
     Footprint slot_f{V2(slot.center.x(), slot.center.z()), slot.hx, slot.hz, slot.yaw};
     const double along_z = rng_.uniform(-slot.hz, slot.hz), along_x = rng_.uniform(-slot.hx, slot.hx);
     const V2 at = slot_f.c + slot_f.axis_x() * along_x + slot_f.axis_z() * along_z;
-    const Footprint f = footprint_of(shape, at, yaw);
+    const Footprint f = footprint_of(b, at, yaw);
     bool inside = true;
     for (const V2& corner : f.corners()) {
       const V2 d = corner - slot_f.c;
