@@ -54,3 +54,10 @@ controller: {hidden: 32, l2: 1.0e-4, delta: 1.0, max_iterations: 300, seed: 2}
 
 # Smallest p(target) reported as a detection.
 presence_threshold: 0.05
+# Which proposal is the detection (docs/detector.md): 0 = the most likely one; W in (0, 1]:
+# of those with p(target) >= W x the largest, the one with the best predicted IoU.
+selection_within: 0
+# The box heads' inputs: 1, or 2 = also the logs of the visible extents.
+box_input_version: 1
+# 0, or F: the box frame's footprint leaves out the points less than F x a region's height above its base.
+frame_base_trim: 0

@@ -336,6 +336,123 @@ TEST(Detector, TwoScenesRenderingTheSameBytesGetTheSamePrediction) {
   }
 }
 
+// The selection rule against a brute force over the frame's proposals: with
+// selection_within w, of the proposals with p(target) >= w times the largest, the one with
+// the highest predicted IoU (the most likely one on ties); with 0, the most likely one.
+TEST(Detector, SelectionTakesTheBestPredictedIouOfTheNearlyMostLikely) {
+  sim::Env env;
+  const sim::SceneSpec spec{9, 3, sim::Category::kStatue};
+  env.reset(spec);
+  const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
+                        .best_view(sim::EnvGroundTruth::free_space(env));
+  ASSERT_TRUE(best.has_value());
+  const sim::Observation o = env.reset(spec, best->pose);
+  int differs = 0;
+  for (const float within : {0.0f, 0.5f, 0.9f, 1.0f}) {
+    DetectorModel m = random_model(11);
+    m.selection_within = within;
+    ObjectDetector detector(std::make_shared<const DetectorModel>(m));
+    detector.analyse(o);
+    ASSERT_GT(detector.features().size(), 5u);
+    for (const sim::Category c : sim::target_categories()) {
+      const int t = class_index(c);
+      const auto most_likely = detector.detect_most_likely(c);
+      ASSERT_TRUE(most_likely.has_value());
+      float p_max = 0.0f;
+      for (size_t k = 0; k < detector.features().size(); ++k) p_max = std::max(p_max, detector.probabilities(static_cast<int>(k))[t]);
+      EXPECT_EQ(most_likely->probability, p_max);
+      int expected = most_likely->proposal;
+      float expected_confidence = most_likely->confidence;
+      for (size_t k = 0; within > 0.0f && k < detector.features().size(); ++k) {
+        if (detector.probabilities(static_cast<int>(k))[t] < within * p_max) continue;
+        const Detection d = detector.detection_of(static_cast<int>(k), c);
+        if (d.confidence > expected_confidence) expected = d.proposal, expected_confidence = d.confidence;
+      }
+      const auto chosen = detector.detect_in_analysed(c);
+      ASSERT_TRUE(chosen.has_value());
+      EXPECT_EQ(chosen->proposal, expected) << "within " << within << ", " << sim::category_name(c);
+      EXPECT_EQ(chosen->confidence, expected_confidence);
+      EXPECT_GE(chosen->probability, within * p_max);
+      differs += chosen->proposal != most_likely->proposal;
+    }
+  }
+  EXPECT_GT(differs, 0) << "the rule never chose another proposal: the test checks nothing";
+}
+
+TEST(BoxHead, LogInputsAreTheLogsOfTheVisibleExtents) {
+  RegionFrame f;
+  f.extent_u = 0.2, f.extent_w = 0.05, f.y_min = 0.7, f.y_max = 1.0;
+  const BoxLogInputs x = box_log_inputs(f);
+  EXPECT_NEAR(x(0), std::log(0.2), 1e-6);
+  EXPECT_NEAR(x(1), std::log(0.05), 1e-6);
+  EXPECT_NEAR(x(2), std::log(0.3), 1e-6);
+  f.extent_u = 0.0, f.y_max = f.y_min;  // a degenerate footprint stays finite
+  EXPECT_NEAR(box_log_inputs(f)(0), std::log(0.01), 1e-6);
+  EXPECT_NEAR(box_log_inputs(f)(2), std::log(0.005), 1e-6);
+}
+
+// A 14 cm square column 20 cm tall standing on a strip of table top 40 cm long: the
+// footprint of every point is the strip's; with the base trimmed it is the column's, and
+// y_min / y_max stay those of every point. Flat regions and regions with too few points
+// above their base keep every point.
+TEST(BoxHead, TheTrimmedBaseLeavesTheSupportsStripOutOfTheFootprint) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i <= 14; ++i) {
+    for (int j = 0; j <= 20; ++j) {
+      const float x = 1.0f + 0.01f * i, y = 0.75f + 0.01f * j;
+      points.emplace_back(x, y, 2.0f), points.emplace_back(x, y, 2.14f);  // two faces
+    }
+  }
+  for (int i = 0; i <= 40; ++i) points.emplace_back(0.87f + 0.01f * i, 0.75f, 1.98f);  // the strip
+  const Eigen::Vector3f camera(1.07f, 1.2f, 0.0f);
+  const RegionFrame all = region_frame(points, camera), trimmed = region_frame(points, camera, 0.05);
+  EXPECT_NEAR(std::max(all.extent_u, all.extent_w), 0.40, 1e-3);
+  EXPECT_NEAR(trimmed.extent_u, 0.14, 1e-3);
+  EXPECT_NEAR(trimmed.extent_w, 0.14, 1e-3);
+  EXPECT_NEAR(trimmed.center_xz.x(), 1.07, 1e-3);
+  EXPECT_NEAR(trimmed.center_xz.y(), 2.07, 1e-3);
+  EXPECT_EQ(trimmed.y_min, all.y_min);
+  EXPECT_EQ(trimmed.y_max, all.y_max);
+  // A newspaper (1.2 cm thick) is not trimmed...
+  std::vector<Eigen::Vector3f> flat;
+  for (int i = 0; i <= 30; ++i) flat.emplace_back(0.01f * i, 0.75f + 0.012f * (i % 2), 1.0f);
+  EXPECT_EQ(region_frame(flat, camera, 0.05).extent_u, region_frame(flat, camera).extent_u);
+  EXPECT_EQ(region_frame(flat, camera, 0.05).extent_w, region_frame(flat, camera).extent_w);
+  // ...nor a region with fewer than three points above its base.
+  std::vector<Eigen::Vector3f> strip(points.end() - 41, points.end());
+  strip.emplace_back(1.0f, 0.95f, 2.0f), strip.emplace_back(1.01f, 0.95f, 2.0f);
+  EXPECT_EQ(region_frame(strip, camera, 0.05).extent_u, region_frame(strip, camera).extent_u);
+}
+
+// Version 2's heads add the log inputs' terms: zero weights give version 1's boxes to
+// the bit, and a weight on log(height) in the height output scales the height by
+// height^(0.1 w).
+TEST(BoxHead, VersionTwoAddsTheLogInputsTerms) {
+  sim::Env env;
+  const sim::SceneSpec spec{5, 8, sim::Category::kBox};
+  env.reset(spec);
+  const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
+                        .best_view(sim::EnvGroundTruth::free_space(env));
+  ASSERT_TRUE(best.has_value());
+  const sim::Observation o = env.reset(spec, best->pose);
+  DetectorModel v1 = random_model(13);
+  DetectorModel v2 = v1;
+  v2.box_input_version = 2;
+  ObjectDetector d1(std::make_shared<const DetectorModel>(v1)), d2(std::make_shared<const DetectorModel>(v2));
+  d1.analyse(o), d2.analyse(o);
+  const RegionFrame frame = d1.frame_of(0);
+  const auto b1 = d1.box_of(0, sim::Category::kBox, frame), b2 = d2.box_of(0, sim::Category::kBox, frame);
+  EXPECT_EQ(b1.center, b2.center);
+  EXPECT_EQ(b1.size, b2.size);
+  v2.box_heads[0].log_weights(5, 2) = 1.0f;  // height output (index 5) on log(height)
+  ObjectDetector d3(std::make_shared<const DetectorModel>(v2));
+  d3.analyse(o);
+  const auto b3 = d3.box_of(0, sim::Category::kBox, frame);
+  const double height = frame.y_max - frame.y_min;
+  EXPECT_NEAR(b3.size.y() / b1.size.y(), std::pow(height, kBoxOutputScale), 1e-4);
+  EXPECT_EQ(b3.size.x(), b1.size.x());
+}
+
 TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
   const DetectorModel m = random_model(7);
   const std::string text = detector_model_json(m);
@@ -366,6 +483,24 @@ TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
   EXPECT_EQ(all_back.proposals.sharp_crease_deg, 45.0f);
   EXPECT_TRUE(all_back.proposals.small_part_trim);
   EXPECT_EQ(detector_model_json(all_back), all_text);
+  // The selection rule and box input version 2 too: absent from the models before them.
+  for (const char* key : {"selection_within", "box_input_version", "log_weights", "frame_base_trim"}) {
+    EXPECT_EQ(text.find(key), std::string::npos) << key;
+  }
+  EXPECT_EQ(back.selection_within, 0.0f);
+  EXPECT_EQ(back.box_input_version, 1);
+  DetectorModel v2 = m;
+  v2.selection_within = 0.9f;
+  v2.box_input_version = 2;
+  v2.frame_base_trim = 0.05f;
+  for (BoxHead& h : v2.box_heads) h.log_weights.setRandom();
+  const std::string v2_text = detector_model_json(v2);
+  const DetectorModel v2_back = parse_detector_model(v2_text, "m.json");
+  EXPECT_EQ(v2_back.selection_within, 0.9f);
+  EXPECT_EQ(v2_back.box_input_version, 2);
+  EXPECT_EQ(v2_back.frame_base_trim, 0.05f);
+  EXPECT_EQ(v2_back.box_heads[3].log_weights, v2.box_heads[3].log_weights);
+  EXPECT_EQ(detector_model_json(v2_back), v2_text);
 }
 
 std::string error_of(const std::string& text) {
@@ -412,6 +547,22 @@ TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
     EXPECT_EQ(error_of(edit("\"max_proposals\": 600", std::string("\"max_proposals\": 600, ") + added)),
               std::string("m.json: field ") + error);
   }
+  // The selection rule and the box input version, each added after presence_threshold.
+  const std::pair<const char*, const char*> top_keys[] = {
+      {"\"selection_within\": 0,", "'selection_within': must be in (0, 1]"},
+      {"\"selection_within\": 1.5,", "'selection_within': must be in (0, 1]"},
+      {"\"selection_within\": \"0.9\",", "'selection_within': expected a number"},
+      {"\"box_input_version\": 3,", "'box_input_version': must be 1 or 2"},
+      {"\"frame_base_trim\": 1,", "'frame_base_trim': must be in (0, 1)"},
+      {"\"frame_base_trim\": 0,", "'frame_base_trim': must be in (0, 1)"},
+      {"\"box_input_version\": 2,", "'box_heads[0].log_weights': missing"},
+  };
+  for (const auto& [added, error] : top_keys) {
+    EXPECT_EQ(error_of(edit("\"presence_threshold\"", std::string(added) + " \"presence_threshold\"")),
+              std::string("m.json: field ") + error);
+  }
+  EXPECT_EQ(error_of(edit("\"mean_log_size\"", "\"log_weights\": [], \"mean_log_size\"")),
+            "m.json: field 'box_heads[0].log_weights': only with box_input_version 2");
   try {
     read_detector_model("/nonexistent/detector.json");
     FAIL();

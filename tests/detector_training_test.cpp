@@ -95,6 +95,49 @@ TEST(DetectorTraining, ControllerViewsAddControllerRowsOnly) {
   EXPECT_NE(config.canonical(), tiny_config().canonical());
 }
 
+// The selection rule chooses among proposals at inference only: the fit with it is the
+// plain fit to the bit (the controller's rows are the most likely proposals). Box input
+// version 2 refits the box heads with three more inputs, which fit the train boxes at
+// least as well, and leaves the classifier as it was; so does the trimmed base.
+TEST(DetectorTraining, SelectionLogInputsAndTrimmedBaseChangeWhatTheyShould) {
+  const detect::DetectorModel plain = fit_detector(tiny_train(), tiny_config(), {});
+  DetectorFitConfig config = tiny_config();
+  config.selection_within = 0.9f;
+  const detect::DetectorModel selected = fit_detector(tiny_train(), config, {});
+  EXPECT_EQ(selected.selection_within, 0.9f);
+  EXPECT_EQ(selected.classifier.w1, plain.classifier.w1);
+  for (size_t c = 0; c < plain.box_heads.size(); ++c) EXPECT_EQ(selected.box_heads[c].weights, plain.box_heads[c].weights);
+  EXPECT_EQ(selected.controller.w1, plain.controller.w1);
+  EXPECT_EQ(selected.controller.b2, plain.controller.b2);
+  EXPECT_NE(config.canonical(), tiny_config().canonical());
+
+  config = tiny_config();
+  config.box_input_version = 2;
+  const detect::DetectorModel logs = fit_detector(tiny_train(), config, {});
+  EXPECT_EQ(logs.box_input_version, 2);
+  EXPECT_EQ(logs.classifier.w1, plain.classifier.w1);
+  const auto meta_plain = nlohmann::json::parse(plain.metadata_json), meta_logs = nlohmann::json::parse(logs.metadata_json);
+  ASSERT_EQ(meta_logs["box_head_fits"].size(), 6u);
+  for (size_t c = 0; c < 6; ++c) {
+    EXPECT_NE(logs.box_heads[c].log_weights, decltype(logs.box_heads[c].log_weights)::Zero()) << c;
+    EXPECT_LE(meta_logs["box_head_fits"][c]["final_cost"].get<double>(), meta_plain["box_head_fits"][c]["final_cost"].get<double>() * 1.001)
+        << c;
+  }
+  // The file round-trips with the new fields.
+  const std::string text = detect::detector_model_json(logs);
+  EXPECT_EQ(detect::detector_model_json(detect::parse_detector_model(text, "logs.json")), text);
+
+  // The trimmed base changes the frames, hence the box heads, and not the classifier.
+  config = tiny_config();
+  config.frame_base_trim = 0.05f;
+  const detect::DetectorModel trimmed = fit_detector(tiny_train(), config, {});
+  EXPECT_EQ(trimmed.frame_base_trim, 0.05f);
+  EXPECT_EQ(trimmed.classifier.w1, plain.classifier.w1);
+  int changed = 0;
+  for (size_t c = 0; c < plain.box_heads.size(); ++c) changed += trimmed.box_heads[c].weights != plain.box_heads[c].weights;
+  EXPECT_GT(changed, 0);
+}
+
 // Hard negatives refit the classifier on more "other" rows, the most target-like of each
 // view's pool; the box heads (fitted on positives) stay the plain fit's to the bit.
 TEST(DetectorTraining, HardNegativesRefitTheClassifierOnly) {
@@ -302,6 +345,9 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
             "det.yaml: key 'labels.hard_negative_pool': must be in 1..100000, got 0");
   EXPECT_EQ(config_error("proposals: {small_part_trim: 2}\n"),
             "det.yaml: key 'proposals.small_part_trim': expected a boolean");
+  EXPECT_EQ(config_error("selection_within: 1.5\n"), "det.yaml: key 'selection_within': must be in [0, 1], got 1.5");
+  EXPECT_EQ(config_error("box_input_version: 3\n"), "det.yaml: key 'box_input_version': must be in 1..2, got 3");
+  EXPECT_EQ(config_error("frame_base_trim: 0.6\n"), "det.yaml: key 'frame_base_trim': must be in [0, 0.5], got 0.6");
   // The shipped config parses and equals the defaults but for the small-part segments (with
   // their trim), the sharp creases and the controller's views, which it turns on (off by
   // default, as in the models before them; off, the keys stay out of the canonical text, so
@@ -311,6 +357,9 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   EXPECT_EQ(expected.canonical().find("small_part"), std::string::npos);
   EXPECT_EQ(expected.canonical().find("sharp_crease"), std::string::npos);
   EXPECT_EQ(expected.canonical().find("controller_views"), std::string::npos);
+  EXPECT_EQ(expected.canonical().find("selection_within"), std::string::npos);
+  EXPECT_EQ(expected.canonical().find("box_input_version"), std::string::npos);
+  EXPECT_EQ(expected.canonical().find("frame_base_trim"), std::string::npos);
   EXPECT_EQ(benchmark::hash_hex(expected.canonical()), "fd6c2abce97bf50a");
   expected.proposals.small_part_interior_pixels = 4;
   expected.proposals.small_part_trim = true;

@@ -52,6 +52,10 @@ std::string DetectorFitConfig::canonical() const {
   s << "controller hidden=" << controller.hidden << " l2=" << controller.l2 << " delta=" << controller.delta
     << " max_iterations=" << controller.max_iterations << " seed=" << controller.seed << "\n";
   s << "presence_threshold=" << presence_threshold << "\n";
+  // Written only when set, so that the configs before the keys keep their hashes.
+  if (selection_within > 0.0f) s << "selection_within=" << selection_within << "\n";
+  if (frame_base_trim > 0.0f) s << "frame_base_trim=" << frame_base_trim << "\n";
+  if (box_input_version != 1) s << "box_input_version=" << box_input_version << "\n";
   return s.str();
 }
 
@@ -72,6 +76,13 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
        }},
       {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
       {"presence_threshold", realf(c.presence_threshold, 0.0, 1.0)},
+      {"selection_within", [&](const YAML::Node& n, const std::string& k) {
+         c.selection_within = static_cast<float>(r.number(n, k, 0.0, 1.0));  // 0: off
+       }},
+      {"frame_base_trim", [&](const YAML::Node& n, const std::string& k) {
+         c.frame_base_trim = static_cast<float>(r.number(n, k, 0.0, 0.5));  // 0: off
+       }},
+      {"box_input_version", positive_int(c.box_input_version, 1, 2)},
       {"views", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"start", [&](const YAML::Node& v, const std::string& kk) { c.views.start = r.get<bool>(v, kk); }},
                       {"oracle_path", positive_int(c.views.oracle_path, 0, 100)},

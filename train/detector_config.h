@@ -66,6 +66,12 @@ struct DetectorFitConfig {
   solvers::HuberLinearFitOptions box_head = {1.0, 1e-3, 50};
   solvers::HuberMlpFitOptions controller = {32, 1e-4, 1.0, 300, 2};
   float presence_threshold = 0.05f;
+  /// DetectorModel::selection_within: 0 = the most likely proposal (the models before).
+  float selection_within = 0.0f;
+  /// DetectorModel::frame_base_trim: 0 = the footprint of every point (the models before).
+  float frame_base_trim = 0.0f;
+  /// DetectorModel::box_input_version: 2 adds the logs of the visible extents.
+  int box_input_version = 1;
 
   /// One line per field, for the config hash.
   std::string canonical() const;

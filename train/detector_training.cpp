@@ -179,6 +179,7 @@ struct BoxSample {
   int cls = 0;
   detect::RegionFrame frame;
   detect::BoxInputs inputs;
+  detect::BoxLogInputs log_inputs;
   geometry::OrientedBox truth;
 };
 
@@ -221,8 +222,9 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
       out.labels.push_back(labels[k].label);
       BoxSample b;
       b.cls = labels[k].label;
-      b.frame = detect::proposal_frame(gen, static_cast<int>(k), pixels, points);
+      b.frame = detect::proposal_frame(gen, static_cast<int>(k), pixels, points, config.frame_base_trim);
       b.inputs = detect::box_inputs(b.frame, f);
+      b.log_inputs = detect::box_log_inputs(b.frame);
       b.truth = scene->object(labels[k].instance).box;
       out.boxes.push_back(b);
     }
@@ -360,7 +362,10 @@ std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int
   }
   for (size_t k = 0; k < views.poses.size(); ++k) {
     const sim::Observation o = env.reset(scene, views.poses[k]);
-    const auto d = detector.detect(o, s.target);
+    // The most likely proposal whatever the selection rule: the controller is not fitted
+    // yet, and the rule chooses among proposals by the fitted controller's output.
+    detector.analyse(o);
+    const auto d = detector.detect_most_likely(s.target);
     if (!d) continue;
     out.push_back({d->controller_inputs, geometry::box_iou_exact(d->box, truth).iou, k >= own});
   }
@@ -509,6 +514,9 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   model.config_hash = benchmark::hash_hex(config.canonical());
   model.proposals = config.proposals;
   model.presence_threshold = config.presence_threshold;
+  model.selection_within = config.selection_within;
+  model.frame_base_trim = config.frame_base_trim;
+  model.box_input_version = config.box_input_version;
   standardisation(X, model.feature_mean, model.feature_scale);
   for (Eigen::Index f = 0; f < X.cols(); ++f) {
     X.col(f) = (X.col(f).array() - model.feature_mean(f)) / model.feature_scale(f);
@@ -562,15 +570,18 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     for (const BoxSample* b : mine) lh += 0.5 * (std::log(b->truth.size.x()) + std::log(b->truth.size.z())), ly += std::log(b->truth.size.y());
     head.mean_log_size = Eigen::Vector3f(static_cast<float>(lh / mine.size()), static_cast<float>(lh / mine.size()),
                                          static_cast<float>(ly / mine.size()));
-    Eigen::MatrixXd BX(mine.size(), detect::kBoxInputCount), BY(mine.size(), detect::kBoxOutputCount);
+    const int logs = config.box_input_version >= 2 ? detect::kBoxLogInputCount : 0;
+    Eigen::MatrixXd BX(mine.size(), detect::kBoxInputCount + logs), BY(mine.size(), detect::kBoxOutputCount);
     for (size_t i = 0; i < mine.size(); ++i) {
-      BX.row(static_cast<Eigen::Index>(i)) = mine[i]->inputs.cast<double>().transpose();
+      BX.row(static_cast<Eigen::Index>(i)).head(detect::kBoxInputCount) = mine[i]->inputs.cast<double>().transpose();
+      if (logs > 0) BX.row(static_cast<Eigen::Index>(i)).tail(logs) = mine[i]->log_inputs.cast<double>().transpose();
       BY.row(static_cast<Eigen::Index>(i)) =
           detect::box_targets(mine[i]->frame, mine[i]->truth, head.mean_log_size).cast<double>().transpose();
     }
     Eigen::MatrixXd W;
     const solvers::FitSummary s = solvers::fit_huber_linear(BX, BY, config.box_head, &W);
-    head.weights = W.cast<float>();
+    head.weights = W.leftCols(detect::kBoxInputCount).cast<float>();
+    if (logs > 0) head.log_weights = W.rightCols(logs).cast<float>();
     log(summary_line("box head " + std::string(sim::category_name(sim::target_categories()[c])) + " (" +
                          std::to_string(mine.size()) + " boxes, smooth-L1, Levenberg-Marquardt)",
                      s));

@@ -28,7 +28,8 @@ geometry::OrientedBox make_box(const Eigen::Vector2d& c_xz, double cy, const Eig
 
 }  // namespace
 
-RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& camera_W) {
+RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& camera_W,
+                         double base_trim) {
   AOS_DEMAND(!points_W.empty());
   thread_local std::vector<cv::Point2f> footprint;
   footprint.clear();
@@ -38,6 +39,17 @@ RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eig
     footprint.emplace_back(p.x(), p.z());
     f.y_min = std::min(f.y_min, static_cast<double>(p.y()));
     f.y_max = std::max(f.y_max, static_cast<double>(p.y()));
+  }
+  if (base_trim > 0.0 && f.y_max - f.y_min > 0.05) {
+    const double floor = f.y_min + base_trim * (f.y_max - f.y_min);
+    size_t above = 0;
+    for (const Eigen::Vector3f& p : points_W) above += p.y() >= floor;
+    if (above >= 3) {
+      footprint.clear();
+      for (const Eigen::Vector3f& p : points_W) {
+        if (p.y() >= floor) footprint.emplace_back(p.x(), p.z());
+      }
+    }
   }
   const cv::RotatedRect rect = cv::minAreaRect(footprint);
   cv::Point2f corners[4];
@@ -65,12 +77,12 @@ RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eig
 }
 
 RegionFrame proposal_frame(const ProposalGenerator& gen, int k, std::vector<int>& pixels,
-                           std::vector<Eigen::Vector3f>& points) {
+                           std::vector<Eigen::Vector3f>& points, double base_trim) {
   gen.proposal_pixels(k, pixels);
   points.clear();
   const size_t stride = std::max<size_t>(1, pixels.size() / 2000);
   for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W[pixels[i]]);
-  return region_frame(points, gen.points().camera_W);
+  return region_frame(points, gen.points().camera_W, base_trim);
 }
 
 BoxInputs box_inputs(const RegionFrame& frame, const RegionFeatures& features) {
@@ -80,6 +92,12 @@ BoxInputs box_inputs(const RegionFrame& frame, const RegionFeatures& features) {
       static_cast<float>(frame.range_m), static_cast<float>(frame.elevation), features[45], features[46], features[47],
       features[16];
   return x;
+}
+
+BoxLogInputs box_log_inputs(const RegionFrame& frame) {
+  return BoxLogInputs(static_cast<float>(std::log(std::max(0.01, frame.extent_u))),
+                      static_cast<float>(std::log(std::max(0.01, frame.extent_w))),
+                      static_cast<float>(std::log(std::max(0.005, frame.y_max - frame.y_min))));
 }
 
 BoxOutputs box_targets(const RegionFrame& frame, const geometry::OrientedBox& truth, const Eigen::Vector3f& mean_log_size) {

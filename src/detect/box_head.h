@@ -33,14 +33,20 @@ struct RegionFrame {
   double elevation = 0;               ///< Angle of the centre below the camera, radians.
 };
 
-/// The frame of `points_W` (at least one) seen from `camera_W`.
-RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& camera_W);
+/// The frame of `points_W` (at least one) seen from `camera_W`. With `base_trim` > 0
+/// (DetectorModel::frame_base_trim), a region more than 5 cm tall takes its footprint from
+/// the points above its lowest one by more than that share of its height (when at least
+/// three are): a small object's segment often holds a strip of the table top or shelf it
+/// stands on, at its base's height, which would widen and shift the footprint. y_min and
+/// y_max are always of every point.
+RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eigen::Vector3f& camera_W,
+                         double base_trim = 0.0);
 
 /// The frame of proposal k of `gen`'s frame, from at most ~2,000 of its pixels' points
 /// (every n-th pixel). Fitting and inference both use it, so their frames agree exactly;
 /// `pixels` and `points` are scratch buffers, reused.
 RegionFrame proposal_frame(const ProposalGenerator& gen, int k, std::vector<int>& pixels,
-                           std::vector<Eigen::Vector3f>& points);
+                           std::vector<Eigen::Vector3f>& points, double base_trim = 0.0);
 
 inline constexpr int kBoxInputCount = 12;
 inline constexpr int kBoxOutputCount = 7;
@@ -52,6 +58,14 @@ using BoxOutputs = Eigen::Matrix<float, kBoxOutputCount, 1>;
 /// Inputs of the per-category linear box head: 1, extents (u, w, height), y_min, y_max,
 /// range, elevation, and the region's border, behind and rests fractions and up share.
 BoxInputs box_inputs(const RegionFrame& frame, const RegionFeatures& features);
+
+/// Box input version 2 (DetectorModel::box_input_version): three more inputs, the logs of
+/// the visible extents along u and w and of the height. The heads predict log sizes, and a
+/// category whose sizes span a factor of three (statues: 11-41 cm wide) is closer to
+/// linear in the logs of what is seen than in the extents themselves.
+inline constexpr int kBoxLogInputCount = 3;
+using BoxLogInputs = Eigen::Matrix<float, kBoxLogInputCount, 1>;
+BoxLogInputs box_log_inputs(const RegionFrame& frame);
 
 /// The regression targets for a true box (yaw about +y), given the category's mean log
 /// size (u/w order is that of the box's footprint axes matched to u and w).

@@ -40,11 +40,14 @@ void ObjectDetector::analyse(const sim::Observation& o) {
   }
 }
 
-RegionFrame ObjectDetector::frame_of(int k) { return proposal_frame(generator_, k, pixels_, points_); }
+RegionFrame ObjectDetector::frame_of(int k) {
+  return proposal_frame(generator_, k, pixels_, points_, model_->frame_base_trim);
+}
 
 geometry::OrientedBox ObjectDetector::box_of(int k, sim::Category target, const RegionFrame& frame) const {
   const BoxHead& head = model_->box_heads[class_index(target)];
-  const BoxOutputs out = head.weights * box_inputs(frame, features_[k]);
+  BoxOutputs out = head.weights * box_inputs(frame, features_[k]);
+  if (model_->box_input_version >= 2) out += head.log_weights * box_log_inputs(frame);
   return box_from_outputs(frame, out, head.mean_log_size);
 }
 
@@ -79,7 +82,7 @@ float ObjectDetector::controller_output(const Eigen::Matrix<float, kControllerIn
   return y(0);
 }
 
-std::optional<Detection> ObjectDetector::detect_in_analysed(sim::Category target) {
+std::optional<Detection> ObjectDetector::detect_most_likely(sim::Category target) {
   const int t = class_index(target);
   AOS_DEMAND(t != kOtherClass);
   int best = -1;
@@ -89,12 +92,31 @@ std::optional<Detection> ObjectDetector::detect_in_analysed(sim::Category target
     if (p > best_p) best_p = p, best = static_cast<int>(k);
   }
   if (best < 0 || best_p < model_->presence_threshold) return std::nullopt;
+  return detection_of(best, target);
+}
+
+std::optional<Detection> ObjectDetector::detect_in_analysed(sim::Category target) {
+  std::optional<Detection> d = detect_most_likely(target);
+  if (!d || model_->selection_within <= 0.0f) return d;
+  // Of the proposals nearly as likely as the most likely one, the one with the best
+  // predicted IoU: a whole object rather than its part or the part plus its support.
+  const int t = class_index(target);
+  const float floor = std::max(model_->presence_threshold, model_->selection_within * d->probability);
+  for (size_t k = 0; k < features_.size(); ++k) {
+    if (static_cast<int>(k) == d->proposal || probabilities_[k * kClassCount + t] < floor) continue;
+    Detection other = detection_of(static_cast<int>(k), target);
+    if (other.confidence > d->confidence) *d = other;
+  }
+  return d;
+}
+
+Detection ObjectDetector::detection_of(int k, sim::Category target) {
   Detection d;
-  d.proposal = best;
-  d.probability = best_p;
-  const RegionFrame frame = frame_of(best);
-  d.box = box_of(best, target, frame);
-  d.controller_inputs = controller_inputs(best, target, frame, d.box);
+  d.proposal = k;
+  d.probability = probabilities(k)[class_index(target)];
+  const RegionFrame frame = frame_of(k);
+  d.box = box_of(k, target, frame);
+  d.controller_inputs = controller_inputs(k, target, frame, d.box);
   d.confidence = controller_output(d.controller_inputs);
   return d;
 }

@@ -34,9 +34,15 @@ class ObjectDetector {
 
   /// Proposals, features and class probabilities of a frame.
   void analyse(const sim::Observation& o);
-  /// The most likely instance of `target` in the analysed frame, with its box and the
-  /// controller's confidence; nullopt when no proposal reaches the presence threshold.
+  /// The target's detection in the analysed frame, with its box and the controller's
+  /// confidence, chosen by the model's selection rule (DetectorModel::selection_within);
+  /// nullopt when no proposal reaches the presence threshold.
   std::optional<Detection> detect_in_analysed(sim::Category target);
+  /// The proposal with the largest p(target), whatever the model's selection rule (the
+  /// rows the controller is fitted on); nullopt below the presence threshold.
+  std::optional<Detection> detect_most_likely(sim::Category target);
+  /// Proposal k as a detection of `target`: its box and the controller's confidence.
+  Detection detection_of(int k, sim::Category target);
   /// analyse + detect_in_analysed.
   std::optional<Detection> detect(const sim::Observation& o, sim::Category target);
 

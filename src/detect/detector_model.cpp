@@ -137,6 +137,9 @@ std::string detector_model_json(const DetectorModel& model) {
   if (p.small_part_trim) props["small_part_trim"] = true;
   j["proposals"] = props;
   j["presence_threshold"] = floats(&model.presence_threshold, 1)[0];
+  // Written only when on, so that the models before the option keep their bytes.
+  if (model.selection_within > 0.0f) j["selection_within"] = floats(&model.selection_within, 1)[0];
+  if (model.frame_base_trim > 0.0f) j["frame_base_trim"] = floats(&model.frame_base_trim, 1)[0];
   j["feature_mean"] = vector(model.feature_mean);
   j["feature_scale"] = vector(model.feature_scale);
   j["classifier"] = mlp(model.classifier);
@@ -145,8 +148,11 @@ std::string detector_model_json(const DetectorModel& model) {
     Json jh;
     jh["mean_log_size"] = floats(h.mean_log_size.data(), 3);
     jh["weights"] = matrix(h.weights);
+    if (model.box_input_version >= 2) jh["log_weights"] = matrix(h.log_weights);
     heads.push_back(jh);
   }
+  // Written only from version 2, so that the models before it keep their bytes.
+  if (model.box_input_version >= 2) j["box_input_version"] = model.box_input_version;
   j["box_heads"] = heads;
   j["controller_mean"] = vector(model.controller_mean);
   j["controller_scale"] = vector(model.controller_scale);
@@ -212,15 +218,31 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
     p.small_part_trim = props["small_part_trim"].get<bool>();
   }
   m.presence_threshold = r.number(r.at(j, "presence_threshold", ""), "presence_threshold");
+  if (j.contains("selection_within")) {
+    m.selection_within = r.number(j["selection_within"], "selection_within");
+    if (!(m.selection_within > 0.0f && m.selection_within <= 1.0f)) r.fail("selection_within", "must be in (0, 1]");
+  }  // else 0: the models before the option
+  if (j.contains("frame_base_trim")) {
+    m.frame_base_trim = r.number(j["frame_base_trim"], "frame_base_trim");
+    if (!(m.frame_base_trim > 0.0f && m.frame_base_trim < 1.0f)) r.fail("frame_base_trim", "must be in (0, 1)");
+  }  // else 0: the models before the option  // else 0: the models before the option
   m.feature_mean = r.vector(r.at(j, "feature_mean", ""), "feature_mean", kRegionFeatureCount);
   m.feature_scale = r.vector(r.at(j, "feature_scale", ""), "feature_scale", kRegionFeatureCount);
   m.classifier = r.mlp(r.at(j, "classifier", ""), "classifier.", kRegionFeatureCount, kClassCount);
+  m.box_input_version = j.contains("box_input_version") ? r.integer(j, "box_input_version", "") : 1;
+  if (m.box_input_version != 1 && m.box_input_version != 2) r.fail("box_input_version", "must be 1 or 2");
   const Json& heads = r.at(j, "box_heads", "");
   if (!heads.is_array() || heads.size() != 6) r.fail("box_heads", "expected an array of 6 heads");
   for (int c = 0; c < 6; ++c) {
     const std::string path = "box_heads[" + std::to_string(c) + "].";
     m.box_heads[c].mean_log_size = r.vector(r.at(heads[c], "mean_log_size", path), path + "mean_log_size", 3);
     m.box_heads[c].weights = r.matrix(r.at(heads[c], "weights", path), path + "weights", kBoxOutputCount, kBoxInputCount);
+    if (m.box_input_version >= 2) {
+      m.box_heads[c].log_weights =
+          r.matrix(r.at(heads[c], "log_weights", path), path + "log_weights", kBoxOutputCount, kBoxLogInputCount);
+    } else if (heads[c].contains("log_weights")) {
+      r.fail(path + "log_weights", "only with box_input_version 2");
+    }
   }
   m.controller_mean = r.vector(r.at(j, "controller_mean", ""), "controller_mean", kControllerInputCount);
   m.controller_scale = r.vector(r.at(j, "controller_scale", ""), "controller_scale", kControllerInputCount);

@@ -29,6 +29,9 @@ struct BoxHead {
   Eigen::Matrix<float, kBoxOutputCount, kBoxInputCount> weights =
       Eigen::Matrix<float, kBoxOutputCount, kBoxInputCount>::Zero();
   Eigen::Vector3f mean_log_size = Eigen::Vector3f::Zero();  ///< footprint, footprint, height
+  /// The weights of box_log_inputs (box input version 2); zero in version 1.
+  Eigen::Matrix<float, kBoxOutputCount, kBoxLogInputCount> log_weights =
+      Eigen::Matrix<float, kBoxOutputCount, kBoxLogInputCount>::Zero();
 };
 
 struct DetectorModel {
@@ -39,9 +42,19 @@ struct DetectorModel {
   Eigen::VectorXf feature_mean, feature_scale;  ///< Standardisation of region features.
   Mlp classifier;                               ///< kRegionFeatureCount -> kClassCount logits.
   std::array<BoxHead, 6> box_heads;             ///< One per target category.
+  /// 1: the heads read box_inputs; 2: box_inputs and box_log_inputs (box_head.h).
+  int box_input_version = 1;
   Eigen::VectorXf controller_mean, controller_scale;
   Mlp controller;                               ///< kControllerInputCount -> predicted IoU.
   float presence_threshold = 0.05f;  ///< Smallest p(target) reported as a detection.
+  /// Which proposal is the target's detection (docs/detector.md, "Selection"). 0: the one
+  /// with the largest p(target) (the models before the option). In (0, 1]: of the proposals
+  /// with p(target) >= this times the largest, the one the controller predicts the
+  /// highest IoU for.
+  float selection_within = 0.0f;
+  /// The box frame's footprint leaves out the points this share of a region's height above
+  /// its lowest one (region_frame); 0: every point (the models before the option).
+  float frame_base_trim = 0.0f;
   std::string metadata_json = "{}";  ///< Training set sizes, fit summaries, val metrics.
 };
 

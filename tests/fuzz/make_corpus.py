@@ -73,6 +73,13 @@ for key in ["classifier", "controller"]:
     mlp["b1"] = mlp["b1"][:1]
     mlp["w2"] = [row[:1] for row in mlp["w2"]]
 put("detector_model", "one_hidden_unit", json.dumps(model, separators=(",", ":")))
+# The same with the optional selection rule, trimmed base and box input version 2.
+model["selection_within"] = 0.9
+model["frame_base_trim"] = 0.05
+model["box_input_version"] = 2
+for head in model["box_heads"]:
+    head["log_weights"] = [[0.0, 0.0, 0.0] for _ in range(7)]
+put("detector_model", "version_two", json.dumps(model, separators=(",", ":")))
 
 
 # A planner model of the smallest shape (docs/formats.md, "Planner model"); selector
