@@ -336,17 +336,21 @@ TEST(Detector, TwoScenesRenderingTheSameBytesGetTheSamePrediction) {
   }
 }
 
+// The target's best view of `spec`'s scene (an empty observation if it has none).
+sim::Observation best_view(sim::Env& env, const sim::SceneSpec& spec) {
+  env.reset(spec);
+  const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
+                        .best_view(sim::EnvGroundTruth::free_space(env));
+  return best ? env.reset(spec, best->pose) : sim::Observation{};
+}
+
 // The selection rule against a brute force over the frame's proposals: with
 // selection_within w, of the proposals with p(target) >= w times the largest, the one with
 // the highest predicted IoU (the most likely one on ties); with 0, the most likely one.
 TEST(Detector, SelectionTakesTheBestPredictedIouOfTheNearlyMostLikely) {
   sim::Env env;
-  const sim::SceneSpec spec{9, 3, sim::Category::kStatue};
-  env.reset(spec);
-  const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
-                        .best_view(sim::EnvGroundTruth::free_space(env));
-  ASSERT_TRUE(best.has_value());
-  const sim::Observation o = env.reset(spec, best->pose);
+  const sim::Observation o = best_view(env, sim::SceneSpec{9, 3, sim::Category::kStatue});
+  ASSERT_FALSE(o.rgb.empty());
   int differs = 0;
   for (const float within : {0.0f, 0.5f, 0.9f, 1.0f}) {
     DetectorModel m = random_model(11);
@@ -429,12 +433,8 @@ TEST(BoxHead, TheTrimmedBaseLeavesTheSupportsStripOutOfTheFootprint) {
 // height^(0.1 w).
 TEST(BoxHead, VersionTwoAddsTheLogInputsTerms) {
   sim::Env env;
-  const sim::SceneSpec spec{5, 8, sim::Category::kBox};
-  env.reset(spec);
-  const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
-                        .best_view(sim::EnvGroundTruth::free_space(env));
-  ASSERT_TRUE(best.has_value());
-  const sim::Observation o = env.reset(spec, best->pose);
+  const sim::Observation o = best_view(env, sim::SceneSpec{5, 8, sim::Category::kBox});
+  ASSERT_FALSE(o.rgb.empty());
   DetectorModel v1 = random_model(13);
   DetectorModel v2 = v1;
   v2.box_input_version = 2;
