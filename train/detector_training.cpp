@@ -179,7 +179,6 @@ struct BoxSample {
   int cls = 0;
   detect::RegionFrame frame;
   detect::BoxInputs inputs;
-  detect::BoxLogInputs log_inputs;
   geometry::OrientedBox truth;
 };
 
@@ -224,7 +223,6 @@ SampleData collect_proposals(const benchmark::Sample& s, int index, const Detect
       b.cls = labels[k].label;
       b.frame = detect::proposal_frame(gen, static_cast<int>(k), pixels, points, config.frame_base_trim);
       b.inputs = detect::box_inputs(b.frame, f);
-      b.log_inputs = detect::box_log_inputs(b.frame);
       b.truth = scene->object(labels[k].instance).box;
       out.boxes.push_back(b);
     }
@@ -574,7 +572,7 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     Eigen::MatrixXd BX(mine.size(), detect::kBoxInputCount + logs), BY(mine.size(), detect::kBoxOutputCount);
     for (size_t i = 0; i < mine.size(); ++i) {
       BX.row(static_cast<Eigen::Index>(i)).head(detect::kBoxInputCount) = mine[i]->inputs.cast<double>().transpose();
-      if (logs > 0) BX.row(static_cast<Eigen::Index>(i)).tail(logs) = mine[i]->log_inputs.cast<double>().transpose();
+      if (logs > 0) BX.row(static_cast<Eigen::Index>(i)).tail(logs) = detect::box_log_inputs(mine[i]->frame).cast<double>().transpose();
       BY.row(static_cast<Eigen::Index>(i)) =
           detect::box_targets(mine[i]->frame, mine[i]->truth, head.mean_log_size).cast<double>().transpose();
     }

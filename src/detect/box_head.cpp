@@ -42,14 +42,12 @@ RegionFrame region_frame(const std::vector<Eigen::Vector3f>& points_W, const Eig
   }
   if (base_trim > 0.0 && f.y_max - f.y_min > 0.05) {
     const double floor = f.y_min + base_trim * (f.y_max - f.y_min);
-    size_t above = 0;
-    for (const Eigen::Vector3f& p : points_W) above += p.y() >= floor;
-    if (above >= 3) {
-      footprint.clear();
-      for (const Eigen::Vector3f& p : points_W) {
-        if (p.y() >= floor) footprint.emplace_back(p.x(), p.z());
-      }
+    thread_local std::vector<cv::Point2f> above;
+    above.clear();
+    for (const Eigen::Vector3f& p : points_W) {
+      if (p.y() >= floor) above.emplace_back(p.x(), p.z());
     }
+    if (above.size() >= 3) footprint.swap(above);
   }
   const cv::RotatedRect rect = cv::minAreaRect(footprint);
   cv::Point2f corners[4];

@@ -225,7 +225,7 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
   if (j.contains("frame_base_trim")) {
     m.frame_base_trim = r.number(j["frame_base_trim"], "frame_base_trim");
     if (!(m.frame_base_trim > 0.0f && m.frame_base_trim < 1.0f)) r.fail("frame_base_trim", "must be in (0, 1)");
-  }  // else 0: the models before the option  // else 0: the models before the option
+  }  // else 0: the models before the option
   m.feature_mean = r.vector(r.at(j, "feature_mean", ""), "feature_mean", kRegionFeatureCount);
   m.feature_scale = r.vector(r.at(j, "feature_scale", ""), "feature_scale", kRegionFeatureCount);
   m.classifier = r.mlp(r.at(j, "classifier", ""), "classifier.", kRegionFeatureCount, kClassCount);
