@@ -96,10 +96,10 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
   f.header = m.header();
-  f.header["encoder_version"] = 4;
+  f.header["encoder_version"] = 5;
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
-            p + ": field 'encoder_version': this build's observation features are versions 1 to 3, got 4");
+            p + ": field 'encoder_version': this build's observation features are versions 1 to 4, got 5");
   f.header = m.header();
   f.header["encoder_version"] = m.encoder_version == 2 ? 1 : 2;
   plan::write_float_array_file(path, "AOSPLNR1", f);
@@ -226,8 +226,8 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(parse_planner_config("encoder: 1\n", "p.yaml").shape().features, 72);
   EXPECT_EQ(parse_planner_config("encoder: 2\n", "p.yaml").shape().features, 104);
   EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 72);
-  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 4\n", "p.yaml"); }),
-            "p.yaml: key 'encoder': must be in 1..3, got 4");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 5\n", "p.yaml"); }),
+            "p.yaml: key 'encoder': must be in 1..4, got 5");
   // reward.end_on: the default keeps the canonical text (and the shipped models' hashes).
   EXPECT_EQ(parse_planner_config("reward: {end_on: truth}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
   const PlannerConfig controller = parse_planner_config("reward: {end_on: controller}\n", "p.yaml");
@@ -314,7 +314,13 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   EXPECT_EQ(plan::encoder_feature_count(1), 72);
   EXPECT_EQ(plan::encoder_feature_count(2), 104);
   EXPECT_EQ(plan::encoder_feature_count(3), plan::kMaxEncoderFeatureCount);
-  EXPECT_THROW(plan::encoder_feature_count(4), InputError);
+  EXPECT_EQ(plan::encoder_feature_count(4), 84);
+  EXPECT_THROW(plan::encoder_feature_count(5), InputError);
+  // Version 4 is version 1 and the surfaces.
+  plan::EncodedObservation v4;
+  plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, 4, v4);
+  EXPECT_EQ(v4.head<72>(), v1.head<72>());
+  EXPECT_EQ(v4.tail<plan::kMaxEncoderFeatureCount - 84>().squaredNorm(), 0.0f);
   // Version 3 (TD-RL's) knows nothing of the target: the same for every target and every
   // detection; its grid for the target's class is version 1's target grid, and its depth and
   // agent parts are version 1's.
@@ -421,6 +427,66 @@ TEST(SpatialMemory, SectorFeaturesOnAKnownMap) {
   EXPECT_EQ(x[72 + 0], 0.0f);
   EXPECT_NEAR(x[101], -std::sqrt(0.5), 1e-6);  // now to the left
   EXPECT_NEAR(x[102], -std::sqrt(0.5), 1e-6);  // and behind
+}
+
+// Version 4's surfaces on a hand-made depth image: a camera 1.5 m up, pitched 30 deg down,
+// sees a table top at 0.75 m in the first column band, a shelf at 1.2 m in the second, a
+// wall 2 m ahead in the third, and nothing in the fourth.
+TEST(RaisedSurfaces, LevelSurfacesByHeightAndRangeOnAKnownDepthImage) {
+  sim::Env env;  // a frame of the right size and intrinsics
+  const benchmark::Sample s = train_sample(7);
+  sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  detect::ObjectDetector detector(shipped_detector());
+  detector.analyse(o);
+  const double pitch = 30.0 * 3.14159265358979323846 / 180.0;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(-1, 0, 0);                                 // image right
+  R.col(1) = Eigen::Vector3d(0, -std::cos(pitch), -std::sin(pitch));  // image down
+  R.col(2) = Eigen::Vector3d(0, -std::sin(pitch), std::cos(pitch));   // forward
+  o.X_WC = Eigen::Isometry3d::Identity();
+  o.X_WC.linear() = R;
+  o.X_WC.translation() = Eigen::Vector3d(0, 1.5, 0);
+  const int W = o.width, H = o.height;
+  const double f = o.intrinsics.focal_px();
+  std::vector<float> depth_image(static_cast<size_t>(W) * static_cast<size_t>(H), 0.0f);
+  auto ray = [&](int u, int v) { return Eigen::Vector3d(((u + 0.5 - 0.5 * W) / f) * R.col(0) + ((v + 0.5 - 0.5 * H) / f) * R.col(1) + R.col(2)); };
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const int band = u * 4 / W;
+      const Eigen::Vector3d d = ray(u, v);
+      double depth = 0.0;
+      if (band <= 1 && d.y() < 0.0) depth = ((band == 0 ? 0.75 : 1.2) - 1.5) / d.y();  // level planes
+      if (band == 2) depth = 2.0 / d.z();                                               // the wall z = 2
+      depth_image[static_cast<size_t>(v * W + u)] = static_cast<float>(depth);
+    }
+  }
+  o.depth = depth_image;
+  plan::AgentMemory m;
+  m.begin(o.pose);
+  plan::EncodedObservation x;
+  plan::encode_observation(o, detector, std::nullopt, s.target, m, 4, x);
+  EXPECT_GT(x[72 + 0], 0.3f);  // the table top, low
+  EXPECT_EQ(x[76 + 0], 0.0f);
+  EXPECT_EQ(x[72 + 1], 0.0f);  // the shelf, high
+  EXPECT_GT(x[76 + 1], 0.3f);
+  for (int b : {2, 3}) {       // a wall and no depth: no level surface
+    EXPECT_EQ(x[72 + b], 0.0f) << b;
+    EXPECT_EQ(x[76 + b], 0.0f) << b;
+    EXPECT_EQ(x[80 + b], 1.0f) << b;
+  }
+  // The nearest level pixel of each plane's band: the sampled row above the lowest one
+  // (the lowest has no sample below it), in the band's sampled column nearest the centre.
+  for (int b : {0, 1}) {
+    double nearest = 1e9;
+    for (int u = 2; u < W; u += 5) {
+      if (u * 4 / W != b) continue;
+      int v_low = 2;
+      while (v_low + 5 < H) v_low += 5;
+      const Eigen::Vector3d p = o.X_WC.translation() + (((b == 0 ? 0.75 : 1.2) - 1.5) / ray(u, v_low - 5).y()) * ray(u, v_low - 5);
+      nearest = std::min(nearest, std::hypot(p.x(), p.z()));
+    }
+    EXPECT_NEAR(x[80 + b], nearest / 5.0, 1e-6) << b;
+  }
 }
 
 TEST(SearchEnvironmentTest, RewardIsThePapersAlongTheOraclePath) {

@@ -91,7 +91,7 @@ struct PretrainConfig {
 struct PlannerConfig {
   int format_version = 1;
   std::uint64_t seed = 20211020;
-  int encoder = plan::kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1, 2 or 3.
+  int encoder = plan::kDefaultEncoderVersion;  ///< Observation features (planner_encoder.h): 1 to 4.
   plan::NetworkShape network;  ///< features is set from the encoder.
   /// TD-RL (network.target_images_per_category > 0): the target is given as one of this
   /// many rendered views per category from train rooms, through the observation's branch

@@ -74,6 +74,62 @@ void encode_map(const sim::Observation& o, const AgentMemory& m, EncodedObservat
   }
 }
 
+// Raised surfaces (version 4): where the small targets stand (tables, shelves, cabinet tops).
+constexpr int kSurfaceStride = 5;         // depth pixels sampled every 5th row and column
+constexpr float kSurfaceLowM = 0.2f;      // a surface below this is the floor's clutter
+constexpr float kSurfaceSplitM = 1.0f;    // table, seat and cabinet tops below; shelves above
+constexpr float kSurfaceHighM = 2.0f;
+constexpr double kLevelSlope = 0.2;       // |dy| / horizontal step of a level surface
+constexpr double kSameSurfaceM = 0.3;     // a larger horizontal step is a depth edge
+
+// For each of the 4 image column bands: the share of its sampled pixels on a level surface
+// 0.2-1 m high, then 1-2 m high (8 floats from `at`), then the horizontal range of the
+// nearest such pixel / 5 m (1 if none; 4 floats). A pixel is on a level surface when the
+// sample below it in the image is on the same surface at nearly the same height.
+void encode_surfaces(const sim::Observation& o, int at, EncodedObservation& out) {
+  const int W = o.width, H = o.height;
+  const double f = o.intrinsics.focal_px();
+  const Eigen::Matrix3d R = o.X_WC.linear();
+  const Eigen::Vector3d t = o.X_WC.translation();
+  std::array<int, 2 * kDepthCols> level{};
+  std::array<int, kDepthCols> samples{};
+  std::array<double, kDepthCols> nearest;
+  nearest.fill(kDepthScale);
+  for (int u = kSurfaceStride / 2; u < W; u += kSurfaceStride) {
+    const int band = std::min(kDepthCols - 1, u * kDepthCols / W);
+    const Eigen::Vector3d ray_u = (u + 0.5 - 0.5 * W) / f * R.col(0) + R.col(2);
+    bool above_valid = false;
+    Eigen::Vector3d above = Eigen::Vector3d::Zero();
+    for (int v = kSurfaceStride / 2; v < H; v += kSurfaceStride) {
+      ++samples[static_cast<size_t>(band)];
+      const float depth = o.depth[static_cast<size_t>(v) * static_cast<size_t>(W) + static_cast<size_t>(u)];
+      const bool valid = depth > 0.0f && depth < INFINITY;
+      if (!valid) {
+        above_valid = false;
+        continue;
+      }
+      const Eigen::Vector3d p = t + static_cast<double>(depth) * (ray_u + (v + 0.5 - 0.5 * H) / f * R.col(1));
+      if (above_valid && above.y() >= kSurfaceLowM && above.y() < kSurfaceHighM) {
+        const double step = std::hypot(p.x() - above.x(), p.z() - above.z());
+        if (step > 1e-4 && step < kSameSurfaceM && std::abs(p.y() - above.y()) <= kLevelSlope * step) {
+          const int tier = above.y() < kSurfaceSplitM ? 0 : 1;
+          ++level[static_cast<size_t>(tier * kDepthCols + band)];
+          const double range = std::hypot(above.x() - t.x(), above.z() - t.z());
+          nearest[static_cast<size_t>(band)] = std::min(nearest[static_cast<size_t>(band)], range);
+        }
+      }
+      above = p;
+      above_valid = true;
+    }
+  }
+  for (int b = 0; b < kDepthCols; ++b) {
+    const float n = static_cast<float>(std::max(1, samples[static_cast<size_t>(b)]));
+    out[at + b] = static_cast<float>(level[static_cast<size_t>(b)]) / n;
+    out[at + kDepthCols + b] = static_cast<float>(level[static_cast<size_t>(kDepthCols + b)]) / n;
+    out[at + 2 * kDepthCols + b] = static_cast<float>(nearest[static_cast<size_t>(b)] / kDepthScale);
+  }
+}
+
 // The cell of the 4 x 4 evidence grid (row-major) that holds a proposal's image box centre.
 int evidence_cell(const detect::RegionStats& s, int W, int H) {
   const int u = (s.u_min + s.u_max) / 2, v = (s.v_min + s.v_max) / 2;
@@ -143,7 +199,8 @@ int encoder_feature_count(int version) {
   if (version == 1) return 72;
   if (version == 2) return 104;
   if (version == 3) return 138;
-  throw InputError("observation features: this build has encoder versions 1, 2 and 3, got " + std::to_string(version));
+  if (version == 4) return 84;
+  throw InputError("observation features: this build has encoder versions 1 to 4, got " + std::to_string(version));
 }
 
 void AgentMemory::begin(const sim::AgentPose& pose) {
@@ -213,7 +270,7 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
                         const std::optional<detect::Detection>& detection, sim::Category target,
                         const AgentMemory& memory, int version, EncodedObservation& out) {
   out.setZero();
-  AOS_DEMAND(version >= 1 && version <= 3);
+  AOS_DEMAND(version >= 1 && version <= kLatestEncoderVersion);
   const int W = o.width, H = o.height;
   AOS_DEMAND(W > 0 && H > 0 && o.depth.size() == static_cast<size_t>(W) * static_cast<size_t>(H));
   if (version == kTargetFreeEncoderVersion) {
@@ -249,7 +306,8 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
 
   encode_depth_grid(o, 30, out);
   encode_agent(o, memory, 54, out);
-  if (version >= 2) encode_map(o, memory, out);
+  if (version == 2) encode_map(o, memory, out);
+  if (version == 4) encode_surfaces(o, 72, out);
 }
 
 void note_step(AgentMemory& memory, sim::AgentPose& last_pose, const sim::AgentPose& pose, int t) {

@@ -35,6 +35,11 @@
 //             the proposals whose image box centre lies in each cell of the 4 x 4 grid
 //   [96, 120) the depth grid of version 1's [30, 54)
 //   [120, 138) version 1's [54, 72): horizon, last action, refused, pose
+// Version 4 adds to version 1 the raised level surfaces in view, where the small targets
+// stand (tables, seats, shelves, cabinet tops), from the depth image and the camera pose:
+//   [72, 80)  per image column band (4, left to right): the share of its sampled pixels on
+//             a level surface 0.2-1 m high (4), then 1-2 m high (4)
+//   [80, 84)  per column band: horizontal range of the nearest such pixel / 5 m (1 if none)
 
 #include <array>
 #include <cstdint>
@@ -46,7 +51,7 @@
 
 namespace aos::plan {
 
-inline constexpr int kLatestEncoderVersion = 3;
+inline constexpr int kLatestEncoderVersion = 4;
 /// What configs/planner.yaml and the shipped planners use: version 2 did not measure
 /// better on val (docs/planner.md, "Observation features").
 inline constexpr int kDefaultEncoderVersion = 1;
@@ -54,7 +59,7 @@ inline constexpr int kMaxEncoderFeatureCount = 138;
 /// The version whose features do not depend on the target (TD-RL's).
 inline constexpr int kTargetFreeEncoderVersion = 3;
 
-/// Feature count of an encoder version (1: 72, 2: 104, 3: 138). @throws InputError for others.
+/// Feature count of an encoder version (1: 72, 2: 104, 3: 138, 4: 84). @throws InputError for others.
 int encoder_feature_count(int version);
 
 /// What the agent remembers of its own motion and of what it has seen (reset at every

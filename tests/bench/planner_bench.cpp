@@ -6,7 +6,8 @@
 //  - a training environment step (act, render, detect, features, reward) with the
 //    shipped detector (AOS_DETECTOR_MODEL, default models/detector.json from the source
 //    folder), random actions; and eight such environments stepped in turn, as one A2C
-//    chunk steps them.
+//    chunk steps them;
+//  - the observation features of one frame, per encoder version.
 // Together these give the A2C throughput budget: env steps/s ~ threads / (env step +
 // network share per env step).
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include "src/benchmark/sample.h"
 #include "src/common/random.h"
 #include "train/planner_config.h"
+#include "src/plan/planner_encoder.h"
 #include "src/plan/planner_network.h"
 #include "train/search_environment.h"
 
@@ -139,12 +141,35 @@ void BM_TrainingEpisodeStart(benchmark::State& state) {
   for (auto _ : state) aos::train::begin_training_episode(setup.env, setup.sampler, rng);
 }
 
+// The observation features of one 300 x 300 frame, by encoder version (the argument): what
+// every environment step and every aos_eval action pays after the detector's analysis.
+// Version 2's time includes recording the frame into its map.
+void BM_EncodeObservation(benchmark::State& state) {
+  const int version = static_cast<int>(state.range(0));
+  const std::vector<aos::benchmark::Sample> samples = TrainingSetup::samples();
+  const aos::benchmark::Sample& s = samples[1];
+  aos::sim::Env env;
+  const aos::sim::Observation o = env.reset(aos::sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  aos::detect::ObjectDetector detector(TrainingSetup::detector());
+  detector.analyse(o);
+  const auto detection = detector.detect_in_analysed(s.target);
+  aos::plan::AgentMemory memory;
+  memory.begin(o.pose);
+  aos::plan::EncodedObservation x;
+  for (auto _ : state) {
+    if (version == 2) memory.record(o, detection);
+    aos::plan::encode_observation(o, detector, detection, s.target, memory, version, x);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+
 BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SegmentForwardBackwardPerEnvStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InferenceStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TrainingEnvironmentStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainingEnvironmentStepChunk8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainingEpisodeStart)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodeObservation)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
