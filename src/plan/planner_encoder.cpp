@@ -25,6 +25,13 @@ constexpr double kRayStepM = 0.2;        // view rays mark cells every 20 cm
 constexpr int kSectors = 8;
 constexpr int kReachCells = 16;          // 4 m around the agent
 
+// The world point of depth pixel (u, v): `depth` along the camera's +z (the renderer's
+// depth), through the pixel's centre.
+double pixel_tangent(int i, int size, double f) { return (i + 0.5 - 0.5 * size) / f; }
+Eigen::Vector3d back_project(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double a, double b, float depth) {
+  return t + static_cast<double>(depth) * (a * R.col(0) + b * R.col(1) + R.col(2));
+}
+
 // Sector of the direction (right, ahead) in the agent's frame: 0 straight ahead, clockwise.
 int sector_of(double right, double ahead) {
   const double a = std::atan2(right, ahead) / (kPi / 4.0);
@@ -92,23 +99,24 @@ void encode_surfaces(const sim::Observation& o, int at, EncodedObservation& out)
   const Eigen::Matrix3d R = o.X_WC.linear();
   const Eigen::Vector3d t = o.X_WC.translation();
   std::array<int, 2 * kDepthCols> level{};
-  std::array<int, kDepthCols> samples{};
+  std::array<int, kDepthCols> columns{};
   std::array<double, kDepthCols> nearest;
   nearest.fill(kDepthScale);
+  const int rows = (H - kSurfaceStride / 2 + kSurfaceStride - 1) / kSurfaceStride;  // sampled per column
   for (int u = kSurfaceStride / 2; u < W; u += kSurfaceStride) {
     const int band = std::min(kDepthCols - 1, u * kDepthCols / W);
-    const Eigen::Vector3d ray_u = (u + 0.5 - 0.5 * W) / f * R.col(0) + R.col(2);
+    ++columns[static_cast<size_t>(band)];
+    const double a = pixel_tangent(u, W, f);
     bool above_valid = false;
     Eigen::Vector3d above = Eigen::Vector3d::Zero();
     for (int v = kSurfaceStride / 2; v < H; v += kSurfaceStride) {
-      ++samples[static_cast<size_t>(band)];
       const float depth = o.depth[static_cast<size_t>(v) * static_cast<size_t>(W) + static_cast<size_t>(u)];
       const bool valid = depth > 0.0f && depth < INFINITY;
       if (!valid) {
         above_valid = false;
         continue;
       }
-      const Eigen::Vector3d p = t + static_cast<double>(depth) * (ray_u + (v + 0.5 - 0.5 * H) / f * R.col(1));
+      const Eigen::Vector3d p = back_project(R, t, a, pixel_tangent(v, H, f), depth);
       if (above_valid && above.y() >= kSurfaceLowM && above.y() < kSurfaceHighM) {
         const double step = std::hypot(p.x() - above.x(), p.z() - above.z());
         if (step > 1e-4 && step < kSameSurfaceM && std::abs(p.y() - above.y()) <= kLevelSlope * step) {
@@ -123,7 +131,7 @@ void encode_surfaces(const sim::Observation& o, int at, EncodedObservation& out)
     }
   }
   for (int b = 0; b < kDepthCols; ++b) {
-    const float n = static_cast<float>(std::max(1, samples[static_cast<size_t>(b)]));
+    const float n = static_cast<float>(std::max(1, rows * columns[static_cast<size_t>(b)]));
     out[at + b] = static_cast<float>(level[static_cast<size_t>(b)]) / n;
     out[at + kDepthCols + b] = static_cast<float>(level[static_cast<size_t>(kDepthCols + b)]) / n;
     out[at + 2 * kDepthCols + b] = static_cast<float>(nearest[static_cast<size_t>(b)] / kDepthScale);
@@ -229,13 +237,12 @@ void AgentMemory::record(const sim::Observation& o, const std::optional<detect::
   const Eigen::Matrix3d R = o.X_WC.linear();
   const Eigen::Vector3d t = o.X_WC.translation();
   for (int u = kSampleStride / 2; u < W; u += kSampleStride) {
-    const double a = (u + 0.5 - 0.5 * W) / f;
+    const double a = pixel_tangent(u, W, f);
     double farthest = 0.0, far_x = 0.0, far_z = 0.0;
     for (int v = kSampleStride / 2; v < H; v += kSampleStride) {
       const float depth = o.depth[static_cast<size_t>(v) * static_cast<size_t>(W) + static_cast<size_t>(u)];
       if (!(depth > 0.0f && depth < INFINITY)) continue;
-      const double b = (v + 0.5 - 0.5 * H) / f;
-      const Eigen::Vector3d p = t + static_cast<double>(depth) * (a * R.col(0) + b * R.col(1) + R.col(2));
+      const Eigen::Vector3d p = back_project(R, t, a, pixel_tangent(v, H, f), depth);
       const int c = cell_of(p.x(), p.z());
       if (c < 0) continue;
       std::uint8_t& cell = map[static_cast<size_t>(c)];
