@@ -16,6 +16,7 @@ add_executable(sim_tests
   sim_agent_test.cpp
   sim_renderer_test.cpp
   sim_scene_test.cpp
+  sim_world2_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE aos_simulator GTest::gtest_main ${OpenCV_LIBS} aos_warnings)
 target_compile_definitions(sim_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -49,6 +50,57 @@ TEST(BenchmarkConfig, ErrorsNameTheKey) {
   // Found by tests/fuzz/fuzz_configs: a key that is a list threw yaml-cpp's own exception.
   EXPECT_EQ(config_error("oracle: {[1, 2]: 3}\n"), "bench.yaml: key 'oracle': a key that is not a name (a list or a mapping)");
   EXPECT_EQ(config_error("? {a: 1}\n: 2\n"), "bench.yaml: key '': a key that is not a name (a list or a mapping)");
+}
+
+// World 2's config: the shipped file is world 1's keys plus world 2's, world 1's hash is
+// unchanged by the new fields, and the manifest carries the world and its options.
+TEST(BenchmarkConfig, WorldTwoIsReadCheckedAndRecordedInTheManifest) {
+  const BenchmarkConfig w1 = read_benchmark_config(std::string(AOS_SOURCE_DIR) + "/configs/benchmark.yaml");
+  const BenchmarkConfig w2 = read_benchmark_config(std::string(AOS_SOURCE_DIR) + "/configs/benchmark_world2.yaml");
+  EXPECT_EQ(w1.world.world, 1);
+  EXPECT_EQ(w1.canonical().find("world"), std::string::npos);
+  EXPECT_EQ(w2.world.world, 2);
+  EXPECT_EQ(w2.seed, w1.seed);
+  EXPECT_EQ(w2.canonical().substr(0, w1.canonical().size()), w1.canonical());  // the same splits and rest
+  EXPECT_NE(hash_hex(w2.canonical()), hash_hex(w1.canonical()));
+  EXPECT_EQ(w2.world.clutter.distractors_min, 20);
+  EXPECT_EQ(w2.world.sensor.noise_multiplier, 1.0);
+  EXPECT_EQ(config_error("world: 3\n"), "bench.yaml: key 'world': must be 1 or 2, got 3");
+  EXPECT_EQ(config_error("world2: {sensor: {noise_multiplier: 0.5}}\n"), "bench.yaml: key 'world2': only with world: 2");
+  EXPECT_EQ(config_error("world: 2\nworld2: {sensor: {noise: 1}}\n"), "bench.yaml: key 'world2.sensor.noise': unknown key");
+  EXPECT_EQ(config_error("world: 2\nworld2: {sensor: {noise_multiplier: -1}}\n"),
+            "bench.yaml: key 'world2.sensor.noise_multiplier': must be >= 0");
+  EXPECT_EQ(config_error("world: 2\nworld2: {actuation_noise: 2}\n"), "bench.yaml: key 'world2.actuation_noise': must be in [0, 1]");
+  const BenchmarkConfig half = parse_benchmark_config("world2: {actuation_noise: 0.5, clutter: {distractors_max: 40}}\nworld: 2\n", "b.yaml");
+  EXPECT_EQ(half.world.actuation.multiplier, 0.5);
+  EXPECT_EQ(half.world.clutter.distractors_max, 40);
+  // The manifest: world 1's has no world key; world 2's round-trips every option.
+  EXPECT_EQ(manifest_json(w1, {}).find("world"), std::string::npos);
+  const Manifest m = parse_manifest(manifest_json(half, {}), "manifest.json");
+  EXPECT_EQ(m.world.world, 2);
+  EXPECT_EQ(m.world.canonical(), half.world.canonical());
+  std::string broken = manifest_json(half, {});
+  broken.replace(broken.find("\"distractors_max\""), 17, "\"distractors_mux\"");
+  try {
+    parse_manifest(broken, "manifest.json");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "manifest.json: field 'world2.clutter.distractors_max': missing or not a number");
+  }
+  // read_samples gives every sample the manifest's world.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "aos_world2_manifest_test";
+  std::filesystem::create_directories(dir);
+  Sample s = make_sample(half, half.splits[1], 0);
+  EXPECT_EQ(s.world.world, 2);
+  {
+    std::ofstream(dir / "samples.jsonl") << sample_json_line(s) << "\n";
+    std::ofstream(dir / "manifest.json") << manifest_json(half, {s});
+  }
+  const std::vector<Sample> read = read_samples(dir / "samples.jsonl");
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_EQ(read[0].world.canonical(), half.world.canonical());
+  EXPECT_EQ(read[0].scene_spec().world.world, 2);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BenchmarkSamples, SubsetIsDeterministicWhateverTheThreadCount) {

@@ -512,6 +512,37 @@ std::string error_of(const std::string& text) {
   return "(no error)";
 }
 
+// World 2: the world and the depth smoothing are written only when set (world 1's models
+// keep their bytes), read back, and a model of the other world is refused with one line.
+TEST(DetectorModel, TheWorldAndTheDepthSmoothingRoundTripAndAMismatchIsRefused) {
+  const DetectorModel m = random_model(3);
+  const std::string text = detector_model_json(m);
+  for (const char* key : {"\"world\"", "depth_smoothing_px", "depth_smoothing_ratio"}) {
+    EXPECT_EQ(text.find(key), std::string::npos) << key;
+  }
+  DetectorModel w2 = m;
+  w2.world = 2;
+  w2.proposals.depth_smoothing_px = 2;
+  w2.proposals.depth_smoothing_ratio = 0.05f;
+  const std::string w2_text = detector_model_json(w2);
+  const DetectorModel back = parse_detector_model(w2_text, "w2.json");
+  EXPECT_EQ(back.world, 2);
+  EXPECT_EQ(back.proposals.depth_smoothing_px, 2);
+  EXPECT_EQ(back.proposals.depth_smoothing_ratio, 0.05f);
+  EXPECT_EQ(detector_model_json(back), w2_text);
+  EXPECT_NO_THROW(check_model_world(back, "w2.json", 2, "bench2"));
+  try {
+    check_model_world(back, "w2.json", 1, "bench1");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("w2.json: field 'world': fitted on world 2, but bench1 is world 1", 0), 0u)
+        << e.what();
+  }
+  std::string bad = w2_text;
+  bad.replace(bad.find("\"world\": 2"), 10, "\"world\": 7");
+  EXPECT_NE(error_of(bad).find("field 'world': must be 1 or 2, got 7"), std::string::npos) << error_of(bad);
+}
+
 TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
   const std::string good = detector_model_json(random_model(7));
   EXPECT_EQ(error_of(good.substr(0, good.size() / 2)), "m.json: not valid JSON (truncated or corrupt model file?)");

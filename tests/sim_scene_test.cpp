@@ -190,7 +190,7 @@ TEST(Scene, SameBytesAsTheShippedBenchmarksScenes) {
       }
     }
   }
-  for (int c = static_cast<int>(Category::kSofa); c < kCategoryCount; ++c) {
+  for (int c = static_cast<int>(Category::kSofa); c < kWorld1CategoryCount; ++c) {
     for (const double scale : {1.0, 2.0}) {
       Random rng(mix_seed(static_cast<std::uint64_t>(c), static_cast<std::uint64_t>(scale)));
       for (int i = 0; i < 60; ++i) {

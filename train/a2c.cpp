@@ -537,7 +537,7 @@ class A2c {
             if (sim::category_name(cat) == e.at("target").get<std::string>()) target = cat;
           }
           if (!target) fail("environment " + std::to_string(index) + ": unknown target");
-          s.start.scene = sim::SceneSpec{e.at("room").get<int>(), e.at("seed").get<std::uint64_t>(), *target};
+          s.start.scene = sim::SceneSpec{e.at("room").get<int>(), e.at("seed").get<std::uint64_t>(), *target, sampler_.world()};
           const nlohmann::json& p = e.at("start");
           s.start.start = sim::AgentPose{p.at("x").get<double>(), p.at("z").get<double>(), p.at("yaw_deg").get<double>(),
                                          p.at("horizon_deg").get<int>()};

@@ -45,6 +45,9 @@ std::string DetectorFitConfig::canonical() const {
   if (p.small_part_interior_pixels > 0) s << " small_part_interior_pixels=" << p.small_part_interior_pixels;
   if (p.sharp_crease_deg > 0.0f) s << " sharp_crease_deg=" << p.sharp_crease_deg;
   if (p.small_part_trim) s << " small_part_trim=true";
+  if (p.depth_smoothing_px > 0) {
+    s << " depth_smoothing_px=" << p.depth_smoothing_px << " depth_smoothing_ratio=" << p.depth_smoothing_ratio;
+  }
   s << "\n";
   s << "classifier hidden=" << classifier.hidden << " l2=" << classifier.l2 << " max_iterations=" << classifier.max_iterations
     << " seed=" << classifier.seed << "\n";
@@ -134,7 +137,9 @@ DetectorFitConfig parse_detector_fit_config(const std::string& text, const std::
                       {"max_proposals", positive_int(p.max_proposals, 1, 100000)},
                       {"small_part_interior_pixels", positive_int(p.small_part_interior_pixels, 0, 100000)},
                       {"sharp_crease_deg", realf(p.sharp_crease_deg, 0.0, 179.0)},
-                      {"small_part_trim", r.into(p.small_part_trim)}});
+                      {"small_part_trim", r.into(p.small_part_trim)},
+                      {"depth_smoothing_px", positive_int(p.depth_smoothing_px, 0, 20)},
+                      {"depth_smoothing_ratio", realf(p.depth_smoothing_ratio, 0.001, 1.0)}});
        }},
       {"classifier", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"hidden", positive_int(c.classifier.hidden, 0, 4096)},

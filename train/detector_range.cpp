@@ -117,7 +117,7 @@ std::vector<RangeView> evaluate_range_views(const detect::DetectorModel& model,
         const benchmark::Sample& s = samples[static_cast<size_t>(i)];
         sim::Env& env = envs[static_cast<size_t>(w)];
         detect::ObjectDetector& detector = detectors[static_cast<size_t>(w)];
-        auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
+        auto scene = std::make_shared<const sim::Scene>(sim::generate_scene(s.scene_spec()));
         env.reset(scene, s.start);
         Random rng(mix_seed(options.seed, static_cast<std::uint64_t>(i)));
         const auto poses = range_poses(s, *scene, sim::EnvGroundTruth::free_space(env), options, env.options().agent, rng);

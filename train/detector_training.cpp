@@ -127,7 +127,7 @@ struct SampleViews {
 
 SampleViews sample_views(const benchmark::Sample& s, int index, const DetectorFitConfig& config, sim::Env& env) {
   SampleViews v;
-  v.scene = std::make_shared<const sim::Scene>(sim::generate_scene({s.room, s.seed, s.target}));
+  v.scene = std::make_shared<const sim::Scene>(sim::generate_scene(s.scene_spec()));
   env.reset(v.scene, s.start);
   v.rng = Random(mix_seed(config.seed, static_cast<std::uint64_t>(index)));
   v.poses = training_views(s, *v.scene, sim::EnvGroundTruth::free_space(env), config.views, v.rng);
@@ -510,6 +510,7 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
 
   detect::DetectorModel model;
   model.config_hash = benchmark::hash_hex(config.canonical());
+  model.world = train.empty() ? 1 : train.front().world.world;
   model.proposals = config.proposals;
   model.presence_threshold = config.presence_threshold;
   model.selection_within = config.selection_within;
@@ -696,7 +697,7 @@ std::vector<ViewResult> evaluate_at_oracle_views(const detect::DetectorModel& mo
       [&](int i, int w) {
         const benchmark::Sample& s = samples[i];
         sim::Env& env = envs[w];
-        sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+        sim::Observation o = env.reset(s.scene_spec(), s.start);
         for (const sim::Action a : s.oracle_actions) o = env.step(a).observation;
         ViewResult& r = results[i];
         r.sample_id = s.id;

@@ -45,7 +45,7 @@ void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int la
 
 /// The expert's own trajectory from the sample's start (its stored oracle actions).
 Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
-  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  env.reset(EpisodeStart{s.scene_spec(), s.start});
   Sequence q;
   q.target = env.target_input();
   for (const sim::Action a : s.oracle_actions) {
@@ -261,7 +261,7 @@ struct RolloutResult {
 /// labels every visited pose with its next action.
 RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeacher& teacher,
                              const benchmark::Sample& s, const plan::PlannerModel& model, int max_steps, std::uint64_t seed) {
-  env.reset(EpisodeStart{sim::SceneSpec{s.room, s.seed, s.target}, s.start});
+  env.reset(EpisodeStart{s.scene_spec(), s.start});
   plan::PlannerNetwork<float> net(model.shape, 1, 1);
   Eigen::MatrixXf h = Eigen::MatrixXf::Zero(model.shape.hidden, 1), c = h;
   Random rng(seed);

@@ -141,7 +141,7 @@ std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> EpisodeSampler::draw(
   const std::vector<int>& pool = by_category_[category];
   const benchmark::Sample& s = samples_[static_cast<size_t>(pool[static_cast<size_t>(rng.index(static_cast<int>(pool.size())))])];
   EpisodeStart start;
-  start.scene = sim::SceneSpec{s.room, s.seed, s.target};
+  start.scene = s.scene_spec();
   auto scene = std::make_shared<const sim::Scene>(sim::generate_scene(start.scene));
   const geometry::FreeSpace free_space(scene->room, sim::AgentOptions{}.body);
   start.start = sim::default_start_pose(*scene, free_space, rng.next());

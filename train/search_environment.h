@@ -112,6 +112,8 @@ class EpisodeSampler {
                           const std::array<double, 6>& category_weights = {1, 1, 1, 1, 1, 1});
   /// Deterministic in `seed`. Returns the start and its scene.
   std::pair<EpisodeStart, std::shared_ptr<const sim::Scene>> draw(std::uint64_t seed) const;
+  /// The world of the samples (they come from one benchmark).
+  sim::WorldOptions world() const { return samples_.empty() ? sim::WorldOptions{} : samples_.front().world; }
 
  private:
   const std::vector<benchmark::Sample>& samples_;

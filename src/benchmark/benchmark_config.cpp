@@ -1,5 +1,6 @@
 #include "src/benchmark/benchmark_config.h"
 
+#include <cmath>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -40,6 +41,55 @@ T scalar(const YAML::Node& n, const std::string& key, const std::string& source)
   }
 }
 
+// The `world2:` section: every leaf is a number of sim::WorldOptions (sim::world2_fields).
+void parse_world2(const YAML::Node& node, const std::string& path, const std::string& source, sim::WorldOptions& w) {
+  const std::vector<sim::WorldField> fields = sim::world2_fields(w);
+  auto read_leaf = [&](const sim::WorldField& leaf, const YAML::Node& x, const std::string& f) {
+    if (leaf.integer != nullptr) *leaf.integer = scalar<int>(x, f, source);
+    if (leaf.real != nullptr) {
+      *leaf.real = scalar<double>(x, f, source);
+      if (!std::isfinite(*leaf.real)) throw InputError(source + ": key '" + f + "': must be finite");
+    }
+  };
+  std::set<std::string> sections;
+  for (const sim::WorldField& f : fields) sections.insert(*f.section ? f.section : f.key);
+  for_each_key(node, path, source, sections, [&](const std::string& key, const YAML::Node& v, const std::string& full) {
+    std::set<std::string> leaves;
+    for (const sim::WorldField& f : fields) {
+      if (*f.section == 0 && key == f.key) return read_leaf(f, v, full);
+      if (key == f.section) leaves.insert(f.key);
+    }
+    for_each_key(v, full, source, leaves, [&](const std::string& k, const YAML::Node& x, const std::string& f) {
+      for (const sim::WorldField& leaf : fields) {
+        if (key == leaf.section && k == leaf.key) read_leaf(leaf, x, f);
+      }
+    });
+  });
+}
+
+void check_world(const sim::WorldOptions& w, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& problem) {
+    throw InputError(source + ": key '" + key + "': " + problem);
+  };
+  const auto& l = w.light;
+  if (!(l.brightness_min > 0 && l.brightness_min <= l.brightness_max)) fail("world2.light.brightness_min", "need 0 < brightness_min <= brightness_max");
+  if (!(l.saturation_min >= 0 && l.saturation_min <= l.saturation_max && l.saturation_max <= 1)) fail("world2.light.saturation_min", "need 0 <= saturation_min <= saturation_max <= 1");
+  if (!(l.exposure_min > 0 && l.exposure_min <= l.exposure_max)) fail("world2.light.exposure_min", "need 0 < exposure_min <= exposure_max");
+  if (!(l.ceiling_intensity >= 0 && l.sun_intensity >= 0 && l.sky_intensity >= 0 && l.ambient >= 0)) fail("world2.light", "intensities must be >= 0");
+  if (!(l.bake_cell_m >= 0.05)) fail("world2.light.bake_cell_m", "must be >= 0.05 m");
+  const auto& n = w.sensor;
+  if (!(n.noise_multiplier >= 0)) fail("world2.sensor.noise_multiplier", "must be >= 0");
+  if (!(n.rgb_sigma >= 0 && n.rgb_intensity >= 0 && n.depth_pixel_jitter_px >= 0 && n.depth_disparity_sigma >= 0)) fail("world2.sensor", "noise scales must be >= 0");
+  if (!(n.depth_max_m > 0)) fail("world2.sensor.depth_max_m", "must be > 0");
+  if (!(n.discontinuity_ratio >= 0 && n.discontinuity_ratio < 1)) fail("world2.sensor.discontinuity_ratio", "must be in [0, 1)");
+  const auto& c = w.clutter;
+  if (!(c.distractors_min >= 0 && c.distractors_min <= c.distractors_max && c.distractors_max <= 200)) fail("world2.clutter.distractors_min", "need 0 <= distractors_min <= distractors_max <= 200");
+  if (!(c.lookalike_share >= 0 && c.other_target_share >= 0 && c.lookalike_share + c.other_target_share <= 1)) fail("world2.clutter.lookalike_share", "need shares >= 0 that sum to at most 1");
+  if (!(c.occluder_probability >= 0 && c.occluder_probability <= 1)) fail("world2.clutter.occluder_probability", "must be in [0, 1]");
+  if (!(c.target_scale_min >= 0.3 && c.target_scale_min <= c.target_scale_max && c.target_scale_max <= 3)) fail("world2.clutter.target_scale_min", "need 0.3 <= target_scale_min <= target_scale_max <= 3");
+  if (!(w.actuation.multiplier >= 0 && w.actuation.multiplier <= 1)) fail("world2.actuation_noise", "must be in [0, 1]");
+}
+
 }  // namespace
 
 std::string BenchmarkConfig::canonical() const {
@@ -60,6 +110,7 @@ std::string BenchmarkConfig::canonical() const {
     << " moderate_max_oracle_length=" << difficulty.moderate_max_oracle_length << "\n";
   s << "visibility_samples=" << visibility_samples << " max_start_attempts=" << max_start_attempts
     << " max_scene_attempts=" << max_scene_attempts << "\n";
+  s << world.canonical();
   return s.str();
 }
 
@@ -78,15 +129,25 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
   }
   BenchmarkConfig c;
   if (root.IsNull()) return c;
+  YAML::Node world2_node;  // read once the world is known, whatever the keys' order
+  bool has_world2 = false;
   for_each_key(root, "", source,
                {"format_version", "seed", "splits", "oracle", "optimizer", "difficulty", "visibility_samples",
-                "max_start_attempts", "max_scene_attempts"},
+                "max_start_attempts", "max_scene_attempts", "world", "world2"},
                [&](const std::string& key, const YAML::Node& v, const std::string& full) {
                  if (key == "format_version") c.format_version = scalar<int>(v, full, source);
                  if (key == "seed") c.seed = scalar<std::uint64_t>(v, full, source);
                  if (key == "visibility_samples") c.visibility_samples = scalar<int>(v, full, source);
                  if (key == "max_start_attempts") c.max_start_attempts = scalar<int>(v, full, source);
                  if (key == "max_scene_attempts") c.max_scene_attempts = scalar<int>(v, full, source);
+                 if (key == "world") {
+                   const int world = scalar<int>(v, full, source);
+                   if (world != 1 && world != 2) {
+                     throw InputError(source + ": key 'world': must be 1 or 2, got " + std::to_string(world));
+                   }
+                   c.world.world = world;
+                 }
+                 if (key == "world2") world2_node = v, has_world2 = true;
                  if (key == "splits") {
                    c.splits.clear();
                    for_each_key(v, full, source, {"train", "val", "test"},
@@ -145,6 +206,11 @@ BenchmarkConfig parse_benchmark_config(const std::string& yaml, const std::strin
                                 });
                  }
                });
+  if (has_world2) {
+    if (c.world.world != 2) throw InputError(source + ": key 'world2': only with world: 2");
+    parse_world2(world2_node, "world2", source, c.world);
+    check_world(c.world, source);
+  }
   // Consistency.
   std::set<int> used;
   for (const SplitConfig& sp : c.splits) {

@@ -9,6 +9,7 @@
 
 #include "solvers/viewpoint_optimizer.h"
 #include "src/benchmark/oracle.h"
+#include "src/sim/world.h"
 
 namespace aos::benchmark {
 
@@ -40,6 +41,9 @@ struct BenchmarkConfig {
   int visibility_samples = 128;    ///< Surface samples for exact visibility.
   int max_start_attempts = 12;     ///< Start poses tried per scene before a new scene seed.
   int max_scene_attempts = 8;      ///< Scene seeds tried per sample.
+  /// The world the scenes are made in (`world: 2` and the `world2:` section;
+  /// docs/simulator.md, "World 2"). World 1's canonical text, hence hash, has no world line.
+  sim::WorldOptions world;
 
   /// A canonical text of every field (what the manifest's config hash covers).
   std::string canonical() const;

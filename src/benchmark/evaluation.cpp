@@ -45,7 +45,7 @@ bool is_oracle_diagnostic(const std::string& component) { return component == "g
 EpisodeSpec episode_spec(const Sample& s) {
   EpisodeSpec spec;
   spec.id = s.id;
-  spec.scene = sim::SceneSpec{s.room, s.seed, s.target};
+  spec.scene = s.scene_spec();
   spec.start = s.start;
   spec.difficulty = s.difficulty;
   spec.oracle_length = s.oracle_length;

@@ -12,7 +12,7 @@ struct OracleTeacher::World {
   Eigen::Vector3d target_center;
 
   World(const BenchmarkConfig& config, const Sample& s)
-      : scene(sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target})),
+      : scene(sim::generate_scene(s.scene_spec())),
         free_space(scene.room),
         views(scene, geometry::PinholeCamera{}, target_view_options(config)),
         viewpoints(goal_viewpoints(config, scene, free_space, views)),

@@ -121,7 +121,13 @@ std::vector<Sample> parse_samples(const std::string& text, const std::string& so
 }
 
 std::vector<Sample> read_samples(const std::filesystem::path& path) {
-  return parse_samples(read_text_file(path), path.string());
+  std::vector<Sample> samples = parse_samples(read_text_file(path), path.string());
+  const std::filesystem::path manifest = path.parent_path() / "manifest.json";
+  if (std::filesystem::exists(manifest)) {
+    const sim::WorldOptions world = parse_manifest(read_text_file(manifest), manifest.string()).world;
+    for (Sample& s : samples) s.world = world;
+  }
+  return samples;
 }
 
 sim::TargetViewOptions target_view_options(const BenchmarkConfig& config) {
@@ -174,6 +180,7 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
   std::snprintf(id, sizeof id, "%s-%05d", split.name.c_str(), index);
   s.id = id;
   s.split = split.name;
+  s.world = config.world;
   s.room = split.first_room + index % rooms;
   s.target = sim::target_categories()[(index / rooms) % 6];
   OracleOptions oracle = config.oracle;
@@ -182,7 +189,7 @@ Sample make_sample(const BenchmarkConfig& config, const SplitConfig& split, int 
   const std::uint64_t base = mix_seed(mix_seed(config.seed, split_salt(split.name)), static_cast<std::uint64_t>(index));
   for (int scene_attempt = 0; scene_attempt < config.max_scene_attempts; ++scene_attempt) {
     s.seed = mix_seed(base, static_cast<std::uint64_t>(scene_attempt)) >> 16;  // JSON-safe (< 2^48)
-    const sim::Scene scene = sim::generate_scene(sim::SceneSpec{s.room, s.seed, s.target});
+    const sim::Scene scene = sim::generate_scene(s.scene_spec());
     const geometry::FreeSpace free_space(scene.room);
     const sim::TargetViews views(scene, geometry::PinholeCamera{}, view_options);
     Sample::Viewpoint best;
@@ -270,6 +277,17 @@ std::string manifest_json(const BenchmarkConfig& config, const std::vector<Sampl
   j["format_version"] = config.format_version;
   j["config_hash"] = hash_hex(config.canonical());
   j["samples"] = samples.size();
+  if (config.world.world != 1) {  // world 1's manifest has no world key (its bytes are pinned)
+    j["world"] = config.world.world;
+    sim::WorldOptions world = config.world;
+    Json options = Json::object();
+    for (const sim::WorldField& f : sim::world2_fields(world)) {
+      Json& at = *f.section ? options[f.section][f.key] : options[f.key];
+      if (f.real != nullptr) at = *f.real;
+      else at = *f.integer;
+    }
+    j["world2"] = options;
+  }
   Json splits = Json::object();
   for (const SplitConfig& sp : config.splits) {
     std::map<std::string, int> by_category, by_difficulty, by_source;
@@ -314,6 +332,26 @@ Manifest parse_manifest(const std::string& text, const std::string& source) {
   const Json& count = field("samples");
   if (!count.is_number_unsigned()) throw InputError(source + ": field 'samples': not a count");
   m.samples = count.get<std::int64_t>();
+  if (j.contains("world")) {
+    const Json& world = j["world"];
+    if (!world.is_number_integer() || (world.get<int>() != 1 && world.get<int>() != 2)) {
+      throw InputError(source + ": field 'world': " + world.dump() + " (this build knows worlds 1 and 2)");
+    }
+    m.world.world = world.get<int>();
+  }
+  if (m.world.world == 2) {
+    const Json& options = field("world2");
+    for (const sim::WorldField& f : sim::world2_fields(m.world)) {
+      const std::string name = std::string("world2.") + (*f.section ? std::string(f.section) + "." : "") + f.key;
+      const Json* at = &options;
+      if (*f.section) at = at->contains(f.section) ? &(*at)[f.section] : nullptr;
+      if (at == nullptr || !at->is_object() || !at->contains(f.key) || !(*at)[f.key].is_number()) {
+        throw InputError(source + ": field '" + name + "': missing or not a number");
+      }
+      if (f.real != nullptr) *f.real = (*at)[f.key].get<double>();
+      else *f.integer = (*at)[f.key].get<int>();
+    }
+  }
   return m;
 }
 

@@ -36,11 +36,18 @@ struct Sample {
     std::string source = "ipopt";
   } viewpoint;
   double start_visible_fraction = 0.0;
+  /// The benchmark's world (its manifest's; not a field of the sample's JSON line).
+  sim::WorldOptions world;
+
+  /// The scene the sample is made in.
+  sim::SceneSpec scene_spec() const { return {room, seed, target, world}; }
 };
 
 std::string sample_json_line(const Sample& s);
 /// @throws InputError "FILE:LINE: problem".
 std::vector<Sample> parse_samples(const std::string& text, const std::string& source);
+/// Reads samples.jsonl; the world of every sample is that of the manifest.json beside it
+/// (world 1 without one).
 std::vector<Sample> read_samples(const std::filesystem::path& path);
 
 /// The visibility options of a config's exact target views.
@@ -81,6 +88,7 @@ struct Manifest {
   int format_version = 0;
   std::string config_hash;  ///< hash_hex of the generating config's canonical text.
   std::int64_t samples = 0;
+  sim::WorldOptions world;  ///< "world" (1 when absent) and, for world 2, "world2".
 };
 /// @throws InputError "SOURCE: field 'x': problem" (or "SOURCE: not valid JSON").
 Manifest parse_manifest(const std::string& text, const std::string& source);

@@ -165,6 +165,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (benchmark_dir.empty()) throw aos::InputError("--benchmark: required (the folder made by aos_make_benchmark)");
+    // The benchmark's world picks the shipped models (models/ or models/worldN/).
+    const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
+    const int world = all.empty() ? 1 : all.front().world.world;
     if (!method_name.empty()) {
       for (const std::string& flag : by_hand) {
         if (app.count(flag) > 0) {
@@ -174,7 +177,9 @@ int main(int argc, char** argv) {
       }
       const aos::plan::Method& method = aos::plan::find_method(method_name);
       aos::plan::apply_method(method, &options);
+      if (app.count("--models") == 0) models_dir = aos::plan::world_models_dir(world).string();
       files = aos::plan::method_files(method, models_dir);
+      aos::plan::check_method_files(method, files, world, benchmark_dir);
     } else {
       if (app.count("--models") > 0) {
         throw aos::InputError("--models: applies to --method only (else --detector-model, --planner-model)");
@@ -183,11 +188,11 @@ int main(int argc, char** argv) {
       files.planner_model = planner_model;
     }
     files.allow_detector_mismatch = allow_detector_mismatch;
+    files.world = world, files.benchmark = benchmark_dir;
     aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);
     aos::plan::attach_learned_agent(files, &options);
     options.runner.max_steps = *std::max_element(budgets.begin(), budgets.end());
-    const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
     std::vector<aos::benchmark::Sample> samples;
     for (const auto& s : all) {
       if (s.split == split) samples.push_back(s);

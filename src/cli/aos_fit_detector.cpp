@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
     if (evaluate && views == "range") {
       const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);
       const auto samples = split_samples(benchmark_dir, split, limit);
+      aos::detect::check_model_world(model, model_path, samples.front().world.world, benchmark_dir);
       if (!report.empty()) aos::check_output_writable(report);
       const aos::train::RangeViewOptions options;
       const auto t0 = std::chrono::steady_clock::now();
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
     if (evaluate) {
       const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);
       const auto samples = split_samples(benchmark_dir, split, limit);
+      aos::detect::check_model_world(model, model_path, samples.front().world.world, benchmark_dir);
       const auto t0 = std::chrono::steady_clock::now();
       const auto evaluation = aos::train::evaluate_detector(model, samples, threads, [&](int d, int t) { bar("evaluate", d, t); });
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -30,7 +30,20 @@ struct Flags {
   int width = 300, height = 300;
   bool bench = false;
   int steps = 20000;
+  int world = 1;
+  double noise_multiplier = 1.0, actuation_noise = 0.0;
 };
+
+// The world of --world (or the benchmark's), with the noise flags applied.
+WorldOptions world_of(const Flags& flags) {
+  WorldOptions w = world_defaults(flags.world);
+  if (flags.world == 1) return w;
+  if (!(flags.noise_multiplier >= 0)) throw InputError("--noise-multiplier: must be >= 0");
+  if (!(flags.actuation_noise >= 0 && flags.actuation_noise <= 1)) throw InputError("--actuation-noise: must be in [0, 1]");
+  w.sensor.noise_multiplier = flags.noise_multiplier;
+  w.actuation.multiplier = flags.actuation_noise;
+  return w;
+}
 
 EnvOptions env_options(const Flags& flags) {
   if (flags.width < 8 || flags.height < 8 || flags.width > 4096 || flags.height > 4096) {
@@ -71,6 +84,9 @@ Flags from_sample(Flags flags) {
     std::snprintf(start, sizeof start, "%.17g,%.17g,%.17g,%d", s.start.x, s.start.z, s.start.yaw_deg,
                   s.start.horizon_deg);
     flags.start = start;
+    flags.world = s.world.world;
+    flags.noise_multiplier = s.world.sensor.noise_multiplier;
+    flags.actuation_noise = s.world.actuation.multiplier;
     if (flags.actions == "oracle") {
       flags.actions.clear();
       for (size_t i = 0; i < s.oracle_actions.size(); ++i) {
@@ -95,7 +111,7 @@ int run_walk(Flags flags) {
   }
   const std::vector<Action> actions = parse_action_list(flags.actions, "--actions");
   const EnvOptions options = env_options(flags);
-  auto built = std::make_shared<const Scene>(generate_scene(SceneSpec{flags.room, flags.seed, *target}));
+  auto built = std::make_shared<const Scene>(generate_scene(SceneSpec{flags.room, flags.seed, *target, world_of(flags)}));
   std::optional<AgentPose> start;
   if (flags.start == "target") {
     // Inspection aid (uses ground truth): start at the best free view of the target.
@@ -127,7 +143,7 @@ int run_walk(Flags flags) {
                              std::string_view(reinterpret_cast<const char*>(topdown.data()), topdown.size()));
   aos::write_file_atomically(dir / "scene.json", scene_json(scene));
   aos::write_file_atomically(dir / "poses.jsonl", poses);
-  std::printf("room %d seed %llu target %s: %zu steps, %zu objects, %zu triangles\n", flags.room,
+  std::printf("world %d room %d seed %llu target %s: %zu steps, %zu objects, %zu triangles\n", flags.world, flags.room,
               static_cast<unsigned long long>(flags.seed), flags.target.c_str(), actions.size() + 1,
               scene.objects.size(), scene.mesh.triangles.size());
   std::printf("wrote %s/{rgb,depth,seg}_000..%03zu.png, topdown.png, scene.json, poses.jsonl\n",
@@ -135,31 +151,52 @@ int run_walk(Flags flags) {
   return 0;
 }
 
-int run_bench(const Flags& flags) {
-  if (flags.steps < 30) throw InputError("--steps must be >= 30, got " + std::to_string(flags.steps));
+struct BenchResult {
+  long steps = 0, collisions = 0;
+  double seconds = 0.0, scene_ms = 0.0;
+};
+
+BenchResult bench_world(const Flags& flags, const WorldOptions& world) {
   const EnvOptions options = env_options(flags);
   std::vector<std::shared_ptr<const Scene>> scenes;
   const auto& targets = target_categories();
+  BenchResult r;
   for (int room = 1; room <= kRoomCount; ++room) {
-    scenes.push_back(std::make_shared<const Scene>(generate_scene(SceneSpec{room, 0, targets[room % 6]})));
+    const auto t0 = std::chrono::steady_clock::now();
+    scenes.push_back(std::make_shared<const Scene>(generate_scene(SceneSpec{room, 0, targets[room % 6], world})));
+    r.scene_ms += 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kRoomCount;
   }
   Env env(options);
   aos::Random rng(7);
   const int per_room = flags.steps / kRoomCount;
-  double seconds = 0.0;
-  long steps = 0, collisions = 0;
   for (const auto& scene : scenes) {
     env.reset(scene);  // renderer set-up is per scene, not per step: outside the timing
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < per_room; ++i) {
-      collisions += env.step(static_cast<Action>(rng.index(kActionCount))).collided;
+      r.collisions += env.step(static_cast<Action>(rng.index(kActionCount))).collided;
     }
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    steps += per_room;
+    r.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.steps += per_room;
   }
-  std::printf("resolution: %dx%d\nrooms: %d\nsteps: %ld\ncollisions: %ld\nseconds: %.3f\n", flags.width,
-              flags.height, kRoomCount, steps, collisions, seconds);
-  std::printf("steps_per_second: %.0f\n", steps / seconds);
+  return r;
+}
+
+// World 1 alone; with --world 2, world 1 then world 2 in one run (the last line is world 2's).
+int run_bench(const Flags& flags) {
+  if (flags.steps < 30) throw InputError("--steps must be >= 30, got " + std::to_string(flags.steps));
+  std::printf("resolution: %dx%d\nrooms: %d\n", flags.width, flags.height, kRoomCount);
+  std::vector<int> worlds = {1};
+  if (flags.world == 2) worlds.push_back(2);
+  for (const int w : worlds) {
+    Flags f = flags;
+    f.world = w;
+    const BenchResult r = bench_world(f, world_of(f));
+    const std::string prefix = flags.world == 1 ? "" : "world" + std::to_string(w) + "_";
+    std::printf("%ssteps: %ld\n%scollisions: %ld\n%sseconds: %.3f\n%sscene_ms: %.2f\n", prefix.c_str(), r.steps,
+                prefix.c_str(), r.collisions, prefix.c_str(), r.seconds, prefix.c_str(), r.scene_ms);
+    if (w != worlds.back()) std::printf("%ssteps_per_second: %.0f\n", prefix.c_str(), r.steps / r.seconds);
+    else std::printf("steps_per_second: %.0f\n", r.steps / r.seconds);
+  }
   return 0;
 }
 
@@ -180,6 +217,10 @@ int main(int argc, char** argv) {
   app.add_option("--sample", flags.sample, "Sample id (with --benchmark); --actions oracle replays its oracle");
   app.add_flag("--bench", flags.bench, "Random actions across all 30 rooms; last line steps_per_second: X");
   app.add_option("--steps", flags.steps, "Steps for --bench (default 20000)");
+  app.add_option("--world", flags.world, "World 1 (default) or 2 (light, shadows, noise, clutter); with --bench 2, both")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_option("--noise-multiplier", flags.noise_multiplier, "World 2: sensor noise scale (default 1; 0: clean)");
+  app.add_option("--actuation-noise", flags.actuation_noise, "World 2: actuation noise scale, 0..1 (default 0)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
       if (s.split == "train") train.push_back(s);
     }
     if (train.empty()) throw aos::InputError(samples_path.string() + ": no samples in split 'train'");
+    aos::detect::check_model_world(*detector, detector_path, train.front().world.world, benchmark_dir);
     if (method == "dqn") {
       const aos::train::DqnConfig config = aos::train::load_dqn_config(config_path);
       aos::train::DqnTrainingOptions options;

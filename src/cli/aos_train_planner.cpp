@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", resume, "Continue from <out>.ckpt");
   app.add_option("--threads", threads, "Worker threads (the weights do not depend on it)");
   app.add_option("--benchmark-config", benchmark_config_path,
-                 "With --pretrain: the config the benchmark was made with (default configs/benchmark.yaml)");
+                 "With --pretrain: the config the benchmark was made with (default configs/benchmark.yaml, "
+                 "configs/benchmark_world2.yaml for a world-2 benchmark)");
   app.add_option("--env-steps", env_steps, "Override a2c.env_steps (the budget)");
   app.add_option("--stop-after-updates", stop_after, "Stop after this many A2C updates (tests)");
   app.add_option("--limit", limit, "Use only this many train samples, spread over the split (tests, quick runs)");
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
     const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
     const auto all = aos::benchmark::read_samples(samples_path);
+    if (!all.empty()) aos::detect::check_model_world(*detector, detector_path, all.front().world.world, benchmark_dir);
     auto train = split_of(all, "train", samples_path.string());
     if (limit > 0 && limit < static_cast<int>(train.size())) {
       std::vector<aos::benchmark::Sample> some;
@@ -139,6 +141,9 @@ int main(int argc, char** argv) {
     }
     aos::plan::PlannerModel model;
     if (pretrain) {
+      if (app.count("--benchmark-config") == 0 && !all.empty() && all.front().world.world == 2) {
+        benchmark_config_path = "configs/benchmark_world2.yaml";
+      }
       const auto bench = aos::benchmark::read_benchmark_config(benchmark_config_path);
       aos::benchmark::check_made_with(benchmark_dir, bench, benchmark_config_path);
       model = aos::train::pretrain_planner(config, bench, detector, train, val, init ? &*init : nullptr, options);

@@ -109,12 +109,22 @@ class Reader {
 
 }  // namespace
 
+void check_model_world(const DetectorModel& model, const std::string& model_path, int benchmark_world,
+                       const std::string& benchmark) {
+  if (model.world == benchmark_world) return;
+  throw InputError(model_path + ": field 'world': fitted on world " + std::to_string(model.world) + ", but " +
+                   benchmark + " is world " + std::to_string(benchmark_world) +
+                   " (use that world's models, e.g. models/" + (benchmark_world == 1 ? "" : "world2/") +
+                   "detector.json, or fit one: aos_fit_detector --benchmark " + benchmark + ")");
+}
+
 std::string detector_model_json(const DetectorModel& model) {
   Json j;
   j["format"] = "aos-detector";
   j["format_version"] = model.format_version;
   j["feature_version"] = model.feature_version;
   j["config_hash"] = model.config_hash;
+  if (model.world != 1) j["world"] = model.world;  // world 1's models keep their bytes
   j["metadata"] = Json::parse(model.metadata_json);
   const ProposalOptions& p = model.proposals;
   Json props;
@@ -135,6 +145,10 @@ std::string detector_model_json(const DetectorModel& model) {
   if (p.small_part_interior_pixels > 0) props["small_part_interior_pixels"] = p.small_part_interior_pixels;
   if (p.sharp_crease_deg > 0.0f) props["sharp_crease_deg"] = floats(&p.sharp_crease_deg, 1)[0];
   if (p.small_part_trim) props["small_part_trim"] = true;
+  if (p.depth_smoothing_px > 0) {
+    props["depth_smoothing_px"] = p.depth_smoothing_px;
+    props["depth_smoothing_ratio"] = floats(&p.depth_smoothing_ratio, 1)[0];
+  }
   j["proposals"] = props;
   j["presence_threshold"] = floats(&model.presence_threshold, 1)[0];
   // Written only when on, so that the models before the option keep their bytes.
@@ -186,6 +200,10 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
   const Json& hash = r.at(j, "config_hash", "");
   if (!hash.is_string()) r.fail("config_hash", "expected a string");
   m.config_hash = hash.get<std::string>();
+  if (j.contains("world")) {
+    m.world = r.integer(j, "world", "");
+    if (m.world != 1 && m.world != 2) r.fail("world", "must be 1 or 2, got " + std::to_string(m.world));
+  }
   m.metadata_json = r.at(j, "metadata", "").dump();
   const Json& props = r.at(j, "proposals", "");
   ProposalOptions& p = m.proposals;
@@ -216,6 +234,14 @@ DetectorModel parse_detector_model(const std::string& text, const std::string& s
   if (props.contains("small_part_trim")) {
     if (!props["small_part_trim"].is_boolean()) r.fail("proposals.small_part_trim", "expected true or false");
     p.small_part_trim = props["small_part_trim"].get<bool>();
+  }
+  if (props.contains("depth_smoothing_px")) {  // else 0: the models before the option
+    p.depth_smoothing_px = r.integer(props, "depth_smoothing_px", "proposals.");
+    if (p.depth_smoothing_px < 0 || p.depth_smoothing_px > 20) r.fail("proposals.depth_smoothing_px", "must be in 0..20");
+    num("depth_smoothing_ratio", p.depth_smoothing_ratio);
+    if (!(p.depth_smoothing_ratio > 0.0f && p.depth_smoothing_ratio <= 1.0f)) {
+      r.fail("proposals.depth_smoothing_ratio", "must be in (0, 1]");
+    }
   }
   m.presence_threshold = r.number(r.at(j, "presence_threshold", ""), "presence_threshold");
   if (j.contains("selection_within")) {

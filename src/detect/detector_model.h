@@ -34,10 +34,18 @@ struct BoxHead {
       Eigen::Matrix<float, kBoxOutputCount, kBoxLogInputCount>::Zero();
 };
 
+struct DetectorModel;
+/// @throws InputError "MODEL: field 'world': fitted on world A, but BENCHMARK is world B ..."
+void check_model_world(const DetectorModel& model, const std::string& model_path, int benchmark_world,
+                       const std::string& benchmark);
+
 struct DetectorModel {
   int format_version = kModelFormatVersion;
   int feature_version = kFeatureVersion;
   std::string config_hash;       ///< Of the fitting config (hex FNV-1a).
+  /// The world of the benchmark it was fitted on ("world" in the file, absent for world 1):
+  /// the tools refuse it on another world's benchmark (check_model_world).
+  int world = 1;
   ProposalOptions proposals;     ///< As used when fitting.
   Eigen::VectorXf feature_mean, feature_scale;  ///< Standardisation of region features.
   Mlp classifier;                               ///< kRegionFeatureCount -> kClassCount logits.

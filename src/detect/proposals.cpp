@@ -139,9 +139,53 @@ int ProposalGenerator::find(int i) {
   return i;
 }
 
-AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& o) {
+namespace {
+
+// One pass of the edge-aware mean: out[i] = the mean of in[i + k * stride], |k| <= r, within
+// the line [begin, end) of i, over the values > 0 within ratio * in[i] of in[i]; 0 stays 0.
+void smooth_line(const float* in, float* out, int count, int stride, int r, float ratio) {
+  for (int a = 0; a < count; ++a) {
+    const float z = in[a * stride];
+    if (!(z > 0.0f)) {
+      out[a * stride] = z;
+      continue;
+    }
+    const float tolerance = ratio * z;
+    float sum = 0.0f;
+    int n = 0;
+    for (int k = std::max(0, a - r); k <= std::min(count - 1, a + r); ++k) {
+      const float y = in[k * stride];
+      const bool near = y > 0.0f && std::abs(y - z) <= tolerance;
+      sum += near ? y : 0.0f;
+      n += near;
+    }
+    out[a * stride] = sum / static_cast<float>(n);
+  }
+}
+
+}  // namespace
+
+AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
+  const sim::Observation* source = &frame;
+  sim::Observation smoothed_frame;
+  if (options_.depth_smoothing_px > 0) {
+    const int w = frame.width, h = frame.height, r = options_.depth_smoothing_px;
+    const float ratio = options_.depth_smoothing_ratio;
+    smoothing_rows_.resize(frame.depth.size());
+    smoothed_.resize(frame.depth.size());
+    for (int v = 0; v < h; ++v) {
+      smooth_line(frame.depth.data() + static_cast<size_t>(v) * w, smoothing_rows_.data() + static_cast<size_t>(v) * w, w,
+                  1, r, ratio);
+    }
+    for (int u = 0; u < w; ++u) smooth_line(smoothing_rows_.data() + u, smoothed_.data() + u, h, w, r, ratio);
+    smoothed_frame = frame;
+    smoothed_frame.depth = smoothed_;
+    smoothed_span_ = smoothed_;
+    source = &smoothed_frame;
+  }
+  const sim::Observation& o = *source;
   compute_frame_points(o, points_, FramePointOptions{options_.floor_height_m});
-  depth_ = &o.depth;
+  depth_ = options_.depth_smoothing_px > 0 ? &smoothed_span_ : &frame.depth;
   const size_t n = points_.p_W.size();
   structure_.resize(n);
   const float floor_h = options_.floor_height_m, ceiling_h = options_.ceiling_height_m;

@@ -58,6 +58,12 @@ struct ProposalOptions {
   bool small_part_trim = false;
   int min_proposal_pixels = 12;
   int max_proposals = 600;
+  /// 0: off (the models before it, world 1). Otherwise the depth is smoothed before
+  /// anything else by an edge-aware separable mean over 2r + 1 pixels in x, then in y:
+  /// the neighbours within depth_smoothing_ratio of the pixel's depth (world 2's sensor
+  /// quantises disparity: 3 cm steps at 3 m).
+  int depth_smoothing_px = 0;
+  float depth_smoothing_ratio = 0.05f;
 };
 
 /// Additive statistics of a set of pixels (a segment or a union of segments).
@@ -144,6 +150,8 @@ class ProposalGenerator {
   ProposalOptions options_;
   FramePoints points_;
   const std::span<const float>* depth_ = nullptr;  // the frame being processed
+  std::vector<float> smoothed_, smoothing_rows_;   // depth_smoothing_px > 0: the smoothed depth
+  std::span<const float> smoothed_span_;
   std::vector<float> grey_;
   std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;

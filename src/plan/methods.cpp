@@ -173,6 +173,25 @@ AgentFiles method_files(const Method& method, const std::filesystem::path& model
   return files;
 }
 
+std::filesystem::path world_models_dir(int world) {
+  return world == 1 ? std::filesystem::path("models") : std::filesystem::path("models") / ("world" + std::to_string(world));
+}
+
+void check_method_files(const Method& method, const AgentFiles& files, int world, const std::string& benchmark) {
+  const std::string where = "method " + method.name + " on world " + std::to_string(world) + ": no model ";
+  if (!std::filesystem::exists(files.detector_model)) {
+    throw InputError(where + files.detector_model.string() + " (fit it: aos_fit_detector --benchmark " + benchmark +
+                     " --out " + files.detector_model.string() + ")");
+  }
+  if (!method.planner_model.empty() && !std::filesystem::exists(files.planner_model)) {
+    const bool baseline = method.policy == "dnn-rl" || method.policy == "dqn" || method.policy == "cmp";
+    throw InputError(where + files.planner_model.string() + " (train it: " +
+                     (baseline ? "aos_train_baseline" : "aos_train_planner") + " --benchmark " + benchmark +
+                     " --config " + method.config + " --detector-model " + files.detector_model.string() + " --out " +
+                     files.planner_model.string() + "; docs/" + (baseline ? "baselines" : "planner") + ".md)");
+  }
+}
+
 void apply_method(const Method& method, benchmark::EvaluationOptions* options) {
   options->method = method.name;
   options->policy = method.policy;
@@ -221,6 +240,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   }
   const std::string detector_path = files.detector_model.string();
   auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
+  detect::check_model_world(*model, detector_path, files.world, files.benchmark);
   const std::string detector_hash = file_hash(files.detector_model);
   options->model_files = {{"detector", detector_path, detector_hash}};
   options->make_learned = [model] {

@@ -52,7 +52,17 @@ struct AgentFiles {
   /// report is marked a diagnostic ("diagnostic" names both hashes). For measuring a
   /// refitted detector or controller under an existing planner before retraining it.
   bool allow_detector_mismatch = false;
+  /// The benchmark's world and folder: a detector fitted on another world is refused.
+  int world = 1;
+  std::string benchmark = "the benchmark";
 };
+
+/// Where the shipped models of world `world` live: models/ for world 1, models/worldN/.
+std::filesystem::path world_models_dir(int world);
+
+/// Refuses a method whose model files are missing for the benchmark's world, naming the
+/// command that makes them. @throws InputError.
+void check_method_files(const Method& method, const AgentFiles& files, int world, const std::string& benchmark);
 
 /// The files of `method` under `models_dir` (detector.json and the method's planner).
 AgentFiles method_files(const Method& method, const std::filesystem::path& models_dir);

@@ -75,6 +75,7 @@ void bind_benchmark(py::module_& m) {
       .def(py::init(&open_benchmark), py::arg("dir"))
       .def_property_readonly("dir", [](const BenchmarkFolder& b) { return b.dir; })
       .def_property_readonly("config_hash", [](const BenchmarkFolder& b) { return b.manifest.config_hash; })
+      .def_property_readonly("world", [](const BenchmarkFolder& b) { return b.manifest.world.world; })
       .def("__len__", [](const BenchmarkFolder& b) { return b.samples.size(); })
       .def(
           "__getitem__",

@@ -21,7 +21,7 @@ namespace {
 // stays valid memory for the Env's lifetime; its contents change at the next step/reset.
 class Simulator {
  public:
-  Simulator(int width, int height, double hfov_deg) {
+  Simulator(int width, int height, double hfov_deg, int world) : world_(sim::world_defaults(world)) {
     if (width < 8 || height < 8 || width > 4096 || height > 4096) {
       throw InputError("width/height must be in 8..4096, got " + std::to_string(width) + "x" + std::to_string(height));
     }
@@ -41,7 +41,7 @@ class Simulator {
     }
     if (room < 1 || room > 30) throw InputError("room: must be in 1..30, got " + std::to_string(room));
     py::gil_scoped_release release;
-    last_ = env_->reset(sim::SceneSpec{room, seed, *category}, start);
+    last_ = env_->reset(sim::SceneSpec{room, seed, *category, world_}, start);
     target_ = *category;
     ready_ = true;
   }
@@ -115,6 +115,7 @@ class Simulator {
   int height() const { return env_->options().camera.height; }
   const sim::Env& env() const { return *env_; }
   bool ready() const { return ready_; }
+  int world() const { return world_.world; }
 
  private:
   void require_ready() const {
@@ -123,6 +124,7 @@ class Simulator {
   // The last observation: its spans view the Env's buffers (valid until the next call).
   const sim::Observation& current() const { return last_; }
 
+  sim::WorldOptions world_;
   std::unique_ptr<sim::Env> env_;
   sim::Observation last_;
   sim::Category target_ = sim::Category::kBox;
@@ -160,7 +162,9 @@ void bind_simulator(py::module_& m) {
       });
 
   py::class_<Simulator>(m, "Simulator")
-      .def(py::init<int, int, double>(), py::arg("width") = 300, py::arg("height") = 300, py::arg("hfov_deg") = 90.0)
+      .def(py::init<int, int, double, int>(), py::arg("width") = 300, py::arg("height") = 300, py::arg("hfov_deg") = 90.0,
+           py::arg("world") = 1)
+      .def_property_readonly("world", [](const Simulator& s) { return s.world(); })
       .def("reset", &Simulator::reset, py::arg("room"), py::arg("seed"), py::arg("target"),
            py::arg("start") = std::nullopt)
       .def("step", &Simulator::step, py::arg("action"))

@@ -121,8 +121,8 @@ class WorkerPool {
 
 class SimulatorBatch {
  public:
-  SimulatorBatch(int n, int width, int height, double hfov_deg, int threads, bool ground_truth)
-      : n_(n), width_(width), height_(height), ground_truth_(ground_truth) {
+  SimulatorBatch(int n, int width, int height, double hfov_deg, int threads, bool ground_truth, int world)
+      : n_(n), width_(width), height_(height), ground_truth_(ground_truth), world_(sim::world_defaults(world)) {
     if (n < 1 || n > 4096) throw InputError("num_envs: must be in 1..4096, got " + std::to_string(n));
     if (width < 8 || height < 8 || width > 4096 || height > 4096) {
       throw InputError("width/height must be in 8..4096, got " + std::to_string(width) + "x" + std::to_string(height));
@@ -170,7 +170,7 @@ class SimulatorBatch {
       const auto category = sim::target_category(targets[j]);
       if (!category) throw InputError("target: unknown category '" + targets[j] + "'");
       if (rooms[j] < 1 || rooms[j] > 30) throw InputError("room: must be in 1..30, got " + std::to_string(rooms[j]));
-      specs[j] = sim::SceneSpec{rooms[j], seeds[j], *category};
+      specs[j] = sim::SceneSpec{rooms[j], seeds[j], *category, world_};
     }
     py::gil_scoped_release release;
     pool_->run(static_cast<int>(k), [&](int j) {
@@ -295,6 +295,7 @@ class SimulatorBatch {
 
   int n_, width_, height_;
   bool ground_truth_;
+  sim::WorldOptions world_;
   std::vector<std::unique_ptr<sim::Env>> envs_;
   std::vector<std::uint8_t> rgb_;
   std::vector<float> depth_;
@@ -318,9 +319,9 @@ class SimulatorBatch {
 
 void bind_vector(py::module_& m) {
   py::class_<SimulatorBatch>(m, "SimulatorBatch")
-      .def(py::init<int, int, int, double, int, bool>(), py::arg("num_envs"), py::arg("width") = 300,
+      .def(py::init<int, int, int, double, int, bool, int>(), py::arg("num_envs"), py::arg("width") = 300,
            py::arg("height") = 300, py::arg("hfov_deg") = 90.0, py::arg("threads") = 1,
-           py::arg("ground_truth") = false)
+           py::arg("ground_truth") = false, py::arg("world") = 1)
       .def("reset", &SimulatorBatch::reset, py::arg("which"), py::arg("rooms"), py::arg("seeds"), py::arg("targets"),
            py::arg("starts"))
       .def("step", &SimulatorBatch::step, py::arg("actions"), py::arg("skip"))

@@ -4,6 +4,7 @@
 
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/sim/actuation_noise.h"
 
 namespace aos::sim {
 
@@ -52,7 +53,11 @@ Observation Env::reset(std::shared_ptr<const Scene> scene, std::optional<AgentPo
   }
   scene_ = std::move(scene);
   free_space_ = std::move(free_space);
-  pose_ = pose;
+  pose_ = true_pose_ = pose;
+  steps_ = 0;
+  const WorldOptions& world = scene_->spec.world;
+  noisy_sensor_ = world.world >= 2 && world.sensor.noise_multiplier > 0.0;
+  noise_.set_options(world.sensor);
   return observe();
 }
 
@@ -63,11 +68,26 @@ StepResult Env::step(Action action) {
 
 bool Env::begin_step(Action action) {
   AOS_DEMAND(scene_ != nullptr && "step before reset");
-  pending_ = apply_action(pose_, action, *free_space_, options_.agent);
-  pose_ = pending_.pose;
+  ++steps_;
+  const WorldOptions& world = scene_->spec.world;
+  if (world.world >= 2 && world.actuation.multiplier > 0.0) {
+    // The camera goes where the noisy actuation takes it; the agent believes it went where
+    // it was told (dead reckoning), when the move was made at all.
+    Random rng(mix_seed(mix_seed(scene_->spec.seed, 0xAC7A7E), steps_));
+    const MotionError error = draw_motion_error(action, world.actuation.multiplier, options_.agent.step_m, rng);
+    pending_ = apply_noisy_action(true_pose_, action, error, *free_space_, options_.agent);
+    true_pose_ = pending_.pose;
+    const AgentPose believed = pose_;
+    pose_ = pending_.success ? commanded_pose(believed, action, options_.agent) : believed;
+    pending_.pose = pose_;
+  } else {
+    pending_ = apply_action(pose_, action, *free_space_, options_.agent);
+    pose_ = true_pose_ = pending_.pose;
+  }
   // A refused action leaves the pose, hence the frame (the renderer is deterministic),
   // unchanged: the buffers already hold it.
-  if (pending_.success) renderer_->prepare(camera_pose_of(pose_, options_.agent), frame_);
+  if (pending_.success) renderer_->prepare(camera_pose_of(true_pose_, options_.agent), frame_);
+  noise_due_ = pending_.success;
   return pending_.success;
 }
 
@@ -82,7 +102,9 @@ void Env::bind_frame(std::span<std::uint8_t> rgb, std::span<float> depth, std::s
   frame_.bind(options_.camera.width, options_.camera.height, rgb, depth, instance);
 }
 
-StepResult Env::finish_step() const {
+StepResult Env::finish_step() {
+  if (noise_due_) add_sensor_noise();
+  noise_due_ = false;
   StepResult result;
   result.observation = current_observation();
   result.success = pending_.success;
@@ -93,8 +115,15 @@ StepResult Env::finish_step() const {
 }
 
 Observation Env::observe() {
-  renderer_->render(camera_pose_of(pose_, options_.agent), frame_);
+  renderer_->render(camera_pose_of(true_pose_, options_.agent), frame_);
+  add_sensor_noise();
   return current_observation();
+}
+
+void Env::add_sensor_noise() {
+  if (!noisy_sensor_) return;
+  noise_.apply(mix_seed(scene_->spec.seed, static_cast<std::uint64_t>(scene_->spec.room)), steps_, frame_.width,
+               frame_.height, frame_.rgb, frame_.depth);
 }
 
 Observation Env::current_observation() const {
@@ -114,6 +143,7 @@ const Scene& EnvGroundTruth::scene(const Env& env) { return *env.scene_; }
 std::shared_ptr<const Scene> EnvGroundTruth::shared_scene(const Env& env) { return env.scene_; }
 const geometry::FreeSpace& EnvGroundTruth::free_space(const Env& env) { return *env.free_space_; }
 std::span<const std::uint16_t> EnvGroundTruth::instance_image(const Env& env) { return env.frame_.instance; }
+const AgentPose& EnvGroundTruth::true_pose(const Env& env) { return env.true_pose_; }
 const SceneObject& EnvGroundTruth::target(const Env& env) { return env.scene_->object(env.scene_->target_instance); }
 
 }  // namespace aos::sim

@@ -13,6 +13,7 @@
 #include "src/sim/agent.h"
 #include "src/sim/renderer.h"
 #include "src/sim/scene.h"
+#include "src/sim/sensor_noise.h"
 
 namespace aos::sim {
 
@@ -66,7 +67,8 @@ class Env {
   /// finish_step.
   bool begin_step(Action action);
   void draw_part(int part, int parts);
-  StepResult finish_step() const;
+  /// In world 2 it also adds the sensor noise to the frame drawn since begin_step (once).
+  StepResult finish_step();
   /// The number of parts that each hold one block of rows (Renderer::blocks()).
   int frame_blocks() const;
 
@@ -75,6 +77,8 @@ class Env {
   /// batch of environments fills its batch buffers without a copy (aos.VectorEnv).
   void bind_frame(std::span<std::uint8_t> rgb, std::span<float> depth, std::span<std::uint16_t> instance = {});
 
+  /// The agent's own pose: with actuation noise (world 2), what it commanded (dead
+  /// reckoning), not where it is (EnvGroundTruth::true_pose).
   const AgentPose& pose() const { return pose_; }
   const EnvOptions& options() const { return options_; }
 
@@ -82,14 +86,20 @@ class Env {
   friend class EnvGroundTruth;
   Observation observe();
   Observation current_observation() const;  // views of the buffers, no rendering
+  void add_sensor_noise();                  // world 2: to the frame just drawn
 
   EnvOptions options_;
   std::shared_ptr<const Scene> scene_;
   std::unique_ptr<geometry::FreeSpace> free_space_;
   std::unique_ptr<Renderer> renderer_;
   Frame frame_;
-  AgentPose pose_;
+  AgentPose pose_;       // the agent's own (commanded) pose
+  AgentPose true_pose_;  // where the camera is; pose_ unless actuation noise is on
   ActionOutcome pending_;  // the outcome of the last begin_step
+  SensorNoise noise_;
+  bool noisy_sensor_ = false;
+  bool noise_due_ = false;   // a frame was prepared and its noise is still to be added
+  std::uint64_t steps_ = 0;  // actions since the reset: the noise's step
 };
 
 /// Ground truth for labels, rewards and evaluation only; agent code must not use it.
@@ -103,6 +113,8 @@ class EnvGroundTruth {
   /// Instance ids of the last rendered frame (same layout as Observation::depth).
   static std::span<const std::uint16_t> instance_image(const Env& env);
   static const SceneObject& target(const Env& env);
+  /// Where the agent really is (its own pose() unless world 2's actuation noise is on).
+  static const AgentPose& true_pose(const Env& env);
 };
 
 }  // namespace aos::sim

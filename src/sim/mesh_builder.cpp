@@ -58,7 +58,8 @@ void MeshBuilder::add_triangle(int a, int b, int c, const Surface& s) {
   const Eigen::Vector3f n = (mesh_->positions[b] - pa).cross(mesh_->positions[c] - pa);
   const float length = n.norm();
   if (!(length > 1e-12f)) return;  // degenerate: nothing to draw
-  const float light = shade(n / length);
+  // World 2 bakes light per vertex later (lighting.h): the triangle keeps its albedos.
+  const float light = mesh_->bake_cell_m > 0.0f ? 1.0f : shade(n / length);
   RenderTriangle t;
   t.v = {a, b, c};
   t.instance = instance_;
@@ -73,6 +74,11 @@ void MeshBuilder::add_triangle(int a, int b, int c, const Surface& s) {
 void MeshBuilder::add_quad(const std::array<Eigen::Vector3d, 4>& p, const Surface& s) {
   const Eigen::Vector3d e0 = p[1] - p[0], e1 = p[3] - p[0];
   const double l0 = std::max(e0.norm(), 1e-9), l1 = std::max(e1.norm(), 1e-9);
+  const double cell = mesh_ != nullptr ? mesh_->bake_cell_m : 0.0;
+  if (cell > 0.0 && std::max(l0, l1) > cell) {
+    add_grid(p, s, static_cast<int>(std::ceil(l0 / cell)), static_cast<int>(std::ceil(l1 / cell)));
+    return;
+  }
   int idx[4];
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector3d d = p[k] - p[0];
@@ -83,6 +89,30 @@ void MeshBuilder::add_quad(const std::array<Eigen::Vector3d, 4>& p, const Surfac
   }
   add_triangle(idx[0], idx[1], idx[2], s);
   add_triangle(idx[0], idx[2], idx[3], s);
+}
+
+void MeshBuilder::add_grid(const std::array<Eigen::Vector3d, 4>& p, const Surface& s, int n0, int n1) {
+  const Eigen::Vector3d e0 = p[1] - p[0], e1 = p[3] - p[0];
+  const double l0 = std::max(e0.norm(), 1e-9), l1 = std::max(e1.norm(), 1e-9);
+  const int first = static_cast<int>(mesh_->positions.size());
+  for (int j = 0; j <= n1; ++j) {
+    for (int i = 0; i <= n0; ++i) {
+      const double a = static_cast<double>(i) / n0, b = static_cast<double>(j) / n1;
+      // Bilinear in the corners, so that the grid's border lies on the quad's edges.
+      const Eigen::Vector3d q = (1 - b) * ((1 - a) * p[0] + a * p[1]) + b * ((1 - a) * p[3] + a * p[2]);
+      const Eigen::Vector3d d = q - p[0];
+      const float u = static_cast<float>((d.dot(e0) / l0 + p[0].dot(e0) / l0) / s.period_m);
+      const float v = static_cast<float>((d.dot(e1) / l1 + p[0].dot(e1) / l1) / s.period_m);
+      add_vertex(q, {u, v});
+    }
+  }
+  auto at = [&](int i, int j) { return first + j * (n0 + 1) + i; };
+  for (int j = 0; j < n1; ++j) {
+    for (int i = 0; i < n0; ++i) {
+      add_triangle(at(i, j), at(i + 1, j), at(i + 1, j + 1), s);
+      add_triangle(at(i, j), at(i + 1, j + 1), at(i, j + 1), s);
+    }
+  }
 }
 
 void MeshBuilder::rotated_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size,

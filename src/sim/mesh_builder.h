@@ -44,6 +44,8 @@ class MeshBuilder {
   int add_vertex(const Eigen::Vector3d& p_O, const Eigen::Vector2f& uv);
   void add_triangle(int a, int b, int c, const Surface& s);
   void add_quad(const std::array<Eigen::Vector3d, 4>& p_O, const Surface& s);  // CCW outside
+  // World 2: the quad as an n0 x n1 grid of quads sharing their vertices (RenderMesh::bake_cell_m).
+  void add_grid(const std::array<Eigen::Vector3d, 4>& p_O, const Surface& s, int n0, int n1);
   void rotated_box(const Eigen::Vector3d& center_O, const Eigen::Vector3d& size, const Eigen::Matrix3d& R_OB,
                    const Surface& s);
 

@@ -40,6 +40,12 @@ struct RenderMesh {
   std::vector<Eigen::Vector2f> pattern_uv; ///< Per vertex, in pattern periods.
   std::vector<RenderTriangle> triangles;
   std::vector<RenderObject> objects;
+  /// World 2 (docs/simulator.md, "World 2"): the triangles' colours are albedos and each
+  /// vertex carries the light that reaches it (RGB, shadows and exposure included), which
+  /// the renderer interpolates; faces longer than bake_cell_m are cut into a grid first so
+  /// that the light has that resolution. Empty and 0 in world 1 (flat light per face).
+  std::vector<Eigen::Vector3f> vertex_light;
+  float bake_cell_m = 0.0f;
 };
 
 /// Flat shading: ambient plus a key and a fill directional light (fixed for all scenes).

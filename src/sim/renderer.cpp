@@ -171,6 +171,7 @@ void Renderer::draw_part(Frame& frame, int part, int parts) const {
     std::fill_n(inverse_depth_.begin() + first, count, 0.0f);
     std::fill_n(frame.instance.begin() + first, count, 0);
     std::fill_n(frame.rgb.begin() + 3 * first, 3 * count, 0);
+    const bool lit = !mesh_.vertex_light.empty();
     for (int j = bin_begin_[block]; j < bin_begin_[block + 1]; ++j) {
       const RenderTriangle& tri = mesh_.triangles[bin_triangles_[j]];
       ClipVertex in[3];
@@ -178,19 +179,28 @@ void Renderer::draw_part(Frame& frame, int part, int parts) const {
         const Eigen::Vector3f& p = camera_points_[tri.v[i]];
         const Eigen::Vector2f& uv = mesh_.pattern_uv[tri.v[i]];
         in[i] = {p.x(), p.y(), p.z(), uv.x(), uv.y()};
+        if (lit) {
+          const Eigen::Vector3f& l = mesh_.vertex_light[tri.v[i]];
+          in[i].r = l.x(), in[i].g = l.y(), in[i].b = l.z();
+        }
       }
-      draw_triangle(tri, in, row_begin, row_end, frame);
+      if (lit) {
+        draw_triangle<true>(tri, in, row_begin, row_end, frame);
+      } else {
+        draw_triangle<false>(tri, in, row_begin, row_end, frame);
+      }
     }
     depth_from_inverse(inverse_depth_.data() + first, frame.depth.data() + first, count);
   }
 }
 
+template <bool kLit>
 void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], int row_begin, int row_end,
                              Frame& frame) const {
   const float near = options_.near_m;
   const bool inside[3] = {in[0].z >= near, in[1].z >= near, in[2].z >= near};
   if (inside[0] && inside[1] && inside[2]) {
-    raster(t, in[0], in[1], in[2], row_begin, row_end, frame);
+    raster<kLit>(t, in[0], in[1], in[2], row_begin, row_end, frame);
     return;
   }
   if (!inside[0] && !inside[1] && !inside[2]) return;
@@ -203,18 +213,20 @@ void Renderer::draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3],
     if (inside[i]) out[n++] = a;
     if (inside[i] != inside[(i + 1) % 3]) {
       const float s = (near - a.z) / (b.z - a.z);
-      out[n++] = {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), near, a.u + s * (b.u - a.u), a.v + s * (b.v - a.v)};
+      out[n++] = {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), near, a.u + s * (b.u - a.u), a.v + s * (b.v - a.v),
+                  a.r + s * (b.r - a.r), a.g + s * (b.g - a.g), a.b + s * (b.b - a.b)};
     }
   }
-  for (int i = 1; i + 1 < n; ++i) raster(t, out[0], out[i], out[i + 1], row_begin, row_end, frame);
+  for (int i = 1; i + 1 < n; ++i) raster<kLit>(t, out[0], out[i], out[i + 1], row_begin, row_end, frame);
 }
 
+template <bool kLit>
 void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
                       int row_begin, int row_end, Frame& frame) const {
   const int w = camera_.width;
   // Screen positions and the perspective-correct interpolants 1/z, u/z, v/z.
   double sx[3], sy[3];
-  float iz[3], uz[3], vz[3];
+  float iz[3], uz[3], vz[3], lr[3], lg[3], lb[3];
   const ClipVertex* p[3] = {&a, &b, &c};
   for (int i = 0; i < 3; ++i) {
     iz[i] = 1.0f / p[i]->z;
@@ -222,6 +234,7 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
     sy[i] = static_cast<double>(fx_) * p[i]->y * iz[i] + cy_;
     uz[i] = p[i]->u * iz[i];
     vz[i] = p[i]->v * iz[i];
+    if constexpr (kLit) lr[i] = p[i]->r, lg[i] = p[i]->g, lb[i] = p[i]->b;
   }
   const double area = (sx[1] - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (sy[1] - sy[0]);
   if (std::abs(area) < 1e-12) return;
@@ -247,6 +260,14 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
   plane(iz, iz_dx, iz_dy, iz_c);
   plane(uz, uz_dx, uz_dy, uz_c);
   plane(vz, vz_dx, vz_dy, vz_c);
+  // World 2's light varies slowly over small (gridded) faces: it is interpolated affinely in
+  // the image (Gouraud), which needs no division per pixel.
+  double lr_dx = 0, lr_dy = 0, lr_c = 0, lg_dx = 0, lg_dy = 0, lg_c = 0, lb_dx = 0, lb_dy = 0, lb_c = 0;
+  if constexpr (kLit) {
+    plane(lr, lr_dx, lr_dy, lr_c);
+    plane(lg, lg_dx, lg_dy, lg_c);
+    plane(lb, lb_dx, lb_dy, lb_c);
+  }
   constexpr double kEdgeSlack = 1e-9;  // closes hairline cracks between neighbours
   std::uint8_t* rgb = frame.rgb.data();
   std::uint16_t* ids = frame.instance.data();
@@ -268,6 +289,11 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
     const float row_uz = static_cast<float>(uz_c + uz_dy * py + uz_dx * 0.5);
     const float row_vz = static_cast<float>(vz_c + vz_dy * py + vz_dx * 0.5);
     const float diz = static_cast<float>(iz_dx), duz = static_cast<float>(uz_dx), dvz = static_cast<float>(vz_dx);
+    [[maybe_unused]] const float row_lr = static_cast<float>(lr_c + lr_dy * py + lr_dx * 0.5);
+    [[maybe_unused]] const float row_lg = static_cast<float>(lg_c + lg_dy * py + lg_dx * 0.5);
+    [[maybe_unused]] const float row_lb = static_cast<float>(lb_c + lb_dy * py + lb_dx * 0.5);
+    [[maybe_unused]] const float dlr = static_cast<float>(lr_dx), dlg = static_cast<float>(lg_dx),
+                                 dlb = static_cast<float>(lb_dx);
     std::size_t index = static_cast<std::size_t>(y) * w + x_begin;
     for (int x = x_begin; x <= x_end; ++x, ++index) {
       const float z_inv = row_iz + diz * x;
@@ -287,9 +313,17 @@ void Renderer::raster(const RenderTriangle& t, const ClipVertex& a, const ClipVe
         }
       }
       const std::uint8_t* colour = second ? t.rgb_b.data() : t.rgb_a.data();
-      rgb[3 * index] = colour[0];
-      rgb[3 * index + 1] = colour[1];
-      rgb[3 * index + 2] = colour[2];
+      if constexpr (kLit) {
+        const float r = std::max(0.0f, row_lr + dlr * x), g = std::max(0.0f, row_lg + dlg * x),
+                    b = std::max(0.0f, row_lb + dlb * x);
+        rgb[3 * index] = static_cast<std::uint8_t>(std::min(255.0f, colour[0] * r + 0.5f));
+        rgb[3 * index + 1] = static_cast<std::uint8_t>(std::min(255.0f, colour[1] * g + 0.5f));
+        rgb[3 * index + 2] = static_cast<std::uint8_t>(std::min(255.0f, colour[2] * b + 0.5f));
+      } else {
+        rgb[3 * index] = colour[0];
+        rgb[3 * index + 1] = colour[1];
+        rgb[3 * index + 2] = colour[2];
+      }
     }
   }
 }

@@ -75,10 +75,15 @@ class Renderer {
  private:
   struct ClipVertex {
     float x, y, z, u, v;
+    float r = 1.0f, g = 1.0f, b = 1.0f;  // world 2's baked light (RenderMesh::vertex_light)
   };
   // Draws the rows [row_begin, row_end) of triangle t.
+  template <bool kLit>
   void draw_triangle(const RenderTriangle& t, const ClipVertex (&in)[3], int row_begin, int row_end,
                      Frame& frame) const;
+  // kLit: world 2, the pixel's colour is the albedo times the light interpolated from the
+  // vertices (affinely in the image); otherwise the triangle's flat-lit colour.
+  template <bool kLit>
   void raster(const RenderTriangle& t, const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, int row_begin,
               int row_end, Frame& frame) const;
   // Appends to candidates_ the front-facing triangles of the visible objects, in drawing

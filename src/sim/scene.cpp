@@ -150,7 +150,13 @@ class Generator {
   explicit Generator(const SceneSpec& spec)
       : spec_(spec), base_(make_base_room(spec.room)),
         rng_(mix_seed(mix_seed(static_cast<std::uint64_t>(spec.room), spec.seed),
-                      static_cast<std::uint64_t>(spec.target))) {}
+                      static_cast<std::uint64_t>(spec.target))),
+        world2_(spec.world.world >= 2),
+        // World 2 draws its additions from a stream of its own, so that the furniture of a
+        // world-2 scene is the world-1 scene's.
+        world_rng_(mix_seed(mix_seed(mix_seed(static_cast<std::uint64_t>(spec.room), spec.seed),
+                                     static_cast<std::uint64_t>(spec.target)),
+                            0x3021D2)) {}
 
   Scene run();
 
@@ -165,6 +171,15 @@ class Generator {
   void place_living_group();
   void place_dining_group();
   bool place_small(Category c, bool is_target);
+  // The checks and the placement of a small object whose footprint f is drawn: on the
+  // floor, or inside slot `slot`. Nothing random happens here.
+  bool put_on_floor(Category c, const Shape& shape, const Eigen::AlignedBox3d& b, const Footprint& f, bool is_target);
+  bool put_on_slot(Category c, const Shape& shape, const Eigen::AlignedBox3d& b, Slot& slot, const Footprint& f,
+                   bool is_target);
+  // World 2.
+  void place_world2_distractors();
+  void place_occluder();
+  void light_and_bake();
   void add_supports(std::uint16_t id, const Shape& shape, const V3& position, double yaw, SupportKind kind);
   Footprint footprint_of(const Shape& shape, const V2& c, double yaw) const;
   /// The same from the shape's local bounds, when the caller has them already.
@@ -181,6 +196,11 @@ class Generator {
   SceneSpec spec_;
   BaseRoom base_;
   Random rng_;
+  bool world2_ = false;
+  Random world_rng_;
+  double target_scale_ = 1.0;  // world 2: the target's size factor
+  int target_slot_ = -1;       // the slot the target stands in; -1: the floor
+  WindowOpening window_;
   Scene scene_;
   std::uint16_t next_instance_ = 1;
   std::vector<Footprint> furniture_;  // blocking footprints placed so far
@@ -253,11 +273,16 @@ void Generator::build_structure() {
       b.box(V3((r[0] + r[2]) / 2, -0.05, (r[1] + r[3]) / 2), V3(r[2] - r[0], 0.1, r[3] - r[1]), floor);
     }
   });
+  // World 2: no shadow falls on the ceiling, so its light is baked on a coarse grid (the
+  // lamp's falloff), which saves a third of the structure's triangles.
+  const float cell = scene_.mesh.bake_cell_m;
+  if (cell > 0.0f) scene_.mesh.bake_cell_m = std::max(cell, 2.0f);
   add_structure(Category::kCeiling, [&](MeshBuilder& b) {
     for (const auto& r : base_.floor_rects) {
       b.box(V3((r[0] + r[2]) / 2, h + 0.05, (r[1] + r[3]) / 2), V3(r[2] - r[0], 0.1, r[3] - r[1]), ceiling);
     }
   });
+  scene_.mesh.bake_cell_m = cell;
   const auto& poly = base_.floor;
   const int n = static_cast<int>(poly.size());
   for (int e = 0; e < n; ++e) {
@@ -284,6 +309,13 @@ void Generator::build_structure() {
       add_structure(door ? Category::kDoor : Category::kWindow, [&](MeshBuilder& builder) {
         builder.box(V3(centre.x(), y0 + hh / 2, centre.y()), V3(w, hh, 0.03), s, yaw);
       });
+      if (!door) {
+        window_.centre = Eigen::Vector3f(static_cast<float>(along.x()), static_cast<float>(y0 + hh / 2),
+                                         static_cast<float>(along.y()));
+        window_.inward = Eigen::Vector3f(static_cast<float>(inward.x()), 0.0f, static_cast<float>(inward.y()));
+        window_.along = Eigen::Vector3f(static_cast<float>(dir.x()), 0.0f, static_cast<float>(dir.y()));
+        window_.half_width = static_cast<float>(w / 2), window_.half_height = static_cast<float>(hh / 2);
+      }
     }
   }
   scene_.room.floor = base_.floor;
@@ -360,6 +392,11 @@ bool Generator::place_free(Category c, int attempts) {
   }
   return false;
 }
+
+const Category kDistractors[] = {
+    Category::kBook, Category::kVase, Category::kBowl, Category::kLaptop, Category::kRemoteControl,
+    Category::kPillow, Category::kTableLamp, Category::kCandle, Category::kMug, Category::kPictureFrame,
+    Category::kClock, Category::kPlate};
 
 void Generator::place_living_group() {
   // TV stand against a wall, TV on it, sofa facing it across a coffee table, rug under the
@@ -462,6 +499,11 @@ bool Generator::place_small(Category c, bool is_target) {
     case Category::kPillow: w = {0.05, 0.0, 0.0, 0.95, 0.0}; break;
     case Category::kBook: w = {0.0, 0.3, 0.6, 0.05, 0.05}; break;
     case Category::kTableLamp: w = {0.0, 0.6, 0.0, 0.0, 0.4}; break;
+    // World 2's lookalikes stand where their targets do.
+    case Category::kBin: w = {0.85, 0.0, 0.0, 0.0, 0.15}; break;
+    case Category::kCrate: w = {0.4, 0.2, 0.2, 0.0, 0.2}; break;
+    case Category::kMagazine: w = {0.1, 0.5, 0.1, 0.2, 0.1}; break;
+    case Category::kFlowerPot: w = {0.0, 0.4, 0.2, 0.0, 0.4}; break;
     default: break;
   }
   const double total = w[0] + w[1] + w[2] + w[3] + w[4];
@@ -474,22 +516,13 @@ bool Generator::place_small(Category c, bool is_target) {
     const bool on_floor = kind == 0;
     // Plants and statues standing on the floor are the large variants.
     const bool large = on_floor && (c == Category::kHousePlant || c == Category::kStatue);
-    const Shape shape = make_shape(c, rng_, large ? 2.0 : 1.0);
+    Shape shape = make_shape(c, rng_, large ? 2.0 : 1.0);
+    if (is_target && target_scale_ != 1.0) scale_shape(shape, target_scale_);
     const Eigen::AlignedBox3d b = local_bounds(shape);
     const double yaw = rng_.uniform(-kPi, kPi);
     if (on_floor) {
       const Footprint f = footprint_of(b, uniform_point(x0, z0, x1, z1), yaw);
-      if (!inside_floor(f, base_.floor, 0.03)) continue;
-      bool clear = true;
-      for (const Footprint& other : furniture_) clear = clear && !overlap(f, other, 0.05);
-      for (const Footprint& other : floor_slot_.occupied) clear = clear && !overlap(f, other, 0.05);
-      if (!clear) continue;
-      floor_slot_.occupied.push_back(f);
-      furniture_.push_back(f);  // later furniture-free checks see it too
-      const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
-      // Rest the lowest point of the shape on the floor.
-      const std::uint16_t id = add_object(c, shape, V3(origin.x(), -b.min().y(), origin.y()), yaw, 0, true);
-      if (is_target) scene_.target_instance = id;
+      if (!put_on_floor(c, shape, b, f, is_target)) continue;
       return true;
     }
     const SupportKind want = static_cast<SupportKind>(kind);
@@ -498,34 +531,181 @@ bool Generator::place_small(Category c, bool is_target) {
       if (slots_[i].kind == want) candidates.push_back(i);
     }
     if (candidates.empty()) continue;
-    Slot& slot = slots_[candidates[rng_.index(static_cast<int>(candidates.size()))]];
+    const int slot_index = candidates[rng_.index(static_cast<int>(candidates.size()))];
+    Slot& slot = slots_[slot_index];
     if (b.sizes().y() > slot.clearance) continue;
     // A position inside the slot rectangle, in the slot's frame.
     Footprint slot_f{V2(slot.center.x(), slot.center.z()), slot.hx, slot.hz, slot.yaw};
     const double along_z = rng_.uniform(-slot.hz, slot.hz), along_x = rng_.uniform(-slot.hx, slot.hx);
     const V2 at = slot_f.c + slot_f.axis_x() * along_x + slot_f.axis_z() * along_z;
-    const Footprint f = footprint_of(b, at, yaw);
-    bool inside = true;
-    for (const V2& corner : f.corners()) {
-      const V2 d = corner - slot_f.c;
-      inside = inside && std::abs(d.dot(slot_f.axis_x())) <= slot.hx && std::abs(d.dot(slot_f.axis_z())) <= slot.hz;
-    }
-    if (!inside) continue;
-    bool clear = true;
-    for (const Footprint& other : slot.occupied) clear = clear && !overlap(f, other, 0.02);
-    if (!clear) continue;
-    slot.occupied.push_back(f);
-    const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
-    const std::uint16_t id =
-        add_object(c, shape, V3(origin.x(), slot.center.y() - b.min().y(), origin.y()), yaw, slot.instance, false);
-    if (is_target) scene_.target_instance = id;
+    if (!put_on_slot(c, shape, b, slot, footprint_of(b, at, yaw), is_target)) continue;
+    if (is_target) target_slot_ = slot_index;
     return true;
   }
   return false;
 }
 
+bool Generator::put_on_floor(Category c, const Shape& shape, const Eigen::AlignedBox3d& b, const Footprint& f,
+                             bool is_target) {
+  if (!inside_floor(f, base_.floor, 0.03)) return false;
+  bool clear = true;
+  for (const Footprint& other : furniture_) clear = clear && !overlap(f, other, 0.05);
+  for (const Footprint& other : floor_slot_.occupied) clear = clear && !overlap(f, other, 0.05);
+  if (!clear) return false;
+  floor_slot_.occupied.push_back(f);
+  furniture_.push_back(f);  // later furniture-free checks see it too
+  const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
+  // Rest the lowest point of the shape on the floor.
+  const std::uint16_t id = add_object(c, shape, V3(origin.x(), -b.min().y(), origin.y()), f.yaw, 0, true);
+  if (is_target) scene_.target_instance = id;
+  return true;
+}
+
+bool Generator::put_on_slot(Category c, const Shape& shape, const Eigen::AlignedBox3d& b, Slot& slot,
+                            const Footprint& f, bool is_target) {
+  if (b.sizes().y() > slot.clearance) return false;
+  const Footprint slot_f{V2(slot.center.x(), slot.center.z()), slot.hx, slot.hz, slot.yaw};
+  bool inside = true;
+  for (const V2& corner : f.corners()) {
+    const V2 d = corner - slot_f.c;
+    inside = inside && std::abs(d.dot(slot_f.axis_x())) <= slot.hx && std::abs(d.dot(slot_f.axis_z())) <= slot.hz;
+  }
+  if (!inside) return false;
+  bool clear = true;
+  for (const Footprint& other : slot.occupied) clear = clear && !overlap(f, other, 0.02);
+  if (!clear) return false;
+  slot.occupied.push_back(f);
+  const V2 origin = f.c - f.axis_x() * b.center().x() - f.axis_z() * b.center().z();
+  const std::uint16_t id =
+      add_object(c, shape, V3(origin.x(), slot.center.y() - b.min().y(), origin.y()), f.yaw, slot.instance, false);
+  if (is_target) scene_.target_instance = id;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// World 2: more clutter with lookalikes, an occluder beside the target, light and shadows.
+
+// The lookalikes of each target category (after the paper's order of targets).
+const std::vector<Category>& lookalikes_of(Category target) {
+  static const std::vector<Category> kBox = {Category::kCrate}, kNewspaper = {Category::kMagazine, Category::kBook},
+                                     kGarbageCan = {Category::kBin}, kWateringCan = {Category::kJug, Category::kKettle},
+                                     kHousePlant = {Category::kFlowerPot, Category::kVase},
+                                     kStatue = {Category::kFigurine, Category::kVase};
+  switch (target) {
+    case Category::kBox: return kBox;
+    case Category::kNewspaper: return kNewspaper;
+    case Category::kGarbageCan: return kGarbageCan;
+    case Category::kWateringCan: return kWateringCan;
+    case Category::kHousePlant: return kHousePlant;
+    default: return kStatue;
+  }
+}
+
+void Generator::place_world2_distractors() {
+  const ClutterOptions& clutter = spec_.world.clutter;
+  const int count = clutter.distractors_min + world_rng_.index(clutter.distractors_max - clutter.distractors_min + 1);
+  const auto& targets = target_categories();
+  for (int i = 0; i < count; ++i) {
+    const double u = world_rng_.uniform();
+    Category c;
+    if (u < clutter.lookalike_share) {
+      // Half of them the target's own lookalikes, the rest any target's.
+      const Category of = world_rng_.chance(0.5) ? spec_.target : targets[world_rng_.index(6)];
+      const auto& options = lookalikes_of(of);
+      c = options[world_rng_.index(static_cast<int>(options.size()))];
+    } else if (u < clutter.lookalike_share + clutter.other_target_share) {
+      c = targets[world_rng_.index(6)];
+      if (c == spec_.target) continue;  // exactly one object of the target category
+    } else {
+      c = kDistractors[world_rng_.index(12)];
+    }
+    place_small(c, false);
+  }
+}
+
+void Generator::place_occluder() {
+  const SceneObject& target = scene_.object(scene_.target_instance);
+  const V2 at_target(target.box.center.x(), target.box.center.z());
+  const double target_radius = 0.5 * std::hypot(target.box.size.x(), target.box.size.z());
+  const auto& r = base_.floor_rects.front();  // the room's main rectangle
+  const V2 middle((r[0] + r[2]) / 2, (r[1] + r[3]) / 2);
+  const V2 towards = middle - at_target;
+  const double heading = towards.norm() > 1e-6 ? std::atan2(towards.y(), towards.x()) : 0.0;
+  static const Category kOnFloor[] = {Category::kBin, Category::kCrate, Category::kPillow};
+  static const Category kOnSupport[] = {Category::kBook, Category::kVase, Category::kPictureFrame, Category::kClock,
+                                        Category::kCandle, Category::kMug, Category::kJug, Category::kFigurine};
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    const Category c = target_slot_ < 0 ? kOnFloor[world_rng_.index(3)] : kOnSupport[world_rng_.index(8)];
+    Shape shape = make_shape(c, world_rng_);
+    const double height = local_bounds(shape).sizes().y();
+    const double share = world_rng_.uniform(0.4, 0.9);
+    scale_shape(shape, std::clamp(share * target.box.size.y() / std::max(height, 1e-3), 0.4, 2.5));
+    const Eigen::AlignedBox3d b = local_bounds(shape);
+    const double angle = heading + world_rng_.uniform(-0.6, 0.6);
+    const double distance = target_radius + 0.5 * std::hypot(b.sizes().x(), b.sizes().z()) + world_rng_.uniform(0.02, 0.12);
+    const double yaw = world_rng_.uniform(-kPi, kPi);
+    const Footprint f = footprint_of(b, at_target + distance * V2(std::cos(angle), std::sin(angle)), yaw);
+    const bool placed = target_slot_ < 0 ? put_on_floor(c, shape, b, f, false)
+                                         : put_on_slot(c, shape, b, slots_[target_slot_], f, false);
+    if (placed) return;
+  }
+}
+
+// An HSV tint of value 1 (AI2-THOR's RandomizeLighting colour).
+C3 tint(double hue, double saturation) {
+  const double h6 = 6.0 * (hue - std::floor(hue));
+  const int sector = static_cast<int>(h6) % 6;
+  const double f = h6 - std::floor(h6);
+  const float v = 1.0f, p = static_cast<float>(1 - saturation), q = static_cast<float>(1 - saturation * f),
+              t = static_cast<float>(1 - saturation * (1 - f));
+  switch (sector) {
+    case 0: return {v, t, p};
+    case 1: return {q, v, p};
+    case 2: return {p, v, t};
+    case 3: return {p, q, v};
+    case 4: return {t, p, v};
+    default: return {v, p, q};
+  }
+}
+
+void Generator::light_and_bake() {
+  const LightingOptions& o = spec_.world.light;
+  auto draw_light = [&](double intensity) {
+    const double brightness = world_rng_.uniform(o.brightness_min, o.brightness_max);
+    const double hue = world_rng_.uniform();
+    const double saturation = world_rng_.uniform(o.saturation_min, o.saturation_max);
+    return C3(tint(hue, saturation) * static_cast<float>(brightness * intensity));
+  };
+  LightRig& rig = scene_.lights;
+  const auto& r = base_.floor_rects.front();
+  rig.ceiling_position = C3(static_cast<float>((r[0] + r[2]) / 2), static_cast<float>(base_.wall_height - 0.2),
+                            static_cast<float>((r[1] + r[3]) / 2));
+  rig.ceiling_rgb = draw_light(o.ceiling_intensity);
+  rig.window = window_;
+  // The sun stands 15-45 deg high, within 50 deg of the window's outward normal.
+  const double azimuth = std::atan2(-window_.inward.z(), -window_.inward.x()) + world_rng_.uniform(-0.87, 0.87);
+  const double elevation = world_rng_.uniform(0.26, 0.79);
+  rig.sun_direction = C3(static_cast<float>(std::cos(elevation) * std::cos(azimuth)), static_cast<float>(std::sin(elevation)),
+                         static_cast<float>(std::cos(elevation) * std::sin(azimuth)));
+  rig.sun_rgb = draw_light(o.sun_intensity);
+  rig.sky_rgb = C3(0.75f, 0.85f, 1.0f) * static_cast<float>(o.sky_intensity * world_rng_.uniform(o.brightness_min, o.brightness_max));
+  rig.ambient_rgb = C3::Constant(static_cast<float>(o.ambient));
+  rig.exposure = static_cast<float>(std::exp(world_rng_.uniform(std::log(o.exposure_min), std::log(o.exposure_max))));
+  ShadowCasters casters;
+  for (const SceneObject& object : scene_.objects) {
+    if (object.category <= Category::kWindow || object.category == Category::kRug) continue;
+    casters.add_object(object.parts);
+  }
+  bake_lighting(rig, casters, scene_.mesh);
+}
+
 Scene Generator::run() {
   scene_.spec = spec_;
+  if (world2_) {
+    const ClutterOptions& clutter = spec_.world.clutter;
+    scene_.mesh.bake_cell_m = static_cast<float>(spec_.world.light.bake_cell_m);
+    target_scale_ = std::exp(world_rng_.uniform(std::log(clutter.target_scale_min), std::log(clutter.target_scale_max)));
+  }
   build_structure();
   place_living_group();
   for (int i = 0; i < base_.bookshelves; ++i) place_against_wall(Category::kBookshelf);
@@ -537,10 +717,12 @@ Scene Generator::run() {
   if (!place_small(spec_.target, true)) {
     throw std::runtime_error("scene generation could not place the target");  // AOS_DEMAND-like
   }
-  static const Category kDistractors[] = {
-      Category::kBook, Category::kVase, Category::kBowl, Category::kLaptop, Category::kRemoteControl,
-      Category::kPillow, Category::kTableLamp, Category::kCandle, Category::kMug, Category::kPictureFrame,
-      Category::kClock, Category::kPlate};
+  if (world2_) {
+    if (world_rng_.chance(spec_.world.clutter.occluder_probability)) place_occluder();
+    place_world2_distractors();
+    light_and_bake();
+    return std::move(scene_);
+  }
   const int count = 10 + rng_.index(12);
   for (int i = 0; i < count; ++i) {
     Category c = kDistractors[rng_.index(12)];
@@ -561,7 +743,7 @@ std::string_view category_name(Category c) {
       "Floor", "Wall", "Ceiling", "Door", "Window", "Sofa", "ArmChair", "CoffeeTable", "SideTable",
       "TVStand", "Television", "Bookshelf", "DiningTable", "Chair", "Cabinet", "FloorLamp", "Rug",
       "Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue", "Book", "Vase", "Bowl",
-      "Laptop", "RemoteControl", "Pillow", "TableLamp", "Candle", "Mug", "PictureFrame", "Clock", "Plate"};
+      "Laptop", "RemoteControl", "Pillow", "TableLamp", "Candle", "Mug", "PictureFrame", "Clock", "Plate", "Figurine", "Jug", "Kettle", "Bin", "Magazine", "Crate", "FlowerPot"};
   return kNames[static_cast<int>(c)];
 }
 

@@ -14,7 +14,9 @@
 
 #include "geometry/oriented_box.h"
 #include "geometry/room.h"
+#include "src/sim/lighting.h"
 #include "src/sim/render_mesh.h"
+#include "src/sim/world.h"
 
 namespace aos::sim {
 
@@ -29,9 +31,14 @@ enum class Category : std::uint8_t {
   // Distractors.
   kBook, kVase, kBowl, kLaptop, kRemoteControl, kPillow, kTableLamp, kCandle, kMug,
   kPictureFrame, kClock, kPlate,
+  // World 2's lookalikes of the targets (docs/simulator.md, "World 2"), after world 1's
+  // categories so that their numbers are unchanged.
+  kFigurine, kJug, kKettle, kBin, kMagazine, kCrate, kFlowerPot,
 };
 
-inline constexpr int kCategoryCount = static_cast<int>(Category::kPlate) + 1;
+inline constexpr int kCategoryCount = static_cast<int>(Category::kFlowerPot) + 1;
+/// The categories of world 1 (its shape recipes are pinned byte for byte).
+inline constexpr int kWorld1CategoryCount = static_cast<int>(Category::kPlate) + 1;
 
 /// "Sofa", "GarbageCan", ... (the paper's spelling for targets).
 std::string_view category_name(Category c);
@@ -47,6 +54,11 @@ struct SceneSpec {
   int room = 1;            ///< 1..30.
   std::uint64_t seed = 0;  ///< Appearance, layout and positions.
   Category target = Category::kBox;
+  WorldOptions world;  ///< World 1 unless the benchmark says otherwise.
+
+  SceneSpec() = default;
+  SceneSpec(int room_, std::uint64_t seed_, Category target_, WorldOptions world_ = {})
+      : room(room_), seed(seed_), target(target_), world(world_) {}
 };
 
 struct SceneObject {
@@ -65,6 +77,8 @@ struct Scene {
   std::vector<std::array<double, 4>> floor_rects;  ///< Convex floor pieces: x0, z0, x1, z1.
   std::vector<SceneObject> objects;  ///< Everything, structure included.
   RenderMesh mesh;
+  /// World 2: the lights the mesh was baked with (docs/simulator.md, "World 2").
+  LightRig lights;
 
   const SceneObject& object(std::uint16_t instance_id) const;  ///< @throws std::out_of_range
 };

@@ -19,8 +19,8 @@ Primitive box(const V3& center, const V3& size, const Surface& s, double yaw = 0
   return p;
 }
 // A box standing on y = bottom (centre given in x, z).
-Primitive block(double x, double bottom, double z, const V3& size, const Surface& s) {
-  return box(V3(x, bottom + size.y() / 2, z), size, s);
+Primitive block(double x, double bottom, double z, const V3& size, const Surface& s, double yaw = 0.0) {
+  return box(V3(x, bottom + size.y() / 2, z), size, s, yaw);
 }
 Primitive tilted(const V3& center, const V3& size, double pitch, const Surface& s) {
   Primitive p;
@@ -368,6 +368,120 @@ Shape target_statue(Random& rng, bool large) {
   return shape;
 }
 
+// --- world 2's lookalikes of the targets ------------------------------------------------
+
+Shape lookalike(Category c, Random& rng) {
+  Shape shape;
+  switch (c) {
+    case Category::kFigurine: {  // beside statues: an animal on legs, a trophy, a small bust
+      const Surface s = random_surface(
+          rng, pick(rng, {C3(0.8f, 0.78f, 0.74f), C3(0.6f, 0.45f, 0.25f), C3(0.25f, 0.25f, 0.27f), C3(0.75f, 0.6f, 0.3f)}),
+          0.05f, false);
+      const double k = rng.uniform(0.8, 1.3);
+      switch (rng.index(3)) {
+        case 0:  // an animal: a body on four legs with a head
+          for (const double x : {-0.04, 0.04}) {
+            for (const double z : {-0.025, 0.025}) shape.parts.push_back(block(x * k, 0.0, z * k, V3(0.012, 0.05, 0.012) * k, s));
+          }
+          shape.parts.push_back(ellipsoid(V3(0, 0.075 * k, 0), V3(0.065, 0.03, 0.035) * k, s));
+          shape.parts.push_back(ellipsoid(V3(0.07 * k, 0.11 * k, 0), V3(0.025, 0.025, 0.022) * k, s));
+          break;
+        case 1:  // a trophy: a base, a stem and a cup
+          shape.parts.push_back(block(0, 0.0, 0, V3(0.08, 0.03, 0.08) * k, s));
+          shape.parts.push_back(frustum(V3(0, 0.03 * k, 0), 0.012 * k, 0.012 * k, 0.07 * k, s, 8));
+          shape.parts.push_back(frustum(V3(0, 0.1 * k, 0), 0.02 * k, 0.055 * k, 0.08 * k, s, 12));
+          break;
+        default:  // a head on a plinth
+          shape.parts.push_back(block(0, 0.0, 0, V3(0.07, 0.1, 0.07) * k, s));
+          shape.parts.push_back(ellipsoid(V3(0, 0.14 * k, 0), V3(0.035, 0.045, 0.04) * k, s));
+          break;
+      }
+      break;
+    }
+    case Category::kJug: {  // beside watering cans: a body, a lip and a side handle, no spout
+      const Surface s = rng.chance(0.5) ? ceramic(rng) : metal(rng);
+      const double h = rng.uniform(0.16, 0.26), r = rng.uniform(0.06, 0.09);
+      shape.parts.push_back(frustum(V3(0, 0, 0), r, r * 0.8, h, s, 14));
+      shape.parts.push_back(frustum(V3(0, h, 0), r * 0.8, r * 0.95, 0.03, s, 14));
+      shape.parts.push_back(block(0, h * 0.25, -r - 0.02, V3(0.02, h * 0.55, 0.03), s));
+      break;
+    }
+    case Category::kKettle: {  // beside watering cans: a wide body, a short spout, a top handle
+      const Surface s = rng.chance(0.6) ? metal(rng) : plastic(rng);
+      const double h = rng.uniform(0.14, 0.2), r = rng.uniform(0.08, 0.11);
+      shape.parts.push_back(frustum(V3(0, 0, 0), r, r * 0.7, h, s, 14));
+      shape.parts.push_back(tilted(V3(0, h * 0.45, r + 0.04), V3(0.025, 0.025, 0.1), -0.7, s));
+      shape.parts.push_back(block(0, h, -r * 0.4, V3(0.02, 0.07, 0.02), s));
+      shape.parts.push_back(block(0, h, r * 0.4, V3(0.02, 0.07, 0.02), s));
+      shape.parts.push_back(block(0, h + 0.07, 0, V3(0.02, 0.02, r * 0.8 + 0.02), s));
+      break;
+    }
+    case Category::kBin: {  // beside garbage cans: a wicker basket or a storage bin
+      Surface s = random_surface(rng, pick(rng, {C3(0.7f, 0.55f, 0.35f), C3(0.5f, 0.5f, 0.52f), C3(0.85f, 0.85f, 0.8f)}),
+                                 0.05f, false);
+      s.pattern = Pattern::kChecker, s.period_m = 0.03f, s.color_b = s.color_a * 0.75f;
+      const double h = rng.uniform(0.22, 0.4);
+      if (rng.chance(0.5)) {
+        const double r = rng.uniform(0.13, 0.2);
+        shape.parts.push_back(frustum(V3(0, 0, 0), r * 0.85, r, h, s, 16));
+      } else {
+        const double w = rng.uniform(0.28, 0.4);
+        shape.parts.push_back(block(0, 0.0, 0, V3(w, h, w * 0.7), s));
+      }
+      break;
+    }
+    case Category::kMagazine: {  // beside newspapers: a glossy slab, a stack or an open one
+      Surface s = plastic(rng);
+      s.pattern = Pattern::kGrid, s.period_m = static_cast<float>(rng.uniform(0.04, 0.1));
+      const double w = rng.uniform(0.2, 0.23), d = rng.uniform(0.27, 0.3);
+      if (rng.chance(0.5)) {
+        shape.parts.push_back(block(0, 0.0, 0, V3(w, 0.006, d), s));
+      } else {
+        shape.parts.push_back(block(0, 0.0, 0, V3(w, 0.006, d), s));
+        shape.parts.push_back(block(0.015, 0.006, -0.01, V3(w, 0.006, d), s, 0.2));
+        shape.parts.push_back(block(-0.01, 0.012, 0.012, V3(w, 0.006, d), s, -0.15));
+      }
+      break;
+    }
+    case Category::kCrate: {  // beside boxes: a slatted crate or a box with a lid
+      if (rng.chance(0.5)) {
+        Surface s = wood(rng);
+        s.period_m = 0.05f;
+        const V3 size = uniform_v3(rng, V3(0.3, 0.2, 0.25), V3(0.45, 0.32, 0.35));
+        shape.parts.push_back(block(0, 0.0, 0, size, s));
+      } else {
+        const Surface s = plastic(rng);
+        const V3 size = uniform_v3(rng, V3(0.25, 0.15, 0.2), V3(0.4, 0.3, 0.32));
+        shape.parts.push_back(block(0, 0.0, 0, size, s));
+        shape.parts.push_back(block(0, size.y(), 0, V3(size.x() + 0.02, 0.025, size.z() + 0.02), solid(s.color_a * 0.8f)));
+      }
+      break;
+    }
+    case Category::kFlowerPot: {  // beside house plants: flowers in a vase, or a cactus
+      const Surface pot = ceramic(rng);
+      const double pr = rng.uniform(0.05, 0.08), ph = rng.uniform(0.1, 0.18);
+      shape.parts.push_back(frustum(V3(0, 0, 0), pr * 0.8, pr, ph, pot));
+      if (rng.chance(0.5)) {
+        const Surface stem = solid(C3(0.25f, 0.45f, 0.2f));
+        const Surface bloom = solid(pick(rng, {C3(0.9f, 0.2f, 0.3f), C3(0.95f, 0.85f, 0.2f), C3(0.7f, 0.3f, 0.8f), C3(0.95f, 0.95f, 0.95f)}));
+        for (int i = 0; i < 3; ++i) {
+          const double a = 2.1 * i, x = 0.03 * std::sin(a), z = 0.03 * std::cos(a), h = 0.15 + 0.03 * i;
+          shape.parts.push_back(frustum(V3(x, ph, z), 0.006, 0.006, h, stem, 6));
+          shape.parts.push_back(ellipsoid(V3(x, ph + h + 0.02, z), V3(0.03, 0.02, 0.03), bloom, 4, 8));
+        }
+      } else {
+        Surface cactus = green(rng);
+        cactus.pattern = Pattern::kStripes;
+        shape.parts.push_back(ellipsoid(V3(0, ph + 0.08, 0), V3(0.045, 0.1, 0.045), cactus, 6, 10));
+      }
+      break;
+    }
+    default:
+      AOS_DEMAND(false && "not a distractor category");
+  }
+  return shape;
+}
+
 // --- distractors ---------------------------------------------------------------------
 
 Shape distractor(Category c, Random& rng) {
@@ -447,7 +561,7 @@ Shape distractor(Category c, Random& rng) {
       break;
     }
     default:
-      AOS_DEMAND(false && "not a distractor category");
+      return lookalike(c, rng);
   }
   return shape;
 }
@@ -517,6 +631,18 @@ Shape make_shape(Category category, Random& rng, double scale) {
       AOS_DEMAND(false && "structure has no shape recipe");
       return {};
     default: return distractor(category, rng);
+  }
+}
+
+void scale_shape(Shape& shape, double k) {
+  AOS_DEMAND(k > 0);
+  for (Primitive& p : shape.parts) {
+    p.center *= k;
+    if (p.kind != Primitive::Kind::kFrustum) p.size *= k;
+    p.r0 *= k, p.r1 *= k, p.height *= k;
+  }
+  for (Shape::Support& s : shape.supports) {
+    s.center *= k, s.half_x *= k, s.half_z *= k, s.clearance *= k;
   }
 }
 

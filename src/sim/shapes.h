@@ -43,6 +43,9 @@ Eigen::AlignedBox3d local_bounds(const Shape& shape);
 /// proportions drawn from `rng`. `scale` > 0 multiplies furniture sizes (room style).
 Shape make_shape(Category category, Random& rng, double scale = 1.0);
 
+/// Scales a recipe about its origin by k > 0 (world 2's spread of target sizes).
+void scale_shape(Shape& shape, double k);
+
 /// Random appearance helpers (albedos in 0..1).
 Surface random_surface(Random& rng, const Eigen::Vector3f& base, float variation,
                        bool patterned);

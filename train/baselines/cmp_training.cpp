@@ -91,7 +91,7 @@ struct Worker {
 Rollout roll_out(const CmpConfig& config, const benchmark::OracleTeacher& teacher, const benchmark::Sample& s,
                  const plan::CmpModel* student, Worker& w, std::uint64_t seed) {
   Rollout out;
-  sim::Observation o = w.env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  sim::Observation o = w.env.reset(s.scene_spec(), s.start);
   w.inputs.begin();
   Random rng(seed);
   std::optional<sim::Action> last;

@@ -27,7 +27,7 @@ void attach_target_images(plan::PlannerModel& model, const std::vector<benchmark
       if (static_cast<int>(rooms.size()) == per_category) break;
       if (s.target != category || rooms.count(s.room) > 0) continue;
       rooms.insert(s.room);
-      sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+      sim::Observation o = env.reset(s.scene_spec(), s.start);
       for (const sim::Action a : s.oracle_actions) o = env.step(a).observation;
       analysis.analyse(o);
       plan::AgentMemory memory;

@@ -229,7 +229,12 @@ class Env(_EnvBase):
     """The simulator with Gymnasium's reset/step contract (docs/python.md).
 
     Env(width=300, height=300, hfov_deg=90, detector=None, ground_truth=False, copy=False,
-        max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array")
+        max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array",
+        world=None)
+
+    world: 1 (the original) or 2 (light, shadows, sensor noise, clutter; docs/simulator.md);
+    None takes the benchmark's world (benchmark=), else 1. A world that disagrees with the
+    benchmark's is an error.
 
     - reset(*, seed=None, options=None) -> (obs, info): a random episode (room, scene seed,
       target; the start pose the scene seed's) drawn from split= (the rooms of "train",
@@ -261,18 +266,30 @@ class Env(_EnvBase):
     spec = None
 
     def __init__(self, width=300, height=300, hfov_deg=90.0, detector=None, ground_truth=False, copy=False,
-                 max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array"):
+                 max_steps=100, cost_weight=1e-3, benchmark=None, split="train", render_mode="rgb_array",
+                 world=None):
         if max_steps < 1:
             raise ValueError(f"max_steps: must be >= 1, got {max_steps}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: must be None or 'rgb_array' (no window is offered), got {render_mode!r}")
-        self._sim = _core.Simulator(width, height, hfov_deg)
+        bench = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
+        if isinstance(split, Benchmark) and bench is None:
+            bench = split
+        bench_world = bench.world if bench is not None else None
+        if world is None:
+            world = bench_world if bench_world is not None else 1
+        if world not in (1, 2):
+            raise ValueError(f"world: must be 1 or 2, got {world!r}")
+        if bench_world is not None and world != bench_world:
+            raise ValueError(f"world: {world}, but the benchmark {bench.dir} is world {bench_world}")
+        self.world = int(world)
+        self._sim = _core.Simulator(width, height, hfov_deg, self.world)
         self.width, self.height = width, height
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.render_mode = render_mode
         self._detector = _box_detector(detector)
-        self._benchmark = Benchmark(benchmark) if isinstance(benchmark, (str, os.PathLike)) else benchmark
+        self._benchmark = bench if benchmark is not None else None
         self._rooms, self._samples = _episode_source(split)
         self.action_space, self.observation_space = spaces(width, height)
         self._np_random = None
@@ -432,7 +449,8 @@ class VectorEnv:
     "intrinsics" (N, 3, 3), "camera_pose" (N, 4, 4), "target" (a tuple of N names). infos:
     "success", "collided", "failed", "step" (N,) arrays, each with its "_<key>" mask, and
     at reset "room", "scene_seed" and "target"; with ground_truth=True also "instance"
-    (N, H, W) and "target_box" (N, 7). The GIL is released while the environments step;
+    (N, H, W) and "target_box" (N, 7). world= as aos.Env's (split=Benchmark gives its world).
+    The GIL is released while the environments step;
     results do not depend on threads (default: os.cpu_count()).
 
     detector=: a callable obs -> box or None, or an aos.Detector, called on each
@@ -443,11 +461,19 @@ class VectorEnv:
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
 
     def __init__(self, num_envs, width=300, height=300, hfov_deg=90.0, threads=None, split="train", detector=None,
-                 max_steps=100, cost_weight=1e-3, ground_truth=False, copy=False):
+                 max_steps=100, cost_weight=1e-3, ground_truth=False, copy=False, world=None):
         if max_steps < 1:
             raise ValueError(f"max_steps: must be >= 1, got {max_steps}")
+        bench_world = split.world if isinstance(split, Benchmark) else None
+        world = (bench_world or 1) if world is None else world
+        if world not in (1, 2):
+            raise ValueError(f"world: must be 1 or 2, got {world!r}")
+        if bench_world is not None and world != bench_world:
+            raise ValueError(f"world: {world}, but the benchmark {split.dir} is world {bench_world}")
+        self.world = int(world)
         threads = (os.cpu_count() or 1) if threads is None else threads
-        self._batch = _core.SimulatorBatch(int(num_envs), width, height, hfov_deg, int(threads), bool(ground_truth))
+        self._batch = _core.SimulatorBatch(int(num_envs), width, height, hfov_deg, int(threads), bool(ground_truth),
+                                           self.world)
         self.num_envs, self.width, self.height = int(num_envs), width, height
         self.max_steps, self.cost_weight = int(max_steps), float(cost_weight)
         self.ground_truth, self.copy = bool(ground_truth), bool(copy)
