@@ -30,14 +30,14 @@ double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 struct Moments {
   double mean = 0, sd = 0;
 };
-Moments redwood_moments(double d, double sigma) {
+Moments redwood_moments(double d, double sigma, double levels = 8.0) {
   const double disparity = kRedwoodDisparity / d;
   double p_sum = 0, m1 = 0, m2 = 0;
-  const int centre = static_cast<int>(std::lround(8 * disparity));
+  const int centre = static_cast<int>(std::lround(levels * disparity));
   for (int q = std::max(1, centre - 40); q <= centre + 40; ++q) {
-    const double lo = (q - 0.5) / 8 - disparity, hi = (q + 0.5) / 8 - disparity;
+    const double lo = (q - 0.5) / levels - disparity, hi = (q + 0.5) / levels - disparity;
     const double p = normal_cdf(hi / sigma) - normal_cdf(lo / sigma);
-    const double value = kRedwoodDisparity * 8.0 / q;
+    const double value = kRedwoodDisparity * levels / q;
     p_sum += p, m1 += p * value, m2 += p * value * value;
   }
   m1 /= p_sum, m2 /= p_sum;
@@ -75,6 +75,30 @@ TEST_P(RedwoodDepth, ErrorMeanAndSpreadFollowTheFormula) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Ranges, RedwoodDepth, testing::Values(1.0, 2.0, 4.0, 8.0));
+
+// Half the multiplier: half the disparity noise and twice the quantisation levels.
+TEST(SensorNoise, TheMultiplierScalesTheDisparityNoiseAndStep) {
+  const int w = 200, h = 150;
+  SensorNoiseOptions options = world2().sensor;
+  options.noise_multiplier = 0.5;
+  SensorNoise noise(options);
+  for (const double d : {2.0, 4.0}) {
+    const Moments expected = redwood_moments(d, 0.5 * options.depth_disparity_sigma, 16.0);
+    double sum = 0, sum2 = 0;
+    long n = 0;
+    std::vector<std::uint8_t> rgb(3 * w * h, 128);
+    std::vector<float> depth(w * h);
+    for (std::uint64_t step = 0; step < 20; ++step) {
+      std::fill(depth.begin(), depth.end(), static_cast<float>(d));
+      noise.apply(7, step, w, h, rgb, depth);
+      for (const float x : depth) sum += x, sum2 += static_cast<double>(x) * x, ++n;
+    }
+    const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+    EXPECT_NEAR(mean, expected.mean, 0.1 * expected.sd + 1e-6) << d;
+    EXPECT_NEAR(sd, expected.sd, 0.05 * expected.sd) << d;
+    EXPECT_LT(sd, redwood_moments(d, options.depth_disparity_sigma).sd) << d;
+  }
+}
 
 TEST(SensorNoise, NoReturnPastTenMetresNorBehindAnEdgeAndNothingAtZero) {
   const int w = 40, h = 10;

@@ -153,6 +153,7 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
   j["oracle_diagnostic"] = is_oracle_diagnostic(options.detector) || is_oracle_diagnostic(options.stop) ||
                            is_oracle_diagnostic(options.policy);
   if (!options.diagnostic.empty()) j["diagnostic"] = options.diagnostic;
+  if (!options.world_overrides.empty()) j["world_overrides"] = options.world_overrides;
   j["episodes"] = records.size();
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const int T : budgets) {

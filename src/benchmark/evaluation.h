@@ -45,6 +45,9 @@ struct EvaluationOptions {
   /// Non-empty: why this run is a diagnostic and not a result (a planner evaluated on a
   /// detector it was not trained with). Recorded in the report as "diagnostic".
   std::string diagnostic;
+  /// Non-empty: the world-2 options this run changed from the benchmark's (aos_eval
+  /// --noise-multiplier, --actuation-noise: a robustness run), recorded as "world_overrides".
+  std::string world_overrides;
   /// Makes the learned detector and controller (set by the tool for "learned": this
   /// library does not know how they are built). Called once per worker thread.
   std::function<AgentParts()> make_learned;

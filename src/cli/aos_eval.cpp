@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
       models_dir = "models", figures_dir;
   int figure_count = 6;
+  double noise_multiplier = 1.0, actuation_noise = 0.0;
   bool by_category = false, list_methods = false, list_json = false, allow_detector_mismatch = false;
   aos::plan::AgentFiles files;
   std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
@@ -143,6 +144,11 @@ int main(int argc, char** argv) {
                  "--planner-actions sample: draw from softmax(logits / this) (default 1, the policy itself)");
   app.add_flag("--allow-detector-mismatch", allow_detector_mismatch,
                "Run a planner on a detector file it was not trained with (a diagnostic: the report says so)");
+  app.add_option("--noise-multiplier", noise_multiplier,
+                 "World 2 only: run with this sensor noise scale instead of the benchmark's (a robustness run; "
+                 "the report records it)");
+  app.add_option("--actuation-noise", actuation_noise,
+                 "World 2 only: run with this LoCoBot actuation noise scale, 0..1, instead of the benchmark's");
   app.add_option("--T", budgets_text, "Budgets (default 10,20,30); episodes run to the largest");
   app.add_flag("--by-category", by_category, "Table rows per target category too (the JSON report always has them)");
   app.add_option("--out", report, "Write the JSON report here");
@@ -166,8 +172,21 @@ int main(int argc, char** argv) {
     }
     if (benchmark_dir.empty()) throw aos::InputError("--benchmark: required (the folder made by aos_make_benchmark)");
     // The benchmark's world picks the shipped models (models/ or models/worldN/).
-    const auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
+    auto all = aos::benchmark::read_samples(std::filesystem::path(benchmark_dir) / "samples.jsonl");
     const int world = all.empty() ? 1 : all.front().world.world;
+    for (const char* flag : {"--noise-multiplier", "--actuation-noise"}) {
+      if (app.count(flag) == 0) continue;
+      if (world != 2) throw aos::InputError(std::string(flag) + ": applies to a world-2 benchmark only");
+      const bool sensor = std::string(flag) == "--noise-multiplier";
+      const double value = sensor ? noise_multiplier : actuation_noise;
+      if (!(value >= 0.0) || (!sensor && value > 1.0)) {
+        throw aos::InputError(std::string(flag) + ": must be " + (sensor ? ">= 0" : "in [0, 1]") + ", got " +
+                              std::to_string(value));
+      }
+      for (auto& s : all) (sensor ? s.world.sensor.noise_multiplier : s.world.actuation.multiplier) = value;
+      options.world_overrides += std::string(options.world_overrides.empty() ? "" : ", ") +
+                                 (sensor ? "noise_multiplier " : "actuation_noise ") + aos::format_short(value);
+    }
     if (!method_name.empty()) {
       for (const std::string& flag : by_hand) {
         if (app.count(flag) > 0) {
@@ -222,7 +241,8 @@ int main(int argc, char** argv) {
                             aos::benchmark::is_oracle_diagnostic(options.policy);
     const std::string method_text = options.method.empty() ? "" : "method " + options.method + ": ";
     const std::string ranks_text = aos::dist::ranks() == 1 ? "" : " on " + std::to_string(aos::dist::ranks()) + " ranks";
-    const std::string mismatch_text = options.diagnostic.empty() ? "" : "DIAGNOSTIC, " + options.diagnostic + "\n";
+    const std::string mismatch_text = (options.diagnostic.empty() ? "" : "DIAGNOSTIC, " + options.diagnostic + "\n") +
+                                      (options.world_overrides.empty() ? "" : "world 2 with " + options.world_overrides + "\n");
     std::printf("%ssplit %s, policy %s, detector %s, stop %s%s: %zu episodes in %.1f s%s\n%s\n%s", method_text.c_str(),
                 split.c_str(), options.policy.c_str(), options.detector.c_str(), options.stop.c_str(),
                 oracle_diagnostic ? " (ORACLE DIAGNOSTIC: reads ground truth)" : " (learned agent: no ground truth)",

@@ -42,11 +42,18 @@ class ProgressBar {
   int start_done_ = 0;
 };
 
+// < 0: the benchmark's sensor noise; else world 2 at this noise_multiplier.
+double g_noise_multiplier = -1.0;
+
 std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const std::string& split, int limit) {
   const auto all = aos::benchmark::read_samples(std::filesystem::path(dir) / "samples.jsonl");
   std::vector<aos::benchmark::Sample> out;
   for (const auto& s : all) {
     if (s.split == split) out.push_back(s);
+  }
+  if (g_noise_multiplier >= 0.0) {
+    if (!out.empty() && out.front().world.world != 2) throw aos::InputError("--noise-multiplier: applies to a world-2 benchmark only");
+    for (auto& s : out) s.world.sensor.noise_multiplier = g_noise_multiplier;
   }
   if (out.empty()) throw aos::InputError(dir + "/samples.jsonl: no samples in split '" + split + "'");
   if (limit > 0 && limit < static_cast<int>(out.size())) {
@@ -72,6 +79,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "Model file to write (default models/detector.json)");
   app.add_option("--threads", threads, "Worker threads (the model does not depend on it)");
   app.add_option("--limit", limit, "Use only this many samples, spread over the split");
+  app.add_option("--noise-multiplier", g_noise_multiplier,
+                 "World 2 only: fit or evaluate at this sensor noise scale instead of the benchmark's (a sweep)")
+      ->check(CLI::Range(0.0, 10.0));
   app.add_flag("--evaluate", evaluate, "Evaluate --model on --split instead of fitting");
   app.add_option("--model", model_path, "Model to evaluate (default models/detector.json)");
   app.add_option("--split", split, "Split to evaluate: val (default) or test")->check(CLI::IsMember({"train", "val", "test"}));

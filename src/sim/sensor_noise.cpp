@@ -99,6 +99,7 @@ void SensorNoise::apply(std::uint64_t seed, std::uint64_t step, int width, int h
   const float ratio = static_cast<float>(options_.discontinuity_ratio), keep = 1.0f - ratio;
   const float sigma = static_cast<float>(options_.depth_disparity_sigma) * m;
   const float max_depth = static_cast<float>(options_.depth_max_m);
+  const float levels = 8.0f / m;  // quantisation levels per disparity unit
   const float* clean = clean_.data();
   const std::int8_t* shift = shifts_;
   const float* normal = table.data();
@@ -115,9 +116,11 @@ void SensorNoise::apply(std::uint64_t seed, std::uint64_t step, int width, int h
       const bool returns = d > 0.0f && d < max_depth && !(ratio > 0.0f && behind_edge(clean, width, height, su, sv, d, keep));
       // Disparity noise, then round(x) for x > 0 as the truncation of x + 1/2 (a
       // non-positive x has no return); branch-free: the noise makes branches unpredictable.
-      const float x = (kRedwoodDisparity / (returns ? d : 1.0f) + sigma * normal[(disparity + i) & kTableMask]) * 8.0f;
+      // The quantisation step (1/8 disparity unit) scales with the multiplier too, so that
+      // the depth tends to the clean one as it goes to 0 (at 1: Redwood's exactly).
+      const float x = (kRedwoodDisparity / (returns ? d : 1.0f) + sigma * normal[(disparity + i) & kTableMask]) * levels;
       const int q = x > 0.5f ? static_cast<int>(x + 0.5f) : 0;
-      const float noisy = kRedwoodDisparity * 8.0f / static_cast<float>(q > 0 ? q : 1);
+      const float noisy = kRedwoodDisparity * levels / static_cast<float>(q > 0 ? q : 1);
       const float out = returns && q > 0 && noisy < max_depth ? noisy : 0.0f;
       depth[i] = out;
       if (u + 1 < width) depth[i + 1] = out;

@@ -8,7 +8,10 @@
 //   shadow). The model's 640 x 480 distortion table is not modelled (no copy can be had).
 // - RGB: GaussianNoiseModel, rgb + N(0, 1) * sigma * intensity on 0..1, clipped (the noise
 //   rounded to whole levels of 255 before it is added).
-// Both are scaled by noise_multiplier; 0 leaves the frame clean. Deterministic in (seed,
+// Both are scaled by noise_multiplier m: the jitter, the disparity noise and the RGB noise
+// by m, and the disparity quantisation step (1/8) by m as well, so that the depth tends to
+// the clean one as m goes to 0 (habitat's model keeps the step; at m = 1 the two agree);
+// 0 leaves the frame clean. Deterministic in (seed,
 // step): the normal deviates are read from one fixed table of 2^18 at offsets drawn from
 // them, so a frame's noise costs no transcendental function.
 

@@ -162,3 +162,17 @@ def test_threads_step_environments_in_parallel_with_the_same_results():
     for t in threads:
         t.join()
     assert outs[0] == sequential and outs[1] == sequential
+
+
+def test_world_two_is_another_world_and_a_bad_world_is_refused():
+    def frame(world):
+        env = aos.Env(width=64, height=48, copy=True, world=world)
+        assert env.world == (world or 1)
+        obs = env.reset(room=9, seed=3, target="Statue", start=None)[0]
+        return obs["rgb"].tobytes() + obs["depth"].tobytes()
+
+    assert frame(2) == frame(2)  # the same seed, the same noisy bytes
+    assert frame(2) != frame(1)
+    assert frame(None) == frame(1)
+    with pytest.raises(ValueError, match="world: must be 1 or 2"):
+        aos.Env(world=3)
