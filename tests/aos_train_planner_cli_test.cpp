@@ -165,7 +165,11 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   // planner where the NC-CSASR one (with its stop action) should be.
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --method asr --models " + path("m"));
   EXPECT_EQ(o.code, 2);
-  EXPECT_EQ(o.err, "aos_eval: " + path("m") + "/asr.bin: cannot open for reading\n");
+  // It names the command that trains the missing model (for the benchmark's world).
+  EXPECT_EQ(o.err, "aos_eval: method asr on world 1: no model " + path("m") + "/asr.bin (train it: aos_train_planner --benchmark " +
+                       (bench_dir() / "b").string() + " --config configs/planner_asr.yaml --detector-model " + path("m") +
+                       "/detector.json --out " + path("m") +
+                       "/asr.bin, after its imitation stage (--pretrain, then --init); docs/planner.md)\n");
   fs::copy_file(dir / "s.bin.ckpt", dir / "m" / "asr.bin");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --method asr --models " + path("m"));
   EXPECT_EQ(o.code, 2);

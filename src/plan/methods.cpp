@@ -188,7 +188,8 @@ void check_method_files(const Method& method, const AgentFiles& files, int world
     throw InputError(where + files.planner_model.string() + " (train it: " +
                      (baseline ? "aos_train_baseline" : "aos_train_planner") + " --benchmark " + benchmark +
                      " --config " + method.config + " --detector-model " + files.detector_model.string() + " --out " +
-                     files.planner_model.string() + "; docs/" + (baseline ? "baselines" : "planner") + ".md)");
+                     files.planner_model.string() + (baseline ? "" : ", after its imitation stage (--pretrain, then --init)") +
+                     "; docs/" + (baseline ? "baselines" : "planner") + ".md)");
   }
 }
 
