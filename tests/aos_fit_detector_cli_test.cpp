@@ -109,6 +109,31 @@ TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
       EXPECT_LE(r["metrics"]["30"]["all"]["MEL"].get<double>(), 30.0);
     }
   }
+  // The same splits in world 2: the world-1 model is refused by every tool with one line,
+  // and --method looks in models/world2/, naming the command for what is missing.
+  write("bench2.yaml", slurp(dir / "bench.yaml") + "world: 2\n");
+  o = run_captured(std::string(AOS_MAKE_BENCHMARK_BINARY) + " --config " + path("bench2.yaml") + " --out " +
+                       path("bench2"),
+                   dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(slurp(dir / "bench2" / "manifest.json").find("\"world\": 2"), std::string::npos);
+  const std::string refused = path("det.json") + ": field 'world': fitted on world 1, but " + path("bench2") +
+                              " is world 2 (use that world's models, e.g. models/world2/detector.json, or fit one: "
+                              "aos_fit_detector --benchmark " + path("bench2") + ")\n";
+  o = run("--benchmark " + path("bench2") + " --evaluate --model " + path("det.json") + " --split val");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: " + refused);
+  o = eval("--benchmark " + path("bench2") + " --split test --policy none --detector learned --stop learned "
+           "--detector-model " + path("det.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + refused);
+  o = eval("--benchmark " + path("bench2") + " --split test --method nd");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: method nd on world 2: no model models/world2/detector.json (fit it: aos_fit_detector "
+                   "--benchmark " + path("bench2") + " --out models/world2/detector.json)\n");
+  o = eval("--benchmark " + path("bench") + " --split test --method nd --noise-multiplier 0.5");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --noise-multiplier: applies to a world-2 benchmark only\n");
 }
 
 }  // namespace
