@@ -109,3 +109,21 @@ def test_bad_input_is_a_value_error():
     with pytest.raises(ValueError, match="seed: expected one int or 2 seeds"):
         vec.reset(seed=[1, 2, 3])
     assert vec.action_space.contains(vec.action_space.sample())
+
+
+def test_world_two_sub_environments_are_the_world_two_env_with_the_same_seed():
+    vec = aos.VectorEnv(2, width=W, height=H, threads=2, world=2)
+    assert vec.world == 2
+    obs, _ = vec.reset(seed=3)
+    singles = [aos.Env(width=W, height=H, world=2) for _ in range(2)]
+    for i, env in enumerate(singles):
+        o, _ = env.reset(seed=3 + i)
+        assert np.array_equal(o["rgb"], obs["rgb"][i]) and np.array_equal(o["depth"], obs["depth"][i])
+    for step in range(6):
+        actions = np.array([step % 8, (step + 3) % 8])
+        obs = vec.step(actions)[0]
+        for i, env in enumerate(singles):
+            o = env.step(int(actions[i]))[0]
+            assert np.array_equal(o["rgb"], obs["rgb"][i]) and np.array_equal(o["depth"], obs["depth"][i])
+    with pytest.raises(ValueError, match="world: must be 1 or 2"):
+        aos.VectorEnv(1, width=W, height=H, world=0)
