@@ -1,5 +1,5 @@
 # aos_train_planner (docs/planner.md): the default planner's config (configs/planner.yaml) with the
-# statues and watering cans drawn twice as often in A2C (a2c.category_weights; session 22).
+# statues and watering cans drawn twice as often in A2C (a2c.category_weights; docs/planner.md).
 format_version: 1
 seed: 20211020
 stop_action: false        # true: NC-CSASR (a 9th action "Stop" instead of the controller)
