@@ -23,16 +23,20 @@ namespace aos::sim {
 namespace {
 
 TEST(Allocation, StepsAllocateNothing) {
-  for (const int size : {300, 128}) {
-    EnvOptions options;
-    options.camera.width = options.camera.height = size;
-    Env env(options);
-    env.reset(SceneSpec{9, 1, Category::kWateringCan});
-    Random rng(5);
-    env.step(Action::kRotateLeft);  // warm-up
-    const long before = g_allocations.load();
-    for (int i = 0; i < 2000; ++i) env.step(static_cast<Action>(rng.index(kActionCount)));
-    EXPECT_EQ(g_allocations.load() - before, 0) << size << " px";
+  for (const int world : {1, 2}) {
+    for (const int size : {300, 128}) {
+      EnvOptions options;
+      options.camera.width = options.camera.height = size;
+      Env env(options);
+      WorldOptions w = world_defaults(world);
+      w.actuation.multiplier = world == 2 ? 1.0 : 0.0;  // world 2 with every noise on
+      env.reset(SceneSpec{9, 1, Category::kWateringCan, w});
+      Random rng(5);
+      env.step(Action::kRotateLeft);  // warm-up
+      const long before = g_allocations.load();
+      for (int i = 0; i < 2000; ++i) env.step(static_cast<Action>(rng.index(kActionCount)));
+      EXPECT_EQ(g_allocations.load() - before, 0) << "world " << world << ", " << size << " px";
+    }
   }
 }
 
