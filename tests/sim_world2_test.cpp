@@ -44,27 +44,37 @@ Moments redwood_moments(double d, double sigma, double levels = 8.0) {
   return {m1, std::sqrt(std::max(0.0, m2 - m1 * m1))};
 }
 
-class RedwoodDepth : public testing::TestWithParam<double> {};
-
-TEST_P(RedwoodDepth, ErrorMeanAndSpreadFollowTheFormula) {
-  const double d = GetParam();
+// The mean and spread of 20 noisy 200 x 150 frames of a flat depth d, and the smallest value.
+struct Measured {
+  double mean = 0, sd = 0;
+  float min = 0;
+};
+Measured measured_moments(SensorNoise& noise, double d, std::uint64_t seed) {
   const int w = 200, h = 150;
-  SensorNoise noise(world2().sensor);
-  const double sigma = noise.options().depth_disparity_sigma;
-  const Moments expected = redwood_moments(d, sigma);
   double sum = 0, sum2 = 0;
   long n = 0;
+  float min = INFINITY;
   std::vector<std::uint8_t> rgb(3 * w * h, 128);
   std::vector<float> depth(w * h);
   for (std::uint64_t step = 0; step < 20; ++step) {
     std::fill(depth.begin(), depth.end(), static_cast<float>(d));
-    noise.apply(42, step, w, h, rgb, depth);
-    for (const float x : depth) {
-      ASSERT_GT(x, 0.0f);  // no edge, in range: every pixel returns
-      sum += x, sum2 += static_cast<double>(x) * x, ++n;
-    }
+    noise.apply(seed, step, w, h, rgb, depth);
+    for (const float x : depth) sum += x, sum2 += static_cast<double>(x) * x, ++n, min = std::min(min, x);
   }
-  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  const double mean = sum / n;
+  return {mean, std::sqrt(sum2 / n - mean * mean), min};
+}
+
+class RedwoodDepth : public testing::TestWithParam<double> {};
+
+TEST_P(RedwoodDepth, ErrorMeanAndSpreadFollowTheFormula) {
+  const double d = GetParam();
+  SensorNoise noise(world2().sensor);
+  const double sigma = noise.options().depth_disparity_sigma;
+  const Moments expected = redwood_moments(d, sigma);
+  const Measured m = measured_moments(noise, d, 42);
+  ASSERT_GT(m.min, 0.0f);  // no edge, in range: every pixel returns
+  const double mean = m.mean, sd = m.sd;
   // 600,000 pixels: the mean within 10 % of the spread, the spread within 5 %.
   EXPECT_NEAR(mean, expected.mean, 0.1 * expected.sd + 1e-6) << "at " << d << " m";
   EXPECT_NEAR(sd, expected.sd, 0.05 * expected.sd) << "at " << d << " m";
@@ -78,22 +88,13 @@ INSTANTIATE_TEST_SUITE_P(Ranges, RedwoodDepth, testing::Values(1.0, 2.0, 4.0, 8.
 
 // Half the multiplier: half the disparity noise and twice the quantisation levels.
 TEST(SensorNoise, TheMultiplierScalesTheDisparityNoiseAndStep) {
-  const int w = 200, h = 150;
   SensorNoiseOptions options = world2().sensor;
   options.noise_multiplier = 0.5;
   SensorNoise noise(options);
   for (const double d : {2.0, 4.0}) {
     const Moments expected = redwood_moments(d, 0.5 * options.depth_disparity_sigma, 16.0);
-    double sum = 0, sum2 = 0;
-    long n = 0;
-    std::vector<std::uint8_t> rgb(3 * w * h, 128);
-    std::vector<float> depth(w * h);
-    for (std::uint64_t step = 0; step < 20; ++step) {
-      std::fill(depth.begin(), depth.end(), static_cast<float>(d));
-      noise.apply(7, step, w, h, rgb, depth);
-      for (const float x : depth) sum += x, sum2 += static_cast<double>(x) * x, ++n;
-    }
-    const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+    const Measured m = measured_moments(noise, d, 7);
+    const double mean = m.mean, sd = m.sd;
     EXPECT_NEAR(mean, expected.mean, 0.1 * expected.sd + 1e-6) << d;
     EXPECT_NEAR(sd, expected.sd, 0.05 * expected.sd) << d;
     EXPECT_LT(sd, redwood_moments(d, options.depth_disparity_sigma).sd) << d;
