@@ -27,7 +27,8 @@ TABLE2_BEYOND = [("nd", "ND"), ("frontier", "frontier exploration"), ("bc", "BC 
                  ("oracle", "oracle policy (reads ground truth)")]
 TABLE3 = [("asr", "ASR"), ("lambda-1e-4", "CSASR lambda=1e-4"), ("csasr", "CSASR lambda=1e-3"),
           ("lambda-1e-2", "CSASR lambda=1e-2"), ("lambda-1e-1", "CSASR lambda=1e-1")]
-TABLE4 = [("nc-csasr", "NC-CSASR"), ("csasr", "CSASR"), ("gt-csasr", "GT-CSASR")]
+TABLE4 = [("nc-csasr", "NC-CSASR"), ("csasr", "CSASR"), ("csasr-tracked", "CSASR (tracked stop)"),
+          ("gt-csasr", "GT-CSASR")]
 CATEGORIES = ["Box", "Newspaper", "GarbageCan", "WateringCan", "HousePlant", "Statue"]
 
 
@@ -221,6 +222,16 @@ def table4(out, reports, paper):
             out.append(f"GT-CSASR (the same planner with the truth's stop) bounds what a better controller could "
                        f"add: R@30 {fmt(g['R'])} % against {fmt(b['R'])} %, so the learned stop costs "
                        f"{fmt(g['R'] - b['R'])} points here (the paper: 3.11).")
+            tracked = reports.get("csasr-tracked")
+            if tracked:
+                t = tracked["metrics"]["30"]["all"]
+                gap, significant = reports.difference("csasr-tracked", "csasr", 30)
+                out.append("")
+                out.append(f"The tracked stop (the target tracked and fused across views, docs/detector.md) on the "
+                           f"same planner: R@30 {fmt(t['R'])} %, MIoU@30 {fmt(t['MIoU'])}, against the single-frame "
+                           f"stop's {fmt(b['R'])} % and {fmt(b['MIoU'])} (paired: {gap}, " +
+                           ("significant" if significant else "not significant") +
+                           f"); the truth's stop is {fmt(g['R'] - t['R'])} points above it.")
         out.append("")
 
 

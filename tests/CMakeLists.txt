@@ -131,6 +131,11 @@ target_link_libraries(detector_training_tests PRIVATE aos_train GTest::gtest_mai
 target_compile_definitions(detector_training_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(detector_training_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(target_track_tests target_track_test.cpp)
+target_link_libraries(target_track_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
+target_compile_definitions(target_track_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(target_track_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(detect_alloc_tests detect_alloc_test.cpp)
 target_link_libraries(detect_alloc_tests PRIVATE aos_detect GTest::gtest_main aos_warnings)
 gtest_discover_tests(detect_alloc_tests DISCOVERY_TIMEOUT 60)

@@ -109,6 +109,48 @@ TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
       EXPECT_LE(r["metrics"]["30"]["all"]["MEL"].get<double>(), 30.0);
     }
   }
+  // The tracked stop: random searches of the train split, a track fit on them (the same
+  // bytes on 1 and 2 threads), and the RA row with the tracked stop.
+  o = eval("--benchmark " + path("bench") + " --split train --policy random --detector learned --stop learned "
+           "--detector-model " + path("det.json") + " --searches " + path("searches.jsonl"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(slurp(dir / "searches.jsonl").rfind("{\"sample_id\":\"train-00000\",\"target\":", 0), 0u);
+  write("track.yaml", "searches: searches.jsonl\ncontroller: {hidden: 4, max_iterations: 30}\n");
+  for (const std::string threads : {"1", "2"}) {
+    o = run("--track --benchmark " + path("bench") + " --model " + path("det.json") + " --config " + path("track.yaml") +
+            " --out " + path("track" + threads + ".json") + " --threads " + threads);
+    ASSERT_EQ(o.code, 0) << o.err;
+    EXPECT_NE(o.out.find("track controller (smooth-L1 on IoU, L-BFGS):"), std::string::npos) << o.out;
+  }
+  EXPECT_EQ(slurp(dir / "track1.json"), slurp(dir / "track2.json"));
+  const auto track = nlohmann::json::parse(slurp(dir / "track1.json"));
+  EXPECT_EQ(track["format"], "aos-track");
+  EXPECT_EQ(track["metadata"]["train_searches"], 12);
+  o = eval("--benchmark " + path("bench") + " --split test --policy random --detector learned --stop tracked "
+           "--detector-model " + path("det.json") + " --track-model " + path("track1.json") + " --out " + path("r.json") +
+           " --episodes " + path("tracked.jsonl"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("stop tracked"), std::string::npos) << o.out;
+  const auto tracked = nlohmann::json::parse(slurp(dir / "r.json"));
+  EXPECT_EQ(tracked["stop"], "tracked");
+  EXPECT_EQ(tracked["episodes"], 4);
+  EXPECT_EQ(tracked["oracle_diagnostic"], false);
+  // Refused: a track model beside another detector file, a config without searches, the
+  // tracked stop on the truth's detector.
+  write("det_other.json", slurp(dir / "det.json") + " ");
+  o = eval("--benchmark " + path("bench") + " --split test --policy random --detector learned --stop tracked "
+           "--detector-model " + path("det_other.json") + " --track-model " + path("track1.json"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find(path("track1.json") + ": field 'detector_hash': fitted with detector "), std::string::npos) << o.err;
+  write("track_bad.yaml", "track: {max_tracks: 3}\n");
+  o = run("--track --benchmark " + path("bench") + " --model " + path("det.json") + " --config " + path("track_bad.yaml"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_fit_detector: " + path("track_bad.yaml") +
+                       ": key 'searches': missing (the planner's logged searches of the train split)\n");
+  o = eval("--benchmark " + path("bench") + " --detector gt --stop tracked");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --stop tracked needs --detector learned: the controller scores the learned detector's own "
+                   "detections\n");
   // The same splits in world 2: the world-1 model is refused by every tool with one line,
   // and --method looks in models/world2/, naming the command for what is missing.
   write("bench2.yaml", slurp(dir / "bench.yaml") + "world: 2\n");

@@ -14,6 +14,8 @@
 #include "tests/counting_new.h"
 
 #include "src/detect/detector.h"
+#include "src/detect/target_track.h"
+#include "geometry/oriented_box.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 
@@ -74,6 +76,43 @@ TEST(Allocation, ProposalsAllocateNothingAfterWarmUp) {
   RecordProperty("allocations_per_detection", static_cast<int>(per_detection));
   std::printf("allocations per detection (cv::minAreaRect): %ld\n", per_detection);
   EXPECT_LE(per_detection, 8);
+}
+
+TEST(Allocation, TheTargetTrackAllocatesNothingAfterWarmUp) {
+  // Three objects seen in turn from a camera walking around them, 2,000 points each.
+  std::vector<float> depth(64 * 64, 20.0f);
+  std::vector<std::uint8_t> rgb(64 * 64 * 3, 0);
+  sim::Observation o;
+  o.width = o.height = 64, o.intrinsics.width = o.intrinsics.height = 64;
+  o.depth = depth, o.rgb = rgb;
+  std::vector<std::vector<Eigen::Vector3f>> points(3);
+  std::vector<geometry::OrientedBox> boxes;
+  for (int i = 0; i < 3; ++i) {
+    boxes.push_back(geometry::box_from_yaw({1.0 * i, 0.3, 2.0}, {0.3, 0.4, 0.2}, 0.2 * i));
+    for (int k = 0; k < 2000; ++k) {
+      points[static_cast<size_t>(i)].push_back(
+          (boxes.back().center + Eigen::Vector3d(0.001 * (k % 150) - 0.075, 0.0002 * k - 0.2, 0.0)).cast<float>());
+    }
+  }
+  TargetTracker tracker;
+  std::vector<TrackCandidate> candidates(2);
+  auto frame = [&](int step) {
+    const double a = 0.2 * step;
+    o.X_WC.translation() = Eigen::Vector3d(1.0 + 2.5 * std::cos(a), 1.2, 2.0 + 2.5 * std::sin(a));
+    for (int c = 0; c < 2; ++c) {
+      const int i = (step + c) % 3;
+      candidates[static_cast<size_t>(c)] = {boxes[static_cast<size_t>(i)], 0.8f, 0.1f * static_cast<float>(step % 7),
+                                            points[static_cast<size_t>(i)]};
+    }
+    tracker.update(candidates, o, step);
+    for (int t = 0; t < tracker.track_count(); ++t) (void)tracker.features(t, sim::Category::kBox);
+  };
+  for (int step = 1; step <= 40; ++step) frame(step);  // the first search grows the buffers
+  tracker.reset();
+  const long before = g_allocations.load();
+  for (int step = 1; step <= 60; ++step) frame(step);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(tracker.track_count(), 3);
 }
 
 }  // namespace

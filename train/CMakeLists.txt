@@ -11,10 +11,12 @@ add_library(aos_train STATIC
   detector_evaluation.cpp
   detector_range.cpp
   detector_training.cpp
+  fit_common.cpp
   imitation.cpp
   planner_config.cpp
   planner_training.cpp
   search_environment.cpp
+  track_training.cpp
 )
 target_include_directories(aos_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_train PUBLIC aos_plan aos_detect aos_solvers aos_benchmark aos_distributed nlohmann_json::nlohmann_json PRIVATE aos_warnings yaml-cpp ${OpenCV_LIBS})

@@ -21,6 +21,7 @@
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
+#include "train/fit_common.h"
 #include "train/parallel.h"
 
 namespace aos::train {
@@ -371,72 +372,17 @@ std::vector<ControllerSample> collect_detections(const benchmark::Sample& s, int
 }
 
 // The logged searches of controller_views.rollouts, by train sample (null: not searched).
-// Every episode must be of a train sample (the rollouts replay on train rooms only), of
-// one of `train`'s, with its target, and its actions must be action names.
 std::vector<std::optional<std::vector<sim::Action>>> read_rollouts(const ControllerViewConfig& config,
                                                                    const std::vector<benchmark::Sample>& train,
                                                                    int* episodes_used) {
-  std::vector<std::optional<std::vector<sim::Action>>> out(train.size());
   *episodes_used = 0;
-  if (config.rollouts.empty()) return out;
+  if (config.rollouts.empty()) return std::vector<std::optional<std::vector<sim::Action>>>(train.size());
   const std::string source = config.rollouts.string();
   const std::string bytes = read_text_file(config.rollouts);
   if (benchmark::hash_hex(bytes) != config.rollouts_hash) {
     throw InputError(source + ": changed since the config was read (controller_views.rollouts)");
   }
-  std::map<std::string, size_t> index;
-  for (size_t i = 0; i < train.size(); ++i) index[train[i].id] = i;
-  for (const benchmark::EpisodeRecord& r : benchmark::parse_episode_log(bytes, source)) {
-    if (r.sample_id.rfind("train-", 0) != 0) {
-      throw InputError(source + ": episode of sample '" + r.sample_id +
-                       "': not a train sample (controller_views.rollouts replays searches of train rooms only)");
-    }
-    const auto it = index.find(r.sample_id);
-    if (it == index.end()) continue;  // a sample this fit does not use (--samples)
-    const benchmark::Sample& s = train[it->second];
-    if (!r.target.empty() && r.target != sim::category_name(s.target)) {
-      throw InputError(source + ": episode of sample '" + r.sample_id + "': target " + r.target + ", but the sample's is " +
-                       std::string(sim::category_name(s.target)) + " (a log of another benchmark?)");
-    }
-    if (out[it->second]) throw InputError(source + ": sample '" + r.sample_id + "' has two episodes");
-    std::vector<sim::Action> actions;
-    for (const benchmark::StepRecord& step : r.steps) {
-      if (step.action.empty()) break;  // the last step (stop or budget)
-      const auto a = sim::action_from_name(step.action);
-      if (!a) throw InputError(source + ": sample '" + r.sample_id + "', step " + std::to_string(step.t) +
-                               ": unknown action '" + step.action + "'");
-      actions.push_back(*a);
-    }
-    out[it->second] = std::move(actions);
-    ++*episodes_used;
-  }
-  if (*episodes_used == 0) throw InputError(source + ": no episode of the fit's train samples (controller_views.rollouts)");
-  return out;
-}
-
-std::string summary_line(const std::string& what, const solvers::FitSummary& s) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: %d iterations, cost %.6g -> %.6g, %s", what.c_str(), s.iterations, s.initial_cost,
-                s.final_cost, s.termination.c_str());
-  return buf;
-}
-
-nlohmann::ordered_json summary_json(const solvers::FitSummary& s) {
-  nlohmann::ordered_json j;
-  j["iterations"] = s.iterations;
-  j["initial_cost"] = s.initial_cost;
-  j["final_cost"] = s.final_cost;
-  j["termination"] = s.termination;
-  return j;
-}
-
-// Mean and standard deviation of each column (scale 1 for constant columns).
-void standardisation(const Eigen::MatrixXd& X, Eigen::VectorXf& mean, Eigen::VectorXf& scale) {
-  const Eigen::VectorXd m = X.colwise().mean().transpose();
-  Eigen::VectorXd sd = ((X.rowwise() - m.transpose()).array().square().colwise().mean()).sqrt().transpose();
-  for (Eigen::Index i = 0; i < sd.size(); ++i) sd(i) = sd(i) > 1e-6 ? sd(i) : 1.0;
-  mean = m.cast<float>();
-  scale = sd.cast<float>();
+  return read_logged_searches(bytes, source, train, "controller_views.rollouts", episodes_used);
 }
 
 }  // namespace

@@ -68,8 +68,8 @@ void check_evaluation_options(const EvaluationOptions& options) {
   if (options.detector != "gt" && options.detector != "learned") {
     throw InputError("--detector: unknown detector '" + options.detector + "' (gt, learned)");
   }
-  if (options.stop != "gt" && options.stop != "learned" && options.stop != "policy") {
-    throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt, learned, policy)");
+  if (options.stop != "gt" && options.stop != "learned" && options.stop != "tracked" && options.stop != "policy") {
+    throw InputError("--stop: unknown stop controller '" + options.stop + "' (gt, learned, tracked, policy)");
   }
   if (options.stop == "policy" && options.policy != "learned") {
     throw InputError("--stop policy needs --policy learned with a stop action (NC-CSASR)");
@@ -78,11 +78,12 @@ void check_evaluation_options(const EvaluationOptions& options) {
   if (!(threshold > 0.0 && threshold < 1.0)) {
     throw InputError("--stop-threshold: must be in (0, 1), got " + std::to_string(threshold));
   }
-  if (threshold != kSuccessIou && options.stop != "learned") {
-    throw InputError("--stop-threshold: applies to --stop learned only (the gt stop is IoU > 0.25 by definition)");
+  if (threshold != kSuccessIou && options.stop != "learned" && options.stop != "tracked") {
+    throw InputError("--stop-threshold: applies to --stop learned or tracked only (the gt stop is IoU > 0.25 by definition)");
   }
-  if (options.stop == "learned" && options.detector != "learned") {
-    throw InputError("--stop learned needs --detector learned: the controller scores the learned detector's own detections");
+  if ((options.stop == "learned" || options.stop == "tracked") && options.detector != "learned") {
+    throw InputError("--stop " + options.stop +
+                     " needs --detector learned: the controller scores the learned detector's own detections");
   }
   if (options.planner_actions != "sample" && options.planner_actions != "greedy") {
     throw InputError("--planner-actions: unknown mode '" + options.planner_actions + "' (sample, greedy)");
@@ -98,7 +99,7 @@ void check_evaluation_options(const EvaluationOptions& options) {
 
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
   check_evaluation_options(options);
-  const bool learned = options.detector == "learned" || options.stop == "learned";
+  const bool learned = options.detector == "learned" || options.stop == "learned" || options.stop == "tracked";
   if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
   const bool made_policy = options.policy == "learned" || options.policy == "frontier" || options.policy == "dnn-rl" ||
                            options.policy == "dqn" || options.policy == "cmp";
@@ -114,7 +115,7 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
     AgentParts parts;
     if (learned) parts = options.make_learned();
     std::unique_ptr<Detector> detector = options.detector == "learned" ? std::move(parts.detector) : make_gt_detector(env);
-    std::unique_ptr<StopController> stop = options.stop == "learned"  ? std::move(parts.stop)
+    std::unique_ptr<StopController> stop = options.stop == "learned" || options.stop == "tracked" ? std::move(parts.stop)
                                            : options.stop == "policy" ? make_never_stop()
                                                                       : make_gt_stop(env);
     std::unique_ptr<Policy> policy = options.policy == "oracle"    ? std::unique_ptr<Policy>(new OraclePolicy(samples))

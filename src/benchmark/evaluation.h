@@ -34,6 +34,7 @@ struct EvaluationOptions {
   std::string policy = "random";   ///< none (ND: the start view only) | random | oracle | learned
   std::string detector = "gt";     ///< gt (oracle diagnostic) | learned
   std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned) |
+                                   ///< tracked (the target track's stop; detector learned) |
                                    ///< policy (the learned policy's stop action, NC-CSASR)
   RunnerOptions runner;            ///< T_max = 30.
   /// Policy "learned": how the planner picks its actions (recorded in the report; the

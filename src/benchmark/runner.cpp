@@ -17,6 +17,7 @@ EpisodeRecord run_episode(sim::Env& env, const EpisodeSpec& spec, Detector& dete
   record.target = std::string(sim::category_name(spec.scene.target));
   record.oracle_length = spec.oracle_length;
   record.target_box = sim::EnvGroundTruth::target(env).box;  // for scoring only
+  detector.begin_episode(spec.scene.target);
   policy.begin_episode(spec.id, spec.policy_seed);
   for (int t = 1; t <= options.max_steps; ++t) {
     StepRecord step;

@@ -20,6 +20,9 @@ class Detector {
  public:
   virtual ~Detector() = default;
   virtual std::string name() const = 0;
+  /// Called once per episode before step 1 (a detector that remembers across the steps of
+  /// a search, the tracked one, forgets there). The default remembers nothing.
+  virtual void begin_episode(sim::Category target) { (void)target; }
   /// The target's predicted box in the world frame, or nullopt if not found.
   virtual std::optional<geometry::OrientedBox> detect(const sim::Observation& o, sim::Category target) = 0;
 };

@@ -107,13 +107,14 @@ std::vector<aos::benchmark::EpisodeRecord> run_sharded(const std::vector<aos::be
 int main(int argc, char** argv) {
   aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
-  std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, method_name,
+  std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, searches, method_name,
       models_dir = "models", figures_dir;
   int figure_count = 6;
   double noise_multiplier = 1.0, actuation_noise = 0.0;
   bool by_category = false, list_methods = false, list_json = false, allow_detector_mismatch = false;
   aos::plan::AgentFiles files;
   std::string detector_model = files.detector_model.string(), planner_model = files.planner_model.string();
+  std::string track_model = files.track_model.string();
   aos::benchmark::EvaluationOptions options;
   options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark");
@@ -126,18 +127,22 @@ int main(int argc, char** argv) {
   app.add_option("--models", models_dir, "--method: the folder of the shipped models (default models)");
   // Setting the parts by hand (exclusive with --method).
   const std::vector<std::string> by_hand = {"--policy", "--detector", "--stop", "--stop-threshold", "--detector-model",
-                                            "--planner-model", "--planner-actions", "--planner-temperature"};
+                                            "--planner-model", "--track-model", "--planner-actions", "--planner-temperature"};
   app.add_option("--policy", options.policy,
                  "none (ND: start view only), random, oracle (diagnostic), learned (an A2C planner: CSASR's and its "
                  "variants, Nav, TD-RL), frontier (frontier exploration), dnn-rl (next-best-view), dqn or cmp (map and "
                  "value iteration); the last four need --detector learned");
   app.add_option("--detector", options.detector, "gt (oracle diagnostic) or learned");
   app.add_option("--stop", options.stop,
-                 "gt (oracle diagnostic), learned (needs --detector learned) or policy (the planner's stop action)");
+                 "gt (oracle diagnostic), learned (needs --detector learned), tracked (the target tracked across "
+                 "views, its fused box and the track controller; needs --detector learned) or policy (the "
+                 "planner's stop action)");
   app.add_option("--stop-threshold", options.runner.stop_threshold,
-                 "--stop learned: stop when the controller's predicted IoU exceeds this (default 0.25, the paper's)");
+                 "--stop learned or tracked: stop when the controller's predicted IoU exceeds this (default 0.25, the "
+                 "paper's)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
+  app.add_option("--track-model", track_model, "Track model for --stop tracked (default models/track.json)");
   app.add_option("--planner-actions", options.planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
       ->check(CLI::IsMember({"sample", "greedy"}));
   app.add_option("--planner-temperature", options.planner_temperature,
@@ -153,6 +158,9 @@ int main(int argc, char** argv) {
   app.add_flag("--by-category", by_category, "Table rows per target category too (the JSON report always has them)");
   app.add_option("--out", report, "Write the JSON report here");
   app.add_option("--episodes", episodes, "Write the per-episode log (JSONL) here");
+  app.add_option("--searches", searches,
+                 "Write each episode's sample, target and actions alone (JSONL) here: the searches a track fit "
+                 "replays (configs/track.yaml), a twentieth of the episode log's size");
   app.add_option("--threads", options.threads, "Worker threads (results do not depend on it)");
   app.add_option("--figures", figures_dir,
                  "Draw searches here (the paper's Figure 7): key frames with the predicted box and the top-down map, "
@@ -205,6 +213,7 @@ int main(int argc, char** argv) {
       }
       files.detector_model = detector_model;
       files.planner_model = planner_model;
+      files.track_model = track_model;
     }
     files.allow_detector_mismatch = allow_detector_mismatch;
     files.world = world, files.benchmark = benchmark_dir;
@@ -222,6 +231,7 @@ int main(int argc, char** argv) {
     const bool root = aos::dist::is_root();
     if (root && !report.empty()) aos::check_output_writable(report);
     if (root && !episodes.empty()) aos::check_output_writable(episodes);
+    if (root && !searches.empty()) aos::check_output_writable(searches);
     if (app.count("--figure-episodes") > 0 && figures_dir.empty()) {
       throw aos::InputError("--figure-episodes: applies with --figures DIR only");
     }
@@ -256,6 +266,18 @@ int main(int argc, char** argv) {
       std::string lines;
       for (const auto& r : records) lines += aos::benchmark::episode_json_line(r) + "\n";
       aos::write_file_atomically(episodes, lines);
+    }
+    if (!searches.empty()) {
+      std::string lines;
+      for (const auto& r : records) {
+        nlohmann::ordered_json j;
+        j["sample_id"] = r.sample_id, j["target"] = r.target, j["actions"] = nlohmann::ordered_json::array();
+        for (const auto& s : r.steps) {
+          if (!s.action.empty()) j["actions"].push_back(s.action);
+        }
+        lines += j.dump() + "\n";
+      }
+      aos::write_file_atomically(searches, lines);
     }
     return 0;
   } catch (const aos::InputError& e) {

@@ -1,5 +1,6 @@
 // aos_fit_detector: fit the learned 3D detector and stop controller on the train split's
-// rooms (docs/detector.md), or evaluate a model on single views of a split (--evaluate).
+// rooms (docs/detector.md), or evaluate a model on single views of a split (--evaluate), or
+// fit the tracked stop's controller on a detector and a planner's logged searches (--track).
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -14,9 +15,12 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
+#include "src/detect/track_model.h"
+#include "src/plan/planner_model.h"
 #include "train/detector_evaluation.h"
 #include "train/detector_range.h"
 #include "train/detector_training.h"
+#include "train/track_training.h"
 
 namespace {
 
@@ -73,7 +77,7 @@ int main(int argc, char** argv) {
   std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
   std::string model_path = "models/detector.json", split = "val", report, plot, views = "oracle";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), limit = -1;
-  bool evaluate = false;
+  bool evaluate = false, track = false;
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
   app.add_option("--config", config_path, "Fitting config (default configs/detector.yaml)");
   app.add_option("--out", out, "Model file to write (default models/detector.json)");
@@ -83,6 +87,9 @@ int main(int argc, char** argv) {
                  "World 2 only: fit or evaluate at this sensor noise scale instead of the benchmark's (a sweep)")
       ->check(CLI::Range(0.0, 10.0));
   app.add_flag("--evaluate", evaluate, "Evaluate --model on --split instead of fitting");
+  app.add_flag("--track", track,
+               "Fit the tracked stop (a track model, docs/detector.md) on --model and the searches its --config names "
+               "(default config configs/track.yaml, default --out models/track.json)");
   app.add_option("--model", model_path, "Model to evaluate (default models/detector.json)");
   app.add_option("--split", split, "Split to evaluate: val (default) or test")->check(CLI::IsMember({"train", "val", "test"}));
   app.add_option("--report", report, "With --evaluate: write the JSON report here");
@@ -105,6 +112,29 @@ int main(int argc, char** argv) {
     if (views == "range" && !plot.empty()) {
       throw aos::InputError("--plot draws the calibration of --views oracle; plot a range report with "
                             "python3 scripts/plot_detector_range.py REPORT.json OUT.png");
+    }
+    if (track) {
+      if (evaluate) throw aos::InputError("--track and --evaluate: one at a time (a track model is measured by aos_eval --stop tracked)");
+      if (!app.count("--config")) config_path = "configs/track.yaml";
+      if (!app.count("--out")) out = "models/track.json";
+      const aos::train::TrackFitConfig config = aos::train::load_track_fit_config(config_path);
+      const aos::detect::DetectorModel detector = aos::detect::read_detector_model(model_path);
+      const auto train = split_samples(benchmark_dir, "train", limit);
+      aos::detect::check_model_world(detector, model_path, train.front().world.world, benchmark_dir);
+      if (!root) return 0;  // one process's work
+      aos::check_output_writable(out);
+      aos::train::TrackFitOptions options;
+      options.threads = threads;
+      options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
+      options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+      const auto t0 = std::chrono::steady_clock::now();
+      const aos::detect::TrackModel model =
+          aos::train::fit_track_model(detector, aos::plan::file_hash(model_path), train, config, options);
+      std::printf("fitted on %zu train samples in %.1f s\n", train.size(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      aos::write_file_atomically(out, aos::detect::track_model_json(model));
+      std::printf("wrote %s\n", out.c_str());
+      return 0;
     }
     if (evaluate && views == "range") {
       const aos::detect::DetectorModel model = aos::detect::read_detector_model(model_path);

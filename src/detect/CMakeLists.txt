@@ -7,6 +7,9 @@ add_library(aos_detect STATIC
   frame_points.cpp
   proposals.cpp
   region_features.cpp
+  target_track.cpp
+  track_model.cpp
+  tracked_stop.cpp
 )
 target_include_directories(aos_detect PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_detect PUBLIC aos_benchmark PRIVATE aos_warnings ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

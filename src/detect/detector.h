@@ -60,6 +60,9 @@ class ObjectDetector {
   const float* probabilities(int k) const { return &probabilities_[static_cast<size_t>(k) * kClassCount]; }
   /// The region frame of proposal k (from its pixels' points).
   RegionFrame frame_of(int k);
+  /// The points (world frame) the last frame_of (or detection_of) read: at most ~2,000 of
+  /// its proposal's pixels, valid until the next call.
+  const std::vector<Eigen::Vector3f>& last_region_points() const { return points_; }
   /// The box a category's head predicts for proposal k.
   geometry::OrientedBox box_of(int k, sim::Category target, const RegionFrame& frame) const;
   /// The controller's inputs for a box predicted from proposal k.

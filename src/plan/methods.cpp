@@ -8,6 +8,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "src/detect/tracked_stop.h"
 #include "src/plan/cmp_policy.h"
 #include "src/plan/dnn_rl_policy.h"
 #include "src/plan/dqn_policy.h"
@@ -63,6 +64,10 @@ std::vector<Method> make_methods() {
   all.push_back(planner_method("gt-csasr", "GT-CSASR",
                                "CSASR's planner with the ground-truth stop (reads ground truth: the stop's bound)",
                                "planner.bin", "configs/planner.yaml", "gt"));
+  all.push_back(planner_method("csasr-tracked", "CSASR (tracked stop)",
+                               "CSASR's planner with the tracked stop: the target tracked and fused across views, "
+                               "its box reported and scored by the track controller (track.json)",
+                               "planner.bin", "configs/planner.yaml", "tracked"));
   all.push_back(planner_method("bc", "BC + DAgger",
                                "the imitation pretraining alone (the start of every A2C run), before any reward",
                                "planner_bc.bin", "configs/planner_paper.yaml"));
@@ -139,6 +144,10 @@ std::string method_listing(const std::filesystem::path& models_dir) {
       const std::filesystem::path p = models_dir / m.planner_model;
       model = p.string() + (std::filesystem::exists(p) ? "" : " (missing)");
     }
+    if (m.stop == "tracked") {
+      const std::filesystem::path t = models_dir / "track.json";
+      model += ", " + t.string() + (std::filesystem::exists(t) ? "" : " (missing)");
+    }
     out += pad(m.name, name_width + 2) + pad(m.row, row_width + 2) + pad(parts_of(m), parts_width + 2) + model + "\n";
     out += std::string(name_width + 2, ' ') + m.description + "\n";
   }
@@ -159,6 +168,8 @@ std::string method_listing_json(const std::filesystem::path& models_dir) {
       j["planner_model"] = p.string();
       j["model_present"] = std::filesystem::exists(p);
     }
+    // The tracked stop also needs its track model.
+    if (m.stop == "tracked") j["model_present"] = j["model_present"].get<bool>() && std::filesystem::exists(models_dir / "track.json");
     j["config"] = m.config.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(m.config);
     j["same_as"] = m.same_as.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(m.same_as);
     all.push_back(j);
@@ -169,6 +180,7 @@ std::string method_listing_json(const std::filesystem::path& models_dir) {
 AgentFiles method_files(const Method& method, const std::filesystem::path& models_dir) {
   AgentFiles files;
   files.detector_model = models_dir / "detector.json";
+  files.track_model = models_dir / "track.json";
   files.planner_model = method.planner_model.empty() ? std::filesystem::path() : models_dir / method.planner_model;
   return files;
 }
@@ -182,6 +194,11 @@ void check_method_files(const Method& method, const AgentFiles& files, int world
   if (!std::filesystem::exists(files.detector_model)) {
     throw InputError(where + files.detector_model.string() + " (fit it: aos_fit_detector --benchmark " + benchmark +
                      " --out " + files.detector_model.string() + ")");
+  }
+  if (method.stop == "tracked" && !std::filesystem::exists(files.track_model)) {
+    throw InputError(where + files.track_model.string() + " (fit it: aos_fit_detector --track --benchmark " + benchmark +
+                     " --model " + files.detector_model.string() + " --out " + files.track_model.string() +
+                     "; docs/detector.md, \"The target track\")");
   }
   if (!method.planner_model.empty() && !std::filesystem::exists(files.planner_model)) {
     const bool baseline = method.policy == "dnn-rl" || method.policy == "dqn" || method.policy == "cmp";
@@ -218,13 +235,22 @@ void check_detector_hash(const std::string& model_path, const std::string& recor
 // A policy that reads the learned detector's frame analysis: alone (--detector gt) it has a
 // detector of its own; with the learned detector and stop, the three share one analysis per
 // step. `make(detector)` builds the policy on a detector.
+// The runner's detector and stop: the learned ones, or with a track model the tracked ones.
+detect::LearnedAgentParts detector_and_stop(const std::shared_ptr<const detect::DetectorModel>& model,
+                                            const std::shared_ptr<const detect::TrackModel>& track,
+                                            std::shared_ptr<detect::ObjectDetector> shared = nullptr) {
+  return track ? detect::make_tracked_detector_and_stop(model, track, std::move(shared))
+               : detect::make_learned_detector_and_stop(model, std::move(shared));
+}
+
 template <typename MakePolicy>
-void attach_policy_on_detector(std::shared_ptr<const detect::DetectorModel> model, MakePolicy make,
+void attach_policy_on_detector(std::shared_ptr<const detect::DetectorModel> model,
+                               std::shared_ptr<const detect::TrackModel> track, MakePolicy make,
                                benchmark::EvaluationOptions* options) {
   options->make_policy = [model, make] { return make(std::make_shared<detect::ObjectDetector>(model)); };
-  options->make_learned = [model, make] {
+  options->make_learned = [model, track, make] {
     auto shared = std::make_shared<detect::ObjectDetector>(model);
-    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+    detect::LearnedAgentParts parts = detector_and_stop(model, track, shared);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), make(shared)};
   };
 }
@@ -235,8 +261,8 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   const bool learned_policy = options->policy == "learned";
   const bool frontier = options->policy == "frontier", dnn_rl = options->policy == "dnn-rl",
              dqn = options->policy == "dqn", cmp = options->policy == "cmp";
-  if (options->detector != "learned" && options->stop != "learned" && !learned_policy && !frontier && !dnn_rl && !dqn &&
-      !cmp) {
+  if (options->detector != "learned" && options->stop != "learned" && options->stop != "tracked" && !learned_policy &&
+      !frontier && !dnn_rl && !dqn && !cmp) {
     return;
   }
   const std::string detector_path = files.detector_model.string();
@@ -244,15 +270,22 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   detect::check_model_world(*model, detector_path, files.world, files.benchmark);
   const std::string detector_hash = file_hash(files.detector_model);
   options->model_files = {{"detector", detector_path, detector_hash}};
-  options->make_learned = [model] {
-    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model);
+  std::shared_ptr<const detect::TrackModel> track;
+  if (options->stop == "tracked") {
+    const std::string track_path = files.track_model.string();
+    track = std::make_shared<const detect::TrackModel>(detect::read_track_model(files.track_model));
+    detect::check_track_detector(*track, track_path, detector_hash, detector_path);
+    options->model_files.push_back({"track", track_path, file_hash(files.track_model)});
+  }
+  options->make_learned = [model, track] {
+    detect::LearnedAgentParts parts = detector_and_stop(model, track);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop), nullptr};
   };
   const std::string path = files.planner_model.string();
   if (frontier) {
     // The frontier policy approaches the learned detector's reports.
     attach_policy_on_detector(
-        model, [](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<FrontierPolicy>(std::move(d)); },
+        model, track, [](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<FrontierPolicy>(std::move(d)); },
         options);
     return;
   }
@@ -262,7 +295,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
                         "its labels came from the detector it names", files, options);
     options->model_files.push_back({"dnn-rl", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
-        model,
+        model, track,
         [scorer](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DnnRlPolicy>(scorer, std::move(d)); },
         options);
     return;
@@ -273,7 +306,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
                         "its features came from the detector it names", files, options);
     options->model_files.push_back({"dqn", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
-        model, [q](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DqnPolicy>(q, std::move(d)); },
+        model, track, [q](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<DqnPolicy>(q, std::move(d)); },
         options);
     return;
   }
@@ -283,7 +316,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
                         "its maps hold the reports of the detector it names", files, options);
     options->model_files.push_back({"cmp", path, file_hash(files.planner_model)});
     attach_policy_on_detector(
-        model, [m](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d)); },
+        model, track, [m](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d)); },
         options);
     return;
   }
@@ -300,9 +333,9 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   const ActionChoice choice{options->planner_actions == "greedy", options->planner_temperature};
   options->make_policy = [planner, model, choice] { return std::make_unique<PlannerPolicy>(planner, model, choice); };
   // Detector, controller and planner share one frame analysis per step.
-  options->make_learned = [planner, model, choice] {
+  options->make_learned = [planner, model, track, choice] {
     auto shared = std::make_shared<detect::ObjectDetector>(model);
-    detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(model, shared);
+    detect::LearnedAgentParts parts = detector_and_stop(model, track, shared);
     return benchmark::AgentParts{std::move(parts.detector), std::move(parts.stop),
                                  std::make_unique<PlannerPolicy>(planner, shared, choice)};
   };

@@ -47,6 +47,8 @@ std::string method_listing_json(const std::filesystem::path& models_dir);
 struct AgentFiles {
   std::filesystem::path detector_model = "models/detector.json";
   std::filesystem::path planner_model = "models/planner.bin";
+  /// The tracked stop's model, read with stop "tracked" only.
+  std::filesystem::path track_model = "models/track.json";
   /// A planner whose recorded detector hash differs from the detector file's is an error,
   /// unless this is set (aos_eval --allow-detector-mismatch): then the run goes on and its
   /// report is marked a diagnostic ("diagnostic" names both hashes). For measuring a

@@ -12,6 +12,8 @@
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
+#include "src/detect/track_model.h"
+#include "src/detect/tracked_stop.h"
 #include "src/python/bindings.h"
 #include "src/plan/methods.h"
 #include "src/plan/planner_model.h"
@@ -100,6 +102,64 @@ class Detector {
   detect::ObjectDetector detector_;
 };
 
+// The tracked stop: the detector's frames fused into target tracks (docs/detector.md).
+class Tracker {
+ public:
+  Tracker(const std::string& detector_path, const std::string& track_path) {
+    auto model = std::make_shared<const detect::DetectorModel>(detect::read_detector_model(detector_path));
+    auto track = std::make_shared<const detect::TrackModel>(detect::read_track_model(track_path));
+    detect::check_track_detector(*track, track_path, plan::file_hash(detector_path), detector_path);
+    detector_ = std::make_shared<detect::ObjectDetector>(model);
+    tracked_ = std::make_unique<detect::TrackedTarget>(detector_, track);
+  }
+  void begin(const std::string& target) {
+    const auto c = sim::target_category(target);
+    if (!c) throw InputError("target: unknown category '" + target + "'");
+    tracked_->begin(*c);
+    t_ = 0, begun_ = true;
+  }
+  // (box or None, predicted IoU) of the best track after this frame.
+  py::tuple update(const py::dict& observation) {
+    if (!begun_) throw InputError("Tracker.update: call begin(target) first");
+    const ObservationView v = view_of(observation);
+    if (v.target != tracked_->target()) {
+      throw InputError("observation: field 'target': " + std::string(sim::category_name(v.target)) +
+                       ", but the tracker began on " + std::string(sim::category_name(tracked_->target())));
+    }
+    {
+      py::gil_scoped_release release;
+      detector_->analyse(v.o);
+      tracked_->update(v.o, ++t_);
+    }
+    const auto& best = tracked_->best();
+    if (!best) return py::make_tuple(py::none(), 0.0);
+    return py::make_tuple(box_array(best->box), best->confidence);
+  }
+  py::list tracks() const {
+    py::list out;
+    const detect::TargetTracker& tracker = tracked_->tracker();
+    for (int i = 0; i < tracker.track_count(); ++i) {
+      const detect::Track& t = tracker.track(i);
+      py::dict d;
+      d["box"] = box_array(t.box);
+      d["confidence"] = tracked_->confidences()[static_cast<size_t>(i)];
+      d["views"] = t.view_total, d["misses"] = t.misses, d["log_odds"] = t.log_odds;
+      d["angular_spread"] = t.angular_spread, d["agreement"] = t.agreement;
+      d["first_step"] = t.first_step, d["last_step"] = t.last_step, d["seen_now"] = t.seen_now;
+      const detect::TrackFeatures x = tracker.features(i, tracked_->target());
+      d["features"] = std::vector<float>(x.data(), x.data() + x.size());
+      out.append(d);
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<detect::ObjectDetector> detector_;
+  std::unique_ptr<detect::TrackedTarget> tracked_;
+  int t_ = 0;
+  bool begun_ = false;
+};
+
 class Planner {
  public:
   Planner(const std::string& planner_path, const std::string& detector_path, bool greedy) {
@@ -156,6 +216,15 @@ void bind_agents(py::module_& m) {
       .def(py::init<const std::string&>(), py::arg("model") = "models/detector.json")
       .def("detect", &Detector::detect, py::arg("observation"),
            "(box or None, p(target), the stop controller's predicted IoU) for the observation's target.");
+  py::class_<Tracker>(m, "Tracker")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("detector_model") = "models/detector.json",
+           py::arg("track_model") = "models/track.json")
+      .def("begin", &Tracker::begin, py::arg("target"), "Forgets every track: call at each search's start.")
+      .def("update", &Tracker::update, py::arg("observation"),
+           "Adds the frame: (the best track's fused box or None, its predicted IoU).")
+      .def("tracks", &Tracker::tracks,
+           "The live tracks: box, confidence, views, misses, log_odds, angular_spread, agreement, first_step, "
+           "last_step, seen_now and the controller's features.");
   py::class_<Planner>(m, "Planner")
       .def(py::init<const std::string&, const std::string&, bool>(), py::arg("model") = "models/planner.bin",
            py::arg("detector_model") = "models/detector.json", py::arg("greedy") = false)

@@ -1,7 +1,8 @@
-// Detector speed on one core: proposals alone, and detect + confidence per frame, on
-// 300 x 300 frames from a fixed set of views (the oracle-like best views of six scenes and
-// their start views). Uses the shipped model when AOS_DETECTOR_MODEL names one, else a
-// model with random weights (the same work per frame).
+// Detector speed on one core: proposals alone, detect + confidence per frame, and detect +
+// track + track controller per frame (the tracked stop), on 300 x 300 frames from a fixed
+// set of views (the oracle-like best views of six scenes and their start views). Uses the
+// shipped model when AOS_DETECTOR_MODEL names one (and AOS_TRACK_MODEL a track model),
+// else models with random weights (the same work per frame).
 #include <cstdlib>
 #include <memory>
 
@@ -9,6 +10,7 @@
 
 #include "src/common/random.h"
 #include "src/detect/detector.h"
+#include "src/detect/tracked_stop.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 
@@ -121,6 +123,41 @@ void BM_DetectAndConfidence300(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DetectAndConfidence300)->Unit(benchmark::kMillisecond);
+
+std::shared_ptr<const detect::TrackModel> track_model() {
+  if (const char* path = std::getenv("AOS_TRACK_MODEL")) {
+    return std::make_shared<const detect::TrackModel>(detect::read_track_model(path));
+  }
+  Random rng(2);
+  detect::TrackModel m;
+  m.controller_mean = Eigen::VectorXf::Zero(detect::kTrackFeatureCount);
+  m.controller_scale = Eigen::VectorXf::Ones(detect::kTrackFeatureCount);
+  m.controller = Mlp::zeros(detect::kTrackFeatureCount, 32, 1);
+  for (Eigen::Index i = 0; i < m.controller.w1.size(); ++i) m.controller.w1.data()[i] = static_cast<float>(rng.uniform(-0.5, 0.5));
+  return std::make_shared<const detect::TrackModel>(m);
+}
+
+// What the tracked stop costs a frame: the analysis, the candidates' boxes and
+// confidences, the track update and every track's controller. A search of 30 frames at a
+// time (the frames cycle through the six scenes, so tracks of several objects live).
+void BM_DetectTrackAndConfidence300(benchmark::State& state) {
+  const Frames& f = frames();
+  auto detector = std::make_shared<detect::ObjectDetector>(model());
+  detect::TrackedTarget tracked(detector, track_model());
+  size_t i = 0;
+  int step = 0;
+  double tracks = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % f.obs.size();
+    if (step % 30 == 0) tracked.begin(f.targets[0]), step = 0;
+    detector->analyse(f.obs[k]);
+    tracked.update(f.obs[k], ++step);
+    tracks += tracked.tracker().track_count();
+    benchmark::DoNotOptimize(tracked.best());
+  }
+  state.counters["tracks"] = benchmark::Counter(tracks, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_DetectTrackAndConfidence300)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

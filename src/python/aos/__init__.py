@@ -13,7 +13,7 @@ from . import _core
 from ._core import ACTIONS, TARGETS, AgentPose, Benchmark, Sample, box_corners, methods
 
 __all__ = ["ACTIONS", "SPLIT_ROOMS", "TARGETS", "AgentPose", "Benchmark", "Detector", "Env", "Planner", "Sample",
-           "VectorEnv", "box_corners", "iou", "methods", "metrics", "model_path", "models_dir", "spaces"]
+           "Tracker", "VectorEnv", "box_corners", "iou", "methods", "metrics", "model_path", "models_dir", "spaces"]
 
 SUCCESS_IOU = 0.25  # paper Eq. (1): R_a = IoU / 0.5 + 0.5 above this
 
@@ -41,6 +41,18 @@ class Detector(_core.Detector):
 
     def __init__(self, model=None):
         super().__init__(os.fspath(model) if model is not None else model_path("detector.json"))
+
+
+class Tracker(_core.Tracker):
+    """The tracked stop (docs/python.md, "Learned agent"): the target tracked and fused
+    across a search's frames. detector_model=None reads model_path("detector.json"),
+    track_model=None the track.json beside it."""
+
+    def __init__(self, detector_model=None, track_model=None):
+        detector_model = os.fspath(detector_model) if detector_model is not None else model_path("detector.json")
+        if track_model is None:
+            track_model = os.path.join(os.path.dirname(detector_model), "track.json")
+        super().__init__(detector_model, os.fspath(track_model))
 
 
 class Planner(_core.Planner):

@@ -1,0 +1,211 @@
+#include "train/track_training.h"
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <type_traits>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "geometry/box_iou.h"
+#include "src/benchmark/benchmark_config.h"
+#include "src/common/error.h"
+#include "src/common/text_file.h"
+#include "src/detect/tracked_stop.h"
+#include "src/sim/env.h"
+#include "train/config_reader.h"
+#include "train/fit_common.h"
+#include "train/parallel.h"
+
+namespace aos::train {
+
+std::string TrackFitConfig::canonical() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "format_version=" << format_version << "\ntrack";
+  detect::visit_track_options(track, [&](const char* key, const auto& v) { s << " " << key << "=" << v; });
+  s << "\ncontroller hidden=" << controller.hidden << " l2=" << controller.l2 << " delta=" << controller.delta
+    << " max_iterations=" << controller.max_iterations << " seed=" << controller.seed << "\n";
+  s << "searches=" << searches_hash << "\n";
+  return s.str();
+}
+
+TrackFitConfig parse_track_fit_config(const std::string& text, const std::string& source,
+                                      const std::filesystem::path& base_dir) {
+  const YAML::Node root = ConfigReader::parse(text, source);
+  ConfigReader r(source);
+  TrackFitConfig c;
+  r.map(root, "",
+        {{"format_version", [&](const YAML::Node& n, const std::string& k) {
+            c.format_version = r.integer(n, k, 1, 1000);
+            if (c.format_version != 1) r.fail(k, "expected 1, got " + std::to_string(c.format_version));
+          }},
+         {"searches", [&](const YAML::Node& n, const std::string& k) {
+            const std::filesystem::path given = r.get<std::string>(n, k);
+            if (given.empty()) r.fail(k, "an episode log's path, got ''");
+            c.searches = given.is_absolute() ? given : base_dir / given;
+            std::string bytes;
+            try {
+              bytes = read_text_file(c.searches);
+            } catch (const std::exception& e) {
+              r.fail(k, e.what());
+            }
+            c.searches_hash = benchmark::hash_hex(bytes);
+          }},
+         {"track", [&](const YAML::Node& n, const std::string& k) {
+            std::map<std::string, ConfigReader::Handler> on;
+            detect::visit_track_options(c.track, [&](const char* key, auto& v) {
+              using T = std::decay_t<decltype(v)>;
+              on[key] = [&r, &v](const YAML::Node& value, const std::string& kk) {
+                if constexpr (std::is_same_v<T, bool>) {
+                  v = r.get<bool>(value, kk);
+                } else if constexpr (std::is_integral_v<T>) {
+                  v = r.integer(value, kk, 0, 1 << 20);
+                } else {
+                  v = static_cast<T>(r.number(value, kk, -1e9, 1e9));
+                }
+              };
+            });
+            r.map(n, k, on);
+          }},
+         {"controller", [&](const YAML::Node& n, const std::string& k) {
+            r.map(n, k, {{"hidden", r.into(c.controller.hidden, 1, 4096)},
+                         {"l2", r.into(c.controller.l2, 0.0, 1e3)},
+                         {"delta", r.into(c.controller.delta, 1e-6, 1e6)},
+                         {"max_iterations", r.into(c.controller.max_iterations, 1, 1000000)},
+                         {"seed", [&](const YAML::Node& v, const std::string& kk) {
+                            c.controller.seed = r.get<std::uint64_t>(v, kk);
+                          }}});
+          }}});
+  if (c.searches.empty()) r.fail("searches", "missing (the planner's logged searches of the train split)");
+  c.track.validate(source);
+  return c;
+}
+
+TrackFitConfig load_track_fit_config(const std::filesystem::path& path) {
+  return parse_track_fit_config(read_text_file(path), path.string(), path.parent_path());
+}
+
+namespace {
+
+// A tracker without a controller: the rows are what the controller will be fitted on.
+struct Replayer {
+  Replayer(std::shared_ptr<const detect::DetectorModel> detector, const detect::TrackOptions& options)
+      : detector(std::make_shared<detect::ObjectDetector>(detector)), target(this->detector, untrained(options)) {}
+  static std::shared_ptr<const detect::TrackModel> untrained(const detect::TrackOptions& options) {
+    auto m = std::make_shared<detect::TrackModel>();
+    m->options = options;
+    m->controller_mean = Eigen::VectorXf::Zero(detect::kTrackFeatureCount);
+    m->controller_scale = Eigen::VectorXf::Ones(detect::kTrackFeatureCount);
+    m->controller = Mlp::zeros(detect::kTrackFeatureCount, 0, 1);
+    return m;
+  }
+  sim::Env env;
+  std::shared_ptr<detect::ObjectDetector> detector;
+  detect::TrackedTarget target;
+};
+
+std::vector<TrackRow> replay_rows(Replayer& rp, const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
+  std::vector<TrackRow> rows;
+  sim::Observation o = rp.env.reset(s.scene_spec(), s.start);
+  const geometry::OrientedBox truth = sim::EnvGroundTruth::target(rp.env).box;  // labels only
+  rp.target.begin(s.target);
+  for (size_t t = 0; t <= actions.size(); ++t) {
+    rp.detector->analyse(o);
+    rp.target.update(o, static_cast<int>(t) + 1);
+    const detect::TargetTracker& tracker = rp.target.tracker();
+    for (int i = 0; i < tracker.track_count(); ++i) {
+      const detect::Track& track = tracker.track(i);
+      TrackRow row;
+      row.features = tracker.features(i, s.target);
+      row.iou = geometry::box_iou_fast(track.box, truth).iou;
+      row.frame_iou = track.seen_now ? geometry::box_iou_fast(track.views.back().box, truth).iou : 0.0;
+      row.step = static_cast<int>(t) + 1;
+      rows.push_back(row);
+    }
+    if (t < actions.size()) o = rp.env.step(actions[t]).observation;
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<TrackRow> replay_search_rows(const detect::DetectorModel& detector, const detect::TrackOptions& options,
+                                         const benchmark::Sample& sample, const std::vector<sim::Action>& actions) {
+  Replayer rp(std::make_shared<const detect::DetectorModel>(detector), options);
+  return replay_rows(rp, sample, actions);
+}
+
+detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const std::string& detector_hash,
+                                   const std::vector<benchmark::Sample>& train, const TrackFitConfig& config,
+                                   const TrackFitOptions& options) {
+  auto log = [&](const std::string& line) {
+    if (options.log) options.log(line);
+  };
+  for (const benchmark::Sample& s : train) {
+    if (s.split != "train") throw InputError("fit_track_model: sample " + s.id + " is not from the train split");
+  }
+  const std::string source = config.searches.string();
+  const std::string bytes = read_text_file(config.searches);
+  if (benchmark::hash_hex(bytes) != config.searches_hash) throw InputError(source + ": changed since the config was read (searches)");
+  int used = 0;
+  const auto searches = read_logged_searches(bytes, source, train, "searches", &used);
+  log("searches: " + std::to_string(used) + " of " + source);
+
+  const int threads = std::max(1, options.threads);
+  auto shared = std::make_shared<const detect::DetectorModel>(detector);
+  std::vector<std::unique_ptr<Replayer>> replayers;
+  for (int w = 0; w < threads; ++w) replayers.push_back(std::make_unique<Replayer>(shared, config.track));
+  std::vector<std::vector<TrackRow>> per_sample(train.size());
+  parallel_for(
+      static_cast<int>(train.size()), threads,
+      [&](int i, int w) {
+        const auto& actions = searches[static_cast<size_t>(i)];
+        if (actions) per_sample[static_cast<size_t>(i)] = replay_rows(*replayers[static_cast<size_t>(w)], train[i], *actions);
+      },
+      [&](int done, int total) {
+        if (options.progress) options.progress("replay searches", done, total);
+      });
+
+  size_t m = 0, positives = 0;
+  for (const auto& rows : per_sample) {
+    m += rows.size();
+    for (const TrackRow& r : rows) positives += r.iou > 0.25;
+  }
+  if (positives == 0 || positives == m) throw std::runtime_error("track controller: need both positive and negative rows");
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(m), detect::kTrackFeatureCount);
+  Eigen::VectorXd Y(static_cast<Eigen::Index>(m)), W(static_cast<Eigen::Index>(m));
+  size_t r = 0;
+  for (const auto& rows : per_sample) {
+    for (const TrackRow& row : rows) {
+      X.row(static_cast<Eigen::Index>(r)) = row.features.cast<double>().transpose();
+      Y(static_cast<Eigen::Index>(r)) = row.iou;
+      W(static_cast<Eigen::Index>(r)) = row.iou > 0.25 ? 0.5 * m / positives : 0.5 * m / (m - positives);
+      ++r;
+    }
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "rows %zu (IoU > 0.25: %zu, %.1f%%)", m, positives, 100.0 * positives / m);
+  log(buf);
+
+  detect::TrackModel model;
+  model.config_hash = benchmark::hash_hex(config.canonical());
+  model.detector_hash = detector_hash;
+  model.world = detector.world;
+  model.options = config.track;
+  standardisation(X, model.controller_mean, model.controller_scale);
+  for (Eigen::Index f = 0; f < X.cols(); ++f) X.col(f) = (X.col(f).array() - model.controller_mean(f)) / model.controller_scale(f);
+  const solvers::FitSummary summary = solvers::fit_huber_mlp(X, Y, W, config.controller, &model.controller);
+  log(summary_line("track controller (smooth-L1 on IoU, L-BFGS)", summary));
+  if (!summary.usable) throw std::runtime_error("track controller fit failed: " + summary.message);
+  nlohmann::ordered_json meta;
+  meta["train_searches"] = used;
+  meta["rows"] = m;
+  meta["positives"] = positives;
+  meta["controller_fit"] = summary_json(summary);
+  model.metadata_json = meta.dump();
+  return model;
+}
+
+}  // namespace aos::train
