@@ -9,7 +9,10 @@ the stop, so up to the earlier stop the two searches are the same. Printed: R@30
 their paired difference (scripts/paired.py's bootstrap), the stops on another object (IoU 0)
 and on the target with a poor box (0 < IoU <= 0.25), and the mean IoU at the evaluated step
 (MIoU@30) per category with its paired difference. With --gt, the truth's stop (GT-CSASR)
-too. --figure draws one search seen from above: the truth's footprint, every single-frame
+too. With --thresholds 0.25,0.3,... the two logs must be of searches that never stopped
+(`aos_eval --stop-threshold 0.999`): each threshold's stop is then simulated on them (the
+first step whose confidence exceeds it; the actions do not depend on the stop), for
+choosing the threshold on val. --figure draws one search seen from above: the truth's footprint, every single-frame
 box of the target and the fused box where the tracked stop stopped, and the IoU of both per
 step.
 """
@@ -28,6 +31,12 @@ from results_io import fail  # noqa: E402
 T = 30
 
 
+def mel(record, budget=T):
+    """The episode's length at `budget`: its stop step, else the budget (or its last step)."""
+    stop = record.get("stop_step")
+    return stop if stop is not None and stop <= budget else min(budget, len(record["steps"]))
+
+
 def evaluated_step(record, budget=T):
     steps = record["steps"]
     last = min(budget, len(steps))
@@ -37,8 +46,8 @@ def evaluated_step(record, budget=T):
     return steps[last - 1], stop is not None and stop <= budget
 
 
-def outcome(record):
-    step, stopped = evaluated_step(record)
+def outcome(record, budget=T):
+    step, stopped = evaluated_step(record, budget)
     iou = step["iou"] if step.get("box") is not None else 0.0
     return {"iou": iou, "stopped": stopped, "success": step.get("box") is not None and iou > SUCCESS_IOU,
             "wrong_object": stopped and iou == 0.0, "poor_box": stopped and 0.0 < iou <= SUCCESS_IOU}
@@ -166,6 +175,40 @@ def draw(single, tracked, sample, out):
     os.replace(tmp, out)
 
 
+def simulated_stop(record, threshold):
+    """A copy of a never-stopping search stopped where `threshold` would have stopped it."""
+    for s in record["steps"][:T]:
+        if s.get("box") is not None and s["confidence"] > threshold:
+            return dict(record, stop_step=s["t"])
+    return dict(record, stop_step=None)
+
+
+def sweep(logs, thresholds):
+    ids = sorted(logs["single"])
+    print("| threshold | " + " | ".join(f"{name} R@10 | {name} R@30 | {name} MIoU@30 | {name} MEL@30 | "
+                                         f"{name} IoU-0 stops" for name in logs) + " |")
+    print("|---" * (1 + 5 * len(logs)) + "|")
+    rows = []
+    for th in thresholds:
+        cells, row = [], {"threshold": th}
+        for name, log in logs.items():
+            for i in ids:
+                if log[i].get("stop_step") is not None and log[i]["stop_step"] < min(T, len(log[i]["steps"])):
+                    fail(f"--thresholds: {name}'s search of {i} stopped at step {log[i]['stop_step']}: "
+                         "the logs must be of searches that never stop (aos_eval --stop-threshold 0.999)")
+            stopped = [simulated_stop(log[i], th) for i in ids]
+            o = [outcome(x) for x in stopped]
+            r, miou, wrong = (100.0 * np.mean([x["success"] for x in o]), 100.0 * np.mean([x["iou"] for x in o]),
+                              sum(x["wrong_object"] for x in o))
+            r10 = 100.0 * np.mean([outcome(x, 10)["success"] for x in stopped])
+            length = float(np.mean([mel(x) for x in stopped]))
+            cells += [f"{r10:.2f}", f"{r:.2f}", f"{miou:.2f}", f"{length:.2f}", str(wrong)]
+            row[name] = {"R10": r10, "R": r, "MIoU": miou, "MEL": length, "wrong_object_stops": wrong}
+        rows.append(row)
+        print(f"| {th:g} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("single")
@@ -174,8 +217,17 @@ def main():
     p.add_argument("--json")
     p.add_argument("--figure")
     p.add_argument("--sample")
+    p.add_argument("--thresholds")
     args = p.parse_args()
     logs = {"single": load_episodes(args.single), "tracked": load_episodes(args.tracked)}
+    if args.thresholds:
+        rows = sweep(logs, [float(v) for v in args.thresholds.split(",")])
+        if args.json:
+            tmp = args.json + ".tmp"
+            with open(tmp, "w") as f:
+                f.write(json.dumps(rows, indent=1) + "\n")
+            os.replace(tmp, args.json)
+        return
     if args.gt:
         logs["gt"] = load_episodes(args.gt)
     s = summary(logs)

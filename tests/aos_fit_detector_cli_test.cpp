@@ -115,17 +115,28 @@ TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
            "--detector-model " + path("det.json") + " --searches " + path("searches.jsonl"));
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_EQ(slurp(dir / "searches.jsonl").rfind("{\"sample_id\":\"train-00000\",\"target\":", 0), 0u);
-  write("track.yaml", "searches: searches.jsonl\ncontroller: {hidden: 4, max_iterations: 30}\n");
+  o = eval("--benchmark " + path("bench") + " --split val --policy random --detector learned --stop learned "
+           "--detector-model " + path("det.json") + " --searches " + path("val_searches.jsonl"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  write("track.yaml",
+        "searches: searches.jsonl\nval_searches: val_searches.jsonl\nthresholds: [0.3, 0.2, 0.6]\n"
+        "controller: {hidden: 4, max_iterations: 30}\n");
   for (const std::string threads : {"1", "2"}) {
     o = run("--track --benchmark " + path("bench") + " --model " + path("det.json") + " --config " + path("track.yaml") +
             " --out " + path("track" + threads + ".json") + " --threads " + threads);
     ASSERT_EQ(o.code, 0) << o.err;
     EXPECT_NE(o.out.find("track controller (smooth-L1 on IoU, L-BFGS):"), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("<- chosen"), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("(chosen on val)"), std::string::npos) << o.out;
   }
   EXPECT_EQ(slurp(dir / "track1.json"), slurp(dir / "track2.json"));
   const auto track = nlohmann::json::parse(slurp(dir / "track1.json"));
   EXPECT_EQ(track["format"], "aos-track");
   EXPECT_EQ(track["metadata"]["train_searches"], 12);
+  EXPECT_EQ(track["metadata"]["val_searches"], 4);
+  ASSERT_EQ(track["metadata"]["val_threshold_sweep"].size(), 3u);
+  const double threshold = track["stop_threshold"].get<double>();
+  EXPECT_TRUE(threshold == 0.3 || threshold == 0.2 || threshold == 0.6) << threshold;
   o = eval("--benchmark " + path("bench") + " --split test --policy random --detector learned --stop tracked "
            "--detector-model " + path("det.json") + " --track-model " + path("track1.json") + " --out " + path("r.json") +
            " --episodes " + path("tracked.jsonl"));
@@ -133,6 +144,7 @@ TEST_F(FitDetectorCli, TinyBenchmarkFitsEvaluatesAndRunsTheLearnedRows) {
   EXPECT_NE(o.out.find("stop tracked"), std::string::npos) << o.out;
   const auto tracked = nlohmann::json::parse(slurp(dir / "r.json"));
   EXPECT_EQ(tracked["stop"], "tracked");
+  EXPECT_EQ(tracked["stop_threshold"].get<double>(), threshold);  // the track model's, chosen on val
   EXPECT_EQ(tracked["episodes"], 4);
   EXPECT_EQ(tracked["oracle_diagnostic"], false);
   // Refused: a track model beside another detector file, a config without searches, the

@@ -303,6 +303,7 @@ TrackModel small_model() {
   m.detector_hash = "fedcba9876543210";
   m.options.gate_center_m = 0.27;
   m.options.union_refit = false;
+  m.stop_threshold = 0.45;
   m.controller_mean = Eigen::VectorXf::LinSpaced(kTrackFeatureCount, -1.0f, 1.0f);
   m.controller_scale = Eigen::VectorXf::LinSpaced(kTrackFeatureCount, 0.5f, 2.0f);
   m.controller = Mlp::zeros(kTrackFeatureCount, 4, 1);
@@ -320,6 +321,7 @@ TEST(TrackModel, RoundTripsThroughItsFileToTheSameBits) {
   EXPECT_EQ(track_model_json(back), text);
   EXPECT_EQ(back.options.gate_center_m, 0.27);
   EXPECT_FALSE(back.options.union_refit);
+  EXPECT_EQ(back.stop_threshold, 0.45);
   TrackFeatures x = TrackFeatures::LinSpaced(-0.3f, 2.0f);
   Eigen::VectorXf s1, h1, s2, h2;
   const float a = track_controller_output(m, x, s1, h1), b = track_controller_output(back, x, s2, h2);
@@ -350,6 +352,8 @@ TEST(TrackModel, BadFilesAreRefusedNamingTheField) {
             std::string::npos);
   EXPECT_NE(error_of(replaced("\"max_tracks\": 8", "\"max_tracks\": 0")).find("key 'track.max_tracks'"), std::string::npos);
   EXPECT_NE(error_of(replaced("\"max_views\": 16,", "")).find("field 'track.max_views': missing"), std::string::npos);
+  EXPECT_NE(error_of(replaced("\"stop_threshold\": 0.45", "\"stop_threshold\": 1.5")).find("field 'stop_threshold': must be in (0, 1)"),
+            std::string::npos);
   EXPECT_NE(error_of(replaced("\"union_refit\": false", "\"union_refit\": 1")).find("field 'track.union_refit'"),
             std::string::npos);
   // Fitted beside another detector: refused, naming both.

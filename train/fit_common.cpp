@@ -11,7 +11,8 @@ namespace aos::train {
 std::vector<std::optional<std::vector<sim::Action>>> read_logged_searches(const std::string& bytes,
                                                                           const std::string& source,
                                                                           const std::vector<benchmark::Sample>& train,
-                                                                          const std::string& key, int* episodes_used) {
+                                                                          const std::string& key, int* episodes_used,
+                                                                          const std::string& split) {
   std::vector<std::optional<std::vector<sim::Action>>> out(train.size());
   *episodes_used = 0;
   std::map<std::string, size_t> index;
@@ -59,9 +60,9 @@ std::vector<std::optional<std::vector<sim::Action>>> read_logged_searches(const 
     records = benchmark::parse_episode_log(bytes, source);
   }
   for (const benchmark::EpisodeRecord& r : records) {
-    if (r.sample_id.rfind("train-", 0) != 0) {
-      throw InputError(source + ": episode of sample '" + r.sample_id +
-                       "': not a train sample (" + key + " replays searches of train rooms only)");
+    if (r.sample_id.rfind(split + "-", 0) != 0) {
+      throw InputError(source + ": episode of sample '" + r.sample_id + "': not a " + split + " sample (" + key +
+                       " replays searches of " + split + " rooms only)");
     }
     const auto it = index.find(r.sample_id);
     if (it == index.end()) continue;  // a sample this fit does not use (--samples)
@@ -82,7 +83,7 @@ std::vector<std::optional<std::vector<sim::Action>>> read_logged_searches(const 
     out[it->second] = std::move(actions);
     ++*episodes_used;
   }
-  if (*episodes_used == 0) throw InputError(source + ": no episode of the fit's train samples (" + key + ")");
+  if (*episodes_used == 0) throw InputError(source + ": no episode of the fit's " + split + " samples (" + key + ")");
   return out;
 }
 

@@ -17,14 +17,15 @@
 namespace aos::train {
 
 /// The actions of an episode log's searches (the text `bytes` of `source`), by index of
-/// `train` (nullopt: not searched). Every episode must be of a train sample, of one of
-/// `train`'s (others are skipped), with its target, once, with known action names; `key`
-/// names the config key in errors. @throws InputError "SOURCE: ...", also when no episode
-/// is of `train`'s samples.
+/// `samples` (nullopt: not searched). Every episode must be of a sample of `split`, of one
+/// of `samples` (others are skipped), with its target, once, with known action names;
+/// `key` names the config key in errors. @throws InputError "SOURCE: ...", also when no
+/// episode is of `samples`.
 std::vector<std::optional<std::vector<sim::Action>>> read_logged_searches(const std::string& bytes,
                                                                           const std::string& source,
-                                                                          const std::vector<benchmark::Sample>& train,
-                                                                          const std::string& key, int* episodes_used);
+                                                                          const std::vector<benchmark::Sample>& samples,
+                                                                          const std::string& key, int* episodes_used,
+                                                                          const std::string& split = "train");
 
 /// "WHAT: N iterations, cost A -> B, TERMINATION".
 std::string summary_line(const std::string& what, const solvers::FitSummary& s);

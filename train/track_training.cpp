@@ -28,6 +28,11 @@ std::string TrackFitConfig::canonical() const {
   s << "\ncontroller hidden=" << controller.hidden << " l2=" << controller.l2 << " delta=" << controller.delta
     << " max_iterations=" << controller.max_iterations << " seed=" << controller.seed << "\n";
   s << "searches=" << searches_hash << "\n";
+  if (!val_searches.empty()) {  // written only when set
+    s << "val_searches=" << val_searches_hash << " thresholds";
+    for (double t : thresholds) s << " " << t;
+    s << "\n";
+  }
   return s.str();
 }
 
@@ -52,6 +57,25 @@ TrackFitConfig parse_track_fit_config(const std::string& text, const std::string
               r.fail(k, e.what());
             }
             c.searches_hash = benchmark::hash_hex(bytes);
+          }},
+         {"val_searches", [&](const YAML::Node& n, const std::string& k) {
+            const std::filesystem::path given = r.get<std::string>(n, k);
+            if (given.empty()) r.fail(k, "an episode log's path, got ''");
+            c.val_searches = given.is_absolute() ? given : base_dir / given;
+            std::string bytes;
+            try {
+              bytes = read_text_file(c.val_searches);
+            } catch (const std::exception& e) {
+              r.fail(k, e.what());
+            }
+            c.val_searches_hash = benchmark::hash_hex(bytes);
+          }},
+         {"thresholds", [&](const YAML::Node& n, const std::string& k) {
+            if (!n.IsSequence() || n.size() == 0) r.fail(k, "expected a list of thresholds in (0, 1)");
+            c.thresholds.clear();
+            for (size_t i = 0; i < n.size(); ++i) {
+              c.thresholds.push_back(r.number(n[i], k + "[" + std::to_string(i) + "]", 1e-6, 1.0 - 1e-6));
+            }
           }},
          {"track", [&](const YAML::Node& n, const std::string& k) {
             std::map<std::string, ConfigReader::Handler> on;
@@ -137,9 +161,58 @@ std::vector<TrackRow> replay_search_rows(const detect::DetectorModel& detector, 
   return replay_rows(rp, sample, actions);
 }
 
+ReplayedSearch replay_search_best(const detect::DetectorModel& detector, std::shared_ptr<const detect::TrackModel> track,
+                                  const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
+  sim::Env env;
+  auto shared = std::make_shared<detect::ObjectDetector>(std::make_shared<const detect::DetectorModel>(detector));
+  detect::TrackedTarget tracked(shared, std::move(track));
+  ReplayedSearch out;
+  sim::Observation o = env.reset(s.scene_spec(), s.start);
+  const geometry::OrientedBox truth = sim::EnvGroundTruth::target(env).box;  // labels only
+  tracked.begin(s.target);
+  for (size_t t = 0; t <= actions.size(); ++t) {
+    shared->analyse(o);
+    tracked.update(o, static_cast<int>(t) + 1);
+    const auto& best = tracked.best();
+    out.has_box.push_back(best.has_value());
+    out.confidence.push_back(best ? best->confidence : 0.0f);
+    out.iou.push_back(best ? geometry::box_iou_exact(best->box, truth).iou : 0.0);  // as the runner scores
+    if (t < actions.size()) o = env.step(actions[t]).observation;
+  }
+  return out;
+}
+
+std::vector<ThresholdOutcome> sweep_thresholds(const std::vector<ReplayedSearch>& searches,
+                                               const std::vector<double>& thresholds) {
+  std::vector<ThresholdOutcome> out;
+  for (const double th : thresholds) {
+    ThresholdOutcome o;
+    o.threshold = th;
+    for (const ReplayedSearch& s : searches) {
+      const int steps = std::min<int>(30, static_cast<int>(s.iou.size()));
+      int stop = -1;
+      for (int t = 0; t < steps && stop < 0; ++t) {
+        if (s.has_box[static_cast<size_t>(t)] && s.confidence[static_cast<size_t>(t)] > th) stop = t;
+      }
+      const int judged = stop >= 0 ? stop : steps - 1;
+      const double iou = s.iou[static_cast<size_t>(judged)];
+      o.r30 += iou > 0.25;
+      o.miou30 += iou;
+      o.mel30 += judged + 1;
+      o.wrong_object_stops += stop >= 0 && iou == 0.0;
+      const int judged10 = stop >= 0 && stop < 10 ? stop : std::min(steps, 10) - 1;
+      o.r10 += s.iou[static_cast<size_t>(judged10)] > 0.25;
+    }
+    const double n = std::max<size_t>(1, searches.size());
+    o.r30 *= 100.0 / n, o.r10 *= 100.0 / n, o.miou30 *= 100.0 / n, o.mel30 /= n;
+    out.push_back(o);
+  }
+  return out;
+}
+
 detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const std::string& detector_hash,
-                                   const std::vector<benchmark::Sample>& train, const TrackFitConfig& config,
-                                   const TrackFitOptions& options) {
+                                   const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                                   const TrackFitConfig& config, const TrackFitOptions& options) {
   auto log = [&](const std::string& line) {
     if (options.log) options.log(line);
   };
@@ -200,6 +273,49 @@ detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const 
   log(summary_line("track controller (smooth-L1 on IoU, L-BFGS)", summary));
   if (!summary.usable) throw std::runtime_error("track controller fit failed: " + summary.message);
   nlohmann::ordered_json meta;
+  if (!config.val_searches.empty()) {
+    // The stop threshold, chosen on val: the planner's val searches replayed with the fitted
+    // controller, each threshold's stop simulated on them (the actions do not depend on it).
+    const std::string vsource = config.val_searches.string();
+    const std::string vbytes = read_text_file(config.val_searches);
+    if (benchmark::hash_hex(vbytes) != config.val_searches_hash) {
+      throw InputError(vsource + ": changed since the config was read (val_searches)");
+    }
+    int val_used = 0;
+    const auto val_actions = read_logged_searches(vbytes, vsource, val, "val_searches", &val_used, "val");
+    auto fitted = std::make_shared<const detect::TrackModel>(model);
+    std::vector<ReplayedSearch> replayed(val.size());
+    parallel_for(
+        static_cast<int>(val.size()), threads,
+        [&](int i, int) {
+          const auto& actions = val_actions[static_cast<size_t>(i)];
+          if (actions) replayed[static_cast<size_t>(i)] = replay_search_best(detector, fitted, val[i], *actions);
+        },
+        [&](int done, int total) {
+          if (options.progress) options.progress("replay val searches", done, total);
+        });
+    std::vector<ReplayedSearch> searched;
+    for (size_t i = 0; i < val.size(); ++i) {
+      if (val_actions[i]) searched.push_back(std::move(replayed[i]));
+    }
+    const std::vector<ThresholdOutcome> sweep = sweep_thresholds(searched, config.thresholds);
+    const ThresholdOutcome* best = &sweep.front();
+    for (const ThresholdOutcome& o : sweep) {
+      if (o.r30 > best->r30) best = &o;  // the smallest threshold on ties
+    }
+    model.stop_threshold = best->threshold;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    log("val searches: " + std::to_string(val_used) + " of " + vsource + "; the stop threshold by R@30:");
+    for (const ThresholdOutcome& o : sweep) {
+      std::snprintf(buf, sizeof buf, "  threshold %.3g: R@10 %.2f, R@30 %.2f, MIoU@30 %.2f, MEL@30 %.2f, IoU-0 stops %d%s",
+                    o.threshold, o.r10, o.r30, o.miou30, o.mel30, o.wrong_object_stops, &o == best ? "  <- chosen" : "");
+      log(buf);
+      rows.push_back({{"threshold", o.threshold}, {"R10", o.r10}, {"R30", o.r30}, {"MIoU30", o.miou30},
+                      {"MEL30", o.mel30}, {"wrong_object_stops", o.wrong_object_stops}});
+    }
+    meta["val_searches"] = val_used;
+    meta["val_threshold_sweep"] = rows;
+  }
   meta["train_searches"] = used;
   meta["rows"] = m;
   meta["positives"] = positives;

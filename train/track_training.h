@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,12 @@ struct TrackFitConfig {
   /// relative paths are read from the config file's folder. Required.
   std::filesystem::path searches;
   std::string searches_hash;  ///< FNV-1a 64 of the log's bytes (in canonical(), not the path).
+  /// The same planner's searches of the val split (optional): replayed with the fitted
+  /// controller, they choose the stop threshold, the one of `thresholds` with the largest
+  /// R@30 (the smallest on ties). Without them the threshold is 0.25.
+  std::filesystem::path val_searches;
+  std::string val_searches_hash;
+  std::vector<double> thresholds = {0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8};
   /// One line per field, for the config hash.
   std::string canonical() const;
 };
@@ -55,11 +62,33 @@ struct TrackRow {
 std::vector<TrackRow> replay_search_rows(const detect::DetectorModel& detector, const detect::TrackOptions& options,
                                          const benchmark::Sample& sample, const std::vector<sim::Action>& actions);
 
-/// Fits the track model's controller on `train`'s searches. `detector_hash` is the file
-/// hash of the detector model (recorded in the result).
-/// @throws InputError if a sample is not of the train split or the log holds none of them.
+/// Fits the track model's controller on `train`'s searches, then (with val_searches)
+/// chooses its stop threshold on `val`'s. `detector_hash` is the file hash of the detector
+/// model (recorded in the result).
+/// @throws InputError if a sample is not of its split or a log holds none of them.
 detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const std::string& detector_hash,
-                                   const std::vector<benchmark::Sample>& train, const TrackFitConfig& config,
-                                   const TrackFitOptions& options);
+                                   const std::vector<benchmark::Sample>& train, const std::vector<benchmark::Sample>& val,
+                                   const TrackFitConfig& config, const TrackFitOptions& options);
+
+/// One threshold's outcome on replayed searches: the stop at the first step whose best
+/// track's predicted IoU exceeds it, else judged at step 30 (as aos_eval judges).
+struct ThresholdOutcome {
+  double threshold = 0.0;
+  double r30 = 0.0, r10 = 0.0;     ///< %.
+  double miou30 = 0.0;             ///< %.
+  double mel30 = 0.0;              ///< Mean episode length at T = 30.
+  int wrong_object_stops = 0;      ///< Stops on a box of IoU 0.
+};
+
+/// Each search's best track per step: the predicted IoU and the box's exact IoU with the truth.
+struct ReplayedSearch {
+  std::vector<float> confidence;
+  std::vector<double> iou;
+  std::vector<char> has_box;
+};
+ReplayedSearch replay_search_best(const detect::DetectorModel& detector, std::shared_ptr<const detect::TrackModel> track,
+                                  const benchmark::Sample& sample, const std::vector<sim::Action>& actions);
+std::vector<ThresholdOutcome> sweep_thresholds(const std::vector<ReplayedSearch>& searches,
+                                               const std::vector<double>& thresholds);
 
 }  // namespace aos::train

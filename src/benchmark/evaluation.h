@@ -36,6 +36,9 @@ struct EvaluationOptions {
   std::string stop = "gt";         ///< gt (oracle diagnostic) | learned (needs detector learned) |
                                    ///< tracked (the target track's stop; detector learned) |
                                    ///< policy (the learned policy's stop action, NC-CSASR)
+  /// runner.stop_threshold was given (aos_eval --stop-threshold); otherwise the tracked
+  /// stop takes its track model's threshold (chosen on val).
+  bool stop_threshold_set = false;
   RunnerOptions runner;            ///< T_max = 30.
   /// Policy "learned": how the planner picks its actions (recorded in the report; the
   /// tool builds the planner with them).

@@ -138,8 +138,8 @@ int main(int argc, char** argv) {
                  "views, its fused box and the track controller; needs --detector learned) or policy (the "
                  "planner's stop action)");
   app.add_option("--stop-threshold", options.runner.stop_threshold,
-                 "--stop learned or tracked: stop when the controller's predicted IoU exceeds this (default 0.25, the "
-                 "paper's)");
+                 "--stop learned or tracked: stop when the controller's predicted IoU exceeds this (default: 0.25, "
+                 "the paper's; tracked: the track model's, chosen on val)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
   app.add_option("--track-model", track_model, "Track model for --stop tracked (default models/track.json)");
@@ -216,6 +216,7 @@ int main(int argc, char** argv) {
       files.track_model = track_model;
     }
     files.allow_detector_mismatch = allow_detector_mismatch;
+    options.stop_threshold_set = app.count("--stop-threshold") > 0;
     files.world = world, files.benchmark = benchmark_dir;
     aos::benchmark::check_evaluation_options(options);
     const std::vector<int> budgets = aos::benchmark::parse_budgets(budgets_text);

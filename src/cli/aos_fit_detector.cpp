@@ -128,12 +128,15 @@ int main(int argc, char** argv) {
       options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
       options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
       const auto t0 = std::chrono::steady_clock::now();
+      const auto val = config.val_searches.empty() ? std::vector<aos::benchmark::Sample>{}
+                                                   : split_samples(benchmark_dir, "val", limit);
       const aos::detect::TrackModel model =
-          aos::train::fit_track_model(detector, aos::plan::file_hash(model_path), train, config, options);
+          aos::train::fit_track_model(detector, aos::plan::file_hash(model_path), train, val, config, options);
       std::printf("fitted on %zu train samples in %.1f s\n", train.size(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       aos::write_file_atomically(out, aos::detect::track_model_json(model));
-      std::printf("wrote %s\n", out.c_str());
+      std::printf("stop threshold %.3g%s\nwrote %s\n", model.stop_threshold,
+                  config.val_searches.empty() ? " (no val searches to choose it on)" : " (chosen on val)", out.c_str());
       return 0;
     }
     if (evaluate && views == "range") {

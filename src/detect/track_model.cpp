@@ -32,6 +32,7 @@ std::string track_model_json(const TrackModel& model) {
   // Doubles as nlohmann writes them: the shortest text that parses back to the same bits.
   visit_track_options(model.options, [&](const char* key, const auto& v) { track[key] = v; });
   j["track"] = track;
+  j["stop_threshold"] = model.stop_threshold;
   j["controller_mean"] = model_json::vector(model.controller_mean);
   j["controller_scale"] = model_json::vector(model.controller_scale);
   j["controller"] = model_json::mlp(model.controller);
@@ -86,6 +87,12 @@ TrackModel parse_track_model(const std::string& text, const std::string& source)
     }
   });
   m.options.validate(source);
+  {
+    const Json& v = r.at(j, "stop_threshold", "");
+    r.number(v, "stop_threshold");
+    m.stop_threshold = v.get<double>();
+    if (!(m.stop_threshold > 0.0 && m.stop_threshold < 1.0)) r.fail("stop_threshold", "must be in (0, 1)");
+  }
   m.controller_mean = r.vector(r.at(j, "controller_mean", ""), "controller_mean", kTrackFeatureCount);
   m.controller_scale = r.vector(r.at(j, "controller_scale", ""), "controller_scale", kTrackFeatureCount);
   for (Eigen::Index i = 0; i < m.controller_scale.size(); ++i) {

@@ -22,6 +22,9 @@ struct TrackModel {
   std::string detector_hash;  ///< FNV-1a 64 of the detector model file it was fitted with.
   int world = 1;
   TrackOptions options;
+  /// The stop: when the best track's predicted IoU exceeds this. Chosen on val by the fit
+  /// (the largest R@30 over a grid, on the val searches replayed), 0.25 without val searches.
+  double stop_threshold = 0.25;
   Eigen::VectorXf controller_mean, controller_scale;  ///< Standardisation of the features.
   Mlp controller;                                     ///< kTrackFeatureCount -> predicted IoU.
   std::string metadata_json = "{}";

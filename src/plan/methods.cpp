@@ -276,6 +276,7 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     track = std::make_shared<const detect::TrackModel>(detect::read_track_model(files.track_model));
     detect::check_track_detector(*track, track_path, detector_hash, detector_path);
     options->model_files.push_back({"track", track_path, file_hash(files.track_model)});
+    if (!options->stop_threshold_set) options->runner.stop_threshold = track->stop_threshold;
   }
   options->make_learned = [model, track] {
     detect::LearnedAgentParts parts = detector_and_stop(model, track);

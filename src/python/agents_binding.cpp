@@ -135,6 +135,7 @@ class Tracker {
     if (!best) return py::make_tuple(py::none(), 0.0);
     return py::make_tuple(box_array(best->box), best->confidence);
   }
+  double stop_threshold() const { return tracked_->model().stop_threshold; }
   py::list tracks() const {
     py::list out;
     const detect::TargetTracker& tracker = tracked_->tracker();
@@ -224,7 +225,9 @@ void bind_agents(py::module_& m) {
            "Adds the frame: (the best track's fused box or None, its predicted IoU).")
       .def("tracks", &Tracker::tracks,
            "The live tracks: box, confidence, views, misses, log_odds, angular_spread, agreement, first_step, "
-           "last_step, seen_now and the controller's features.");
+           "last_step, seen_now and the controller's features.")
+      .def_property_readonly("stop_threshold", &Tracker::stop_threshold,
+                             "Stop when update's predicted IoU exceeds this (the track model's, chosen on val).");
   py::class_<Planner>(m, "Planner")
       .def(py::init<const std::string&, const std::string&, bool>(), py::arg("model") = "models/planner.bin",
            py::arg("detector_model") = "models/detector.json", py::arg("greedy") = false)
