@@ -5,8 +5,11 @@
 format_version: 1
 
 # CSASR's searches of the train split without a stop (T = 30), replayed step by step
-# (models/searches/README.md). Read from this file's folder.
+# (models/searches/README.md), and of the val split, on which the stop threshold is chosen
+# (the largest R@30 of `thresholds`, the smallest on ties). Read from this file's folder.
 searches: ../models/searches/csasr_train_t30.jsonl
+val_searches: ../models/searches/csasr_val_t30.jsonl
+thresholds: [0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8]
 
 track:
   max_tracks: 8            # live tracks; a new one replaces the weakest beyond

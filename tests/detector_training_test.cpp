@@ -16,6 +16,7 @@
 #include "src/sim/agent.h"
 #include "train/detector_evaluation.h"
 #include "train/detector_training.h"
+#include "train/track_training.h"
 
 namespace aos::train {
 namespace {
@@ -380,6 +381,47 @@ TEST(DetectorTraining, ConfigErrorsNameTheFileAndTheKey) {
   expected.controller_views.rollout_views = 8;
   EXPECT_EQ(next.canonical(), expected.canonical());
   EXPECT_EQ(benchmark::hash_hex(next.canonical()), "811cb0d035fcf515");
+}
+
+}  // namespace
+}  // namespace aos::train
+
+namespace aos::train {
+namespace {
+
+TEST(TrackTraining, TheShippedTrackModelIsConfigsTrackYamlsOnTheShippedDetector) {
+  // models/track.json was fitted from configs/track.yaml (its searches' bytes included)
+  // beside models/detector.json: a changed config, log or detector shows here.
+  const std::filesystem::path root = AOS_SOURCE_DIR;
+  const TrackFitConfig config = load_track_fit_config(root / "configs" / "track.yaml");
+  const auto model = nlohmann::json::parse(std::ifstream(root / "models" / "track.json"));
+  EXPECT_EQ(model["config_hash"].get<std::string>(), benchmark::hash_hex(config.canonical()));
+  EXPECT_EQ(model["detector_hash"], "fda92add4e5455d8");
+  EXPECT_EQ(model["metadata"]["train_searches"], 3991);
+  EXPECT_EQ(model["metadata"]["val_searches"], 966);
+  EXPECT_EQ(model["stop_threshold"].get<double>(), 0.65);
+}
+
+TEST(TrackTraining, ConfigErrorsNameTheFileAndTheKey) {
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_track_fit_config(text, "t.yaml", AOS_SOURCE_DIR);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of("track: {max_tracks: 2}\n"),
+            "t.yaml: key 'searches': missing (the planner's logged searches of the train split)");
+  EXPECT_EQ(error_of("searches: models/searches/csasr_train_t30.jsonl\ntrack: {gate: 1}\n"), "t.yaml: key 'track.gate': unknown key");
+  EXPECT_EQ(error_of("searches: models/searches/csasr_train_t30.jsonl\nthresholds: [0.3, 1.2]\n"),
+            "t.yaml: key 'thresholds[1]': must be in (0, 1), got 1.2");
+  EXPECT_NE(error_of("searches: no/such.jsonl\n").find("t.yaml: key 'searches': "), std::string::npos);
+  EXPECT_EQ(error_of("searches: models/searches/csasr_train_t30.jsonl\ntrack: {voxel_capacity: 100}\n"),
+            "t.yaml: key 'track.voxel_capacity': must be a power of two in 64..65536, got 100");
+  const TrackFitConfig c = parse_track_fit_config("searches: models/searches/csasr_train_t30.jsonl\n", "t.yaml", AOS_SOURCE_DIR);
+  EXPECT_TRUE(c.val_searches.empty());
+  EXPECT_EQ(c.track.max_tracks, 8);
 }
 
 }  // namespace

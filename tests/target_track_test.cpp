@@ -3,6 +3,7 @@
 // the static camera's box, the miss check follows the camera, memory stays within its
 // bound, the same inputs give the same bits, and bad options and model files are refused.
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -240,6 +241,7 @@ TEST(TargetTrack, MemoryStaysWithinItsBound) {
   // A 1 m cube of points coarsens the 2 cm voxels: the grid never grows.
   EXPECT_GT(tracker.track(0).cloud.voxel_m(), options.voxel_m);
   // The bound the docs state: 8 tracks x 2,048 voxels, their views and the refit's scratch.
+  std::printf("tracker memory bound: %zu bytes\n", tracker.memory_bound_bytes());
   EXPECT_LT(tracker.memory_bound_bytes(), std::size_t{1} << 20);
   EXPECT_GT(tracker.memory_bound_bytes(), std::size_t{8} * 2048 * 32);
 }

@@ -74,7 +74,10 @@ TrackFitConfig parse_track_fit_config(const std::string& text, const std::string
             if (!n.IsSequence() || n.size() == 0) r.fail(k, "expected a list of thresholds in (0, 1)");
             c.thresholds.clear();
             for (size_t i = 0; i < n.size(); ++i) {
-              c.thresholds.push_back(r.number(n[i], k + "[" + std::to_string(i) + "]", 1e-6, 1.0 - 1e-6));
+              const std::string key = k + "[" + std::to_string(i) + "]";
+              const double t = r.get<double>(n[i], key);
+              if (!(t > 0.0 && t < 1.0)) r.fail(key, "must be in (0, 1), got " + format_short(t));
+              c.thresholds.push_back(t);
             }
           }},
          {"track", [&](const YAML::Node& n, const std::string& k) {

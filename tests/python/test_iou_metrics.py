@@ -116,6 +116,47 @@ def test_the_shipped_learned_agent_is_callable(source_dir):
         detector.detect({"target": "Box"})
 
 
+def test_the_tracked_stop_fuses_a_search_and_refuses_another_detector(source_dir, tmp_path):
+    import os
+    import shutil
+    models = os.path.join(source_dir, "models")
+    tracker = aos.Tracker(os.path.join(models, "detector.json"))  # track.json beside it
+    assert 0.0 < tracker.stop_threshold < 1.0
+    with pytest.raises(ValueError, match="call begin"):
+        tracker.update({"target": "Box"})
+    env = aos.Env()
+    obs, _ = env.reset(room=26, seed=3, target="GarbageCan")
+    tracker.begin("GarbageCan")
+    results = []
+    for a in (6, 7, 4, 4, 5, 5):  # look up and down, turn about
+        box, confidence = tracker.update(obs)
+        assert box is None or box.shape == (7,)
+        results.append((None if box is None else box.tolist(), confidence))
+        obs, *_ = env.step(a)
+    tracks = tracker.tracks()
+    assert len(tracks) <= 8
+    for t in tracks:
+        assert t["views"] >= 1 and len(t["features"]) == 26 and t["box"].shape == (7,)
+        assert t["first_step"] <= t["last_step"] <= 6
+    # The same frames again: the same boxes and confidences.
+    tracker.begin("GarbageCan")
+    obs, _ = env.reset(room=26, seed=3, target="GarbageCan")
+    again = []
+    for a in (6, 7, 4, 4, 5, 5):
+        box, confidence = tracker.update(obs)
+        again.append((None if box is None else box.tolist(), confidence))
+        obs, *_ = env.step(a)
+    assert again == results
+    with pytest.raises(ValueError, match="tracker began on GarbageCan"):
+        tracker.update(dict(obs, target="Box"))
+    # Beside another detector file, the track model is refused.
+    other = tmp_path / "detector.json"
+    other.write_text(open(os.path.join(models, "detector.json")).read() + " ")
+    shutil.copy(os.path.join(models, "track.json"), tmp_path / "track.json")
+    with pytest.raises(ValueError, match="field 'detector_hash'"):
+        aos.Tracker(str(other))
+
+
 def test_methods_name_the_rows_and_load_their_planners(source_dir, tmp_path):
     import os
     import shutil
