@@ -129,7 +129,7 @@ def footprint(box):
     return [p[0] for p in corners], [p[1] for p in corners]
 
 
-def draw(single, tracked, sample, out):
+def draw(single, tracked, sample, out, thresholds=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -137,15 +137,18 @@ def draw(single, tracked, sample, out):
     if sample not in single or sample not in tracked:
         fail(f"--sample {sample}: not in both logs")
     a, b = single[sample], tracked[sample]
+    if thresholds:  # never-stopping logs: each stop simulated at its threshold
+        a, b = simulated_stop(a, thresholds[0]), simulated_stop(b, thresholds[1])
     fig, (top, curve) = plt.subplots(1, 2, figsize=(11, 4.6))
     x, z = footprint(a["target_box"])
     top.plot(x, z, color="black", lw=2.5, label="truth")
     first = True
     for s in a["steps"]:
-        if s.get("box") is None or s["iou"] == 0.0:
+        if s.get("box") is None or s["iou"] == 0.0 or (a.get("stop_step") and s["t"] > a["stop_step"]):
             continue
         x, z = footprint(s["box"])
-        top.plot(x, z, color="tab:orange", lw=0.8, alpha=0.6, label="single frame (each step)" if first else None)
+        top.plot(x, z, color="tab:orange", lw=0.8, alpha=0.6,
+                 label="single frame (each step to its stop)" if first else None)
         first = False
     step, _ = evaluated_step(b)
     if step.get("box") is not None:
@@ -217,9 +220,15 @@ def main():
     p.add_argument("--json")
     p.add_argument("--figure")
     p.add_argument("--sample")
-    p.add_argument("--thresholds")
+    p.add_argument("--thresholds", help="simulate these stops on never-stopping logs (a sweep; with --figure: "
+                                        "SINGLE,TRACKED, the two stops' thresholds)")
     args = p.parse_args()
     logs = {"single": load_episodes(args.single), "tracked": load_episodes(args.tracked)}
+    if args.thresholds and args.figure:
+        if not args.sample:
+            fail("--figure needs --sample SAMPLE_ID")
+        draw(logs["single"], logs["tracked"], args.sample, args.figure, [float(v) for v in args.thresholds.split(",")])
+        return
     if args.thresholds:
         rows = sweep(logs, [float(v) for v in args.thresholds.split(",")])
         if args.json:
