@@ -400,6 +400,12 @@ TEST(TrackTraining, TheShippedTrackModelIsConfigsTrackYamlsOnTheShippedDetector)
   EXPECT_EQ(model["metadata"]["train_searches"], 3991);
   EXPECT_EQ(model["metadata"]["val_searches"], 966);
   EXPECT_EQ(model["stop_threshold"].get<double>(), 0.65);
+  // models/next/: configs/track_next.yaml on the next detector.
+  const TrackFitConfig next = load_track_fit_config(root / "configs" / "track_next.yaml");
+  const auto next_model = nlohmann::json::parse(std::ifstream(root / "models" / "next" / "track.json"));
+  EXPECT_EQ(next_model["config_hash"].get<std::string>(), benchmark::hash_hex(next.canonical()));
+  EXPECT_EQ(next_model["detector_hash"], "6413b443fb7d5d5d");
+  EXPECT_FALSE(next.track.union_refit);
 }
 
 TEST(TrackTraining, ConfigErrorsNameTheFileAndTheKey) {

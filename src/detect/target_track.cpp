@@ -85,7 +85,10 @@ void VoxelCloud::clear(float voxel_m) {
 
 std::int64_t VoxelCloud::key_of(const Eigen::Vector3f& p) const {
   // 21 bits a coordinate (about +-10 km at 1 cm): far beyond any room.
-  auto cell = [&](float v) { return static_cast<std::int64_t>(std::floor(v / voxel_m_)) & 0x1FFFFF; };
+  // Clamped first: a cast of a float beyond int64's range would be undefined.
+  auto cell = [&](float v) {
+    return static_cast<std::int64_t>(std::clamp(std::floor(v / voxel_m_), -1e6f, 1e6f)) & 0x1FFFFF;
+  };
   return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
 }
 
