@@ -19,8 +19,8 @@ track:
   gate_center_m: 0.30      # ...or the centres this close (horizontally)...
   gate_radius_share: 1.0   # ...and within this share of the larger footprint half-diagonal
   view_weight_power: 2.0   # a view weighs max(its predicted IoU, 0.02)^power in the fused box
-  union_refit: true        # widen the fused box to the union of the views' points...
-  union_quantile: 0.05     # ...between these quantiles along its footprint axes
+  union_refit: false       # widen the fused box to the union of the views' points (off: chosen
+  union_quantile: 0.05     # on val, R@30 91.61 without against 89.96 with it) between these quantiles
   voxel_m: 0.02            # the union's voxels (doubled whenever the grid fills)
   voxel_capacity: 2048     # voxels a track holds: its memory bound
   miss_penalty: 1.0        # log-odds taken per frame that should have seen the track and did not
