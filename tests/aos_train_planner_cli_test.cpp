@@ -336,7 +336,7 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
   EXPECT_EQ(o.err, "aos_eval: --stop-threshold: must be in (0, 1), got 1.500000\n");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy random --detector gt --stop gt --stop-threshold 0.3");
   EXPECT_EQ(o.code, 2);
-  EXPECT_EQ(o.err, "aos_eval: --stop-threshold: applies to --stop learned only (the gt stop is IoU > 0.25 by definition)\n");
+  EXPECT_EQ(o.err, "aos_eval: --stop-threshold: applies to --stop learned or tracked only (the gt stop is IoU > 0.25 by definition)\n");
   o = run(common() + " --init " + path("v2.bin") + " --out " + path("x.bin"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, shape_error);

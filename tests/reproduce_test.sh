@@ -50,6 +50,8 @@ scripts/reproduce --train --dry-run --bin "$bin" --benchmark "$work/benchmark" -
 m="$work/t/models"
 expect() { grep -qxF -- "$1" "$work/train.txt" || { cat "$work/train.txt"; fail "no training command '$1'"; }; }
 expect "$bin/aos_fit_detector --benchmark $work/benchmark --config configs/detector.yaml --out $m/detector.json --threads 2"
+# The tracked stop on that detector (the searches are data: models/searches/).
+expect "$bin/aos_fit_detector --track --benchmark $work/benchmark --config configs/track.yaml --model $m/detector.json --out $m/track.json --threads 2"
 expect "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/planner_paper.yaml --detector-model $m/detector.json --out $m/planner_bc.bin --threads 2"
 for run in planner.bin:configs/planner.yaml asr.bin:configs/planner_asr.yaml nc_csasr.bin:configs/planner_nc_csasr.yaml \
            lambda/lambda_1e-4.bin:configs/lambda/planner_lambda_1e-4.yaml lambda/lambda_1e-2.bin:configs/lambda/planner_lambda_1e-2.yaml \
@@ -64,7 +66,7 @@ expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/base
 for name in dnn-rl:dnn_rl dqn:dqn; do
   expect "$bin/aos_train_baseline --method ${name%%:*} --benchmark $work/benchmark --config configs/baselines/${name#*:}.yaml --detector-model $m/detector.json --out $m/baselines/${name#*:}.bin --threads 2"
 done
-[ "$(wc -l < "$work/train.txt")" = 14 ] || { cat "$work/train.txt"; fail "expected 14 trainings"; }
+[ "$(wc -l < "$work/train.txt")" = 15 ] || { cat "$work/train.txt"; fail "expected 15 trainings"; }
 
 # --help prints the whole header: every option, the last one too.
 scripts/reproduce --help | grep -q -- '--threads N' || fail "--help does not list --threads"
