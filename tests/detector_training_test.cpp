@@ -406,6 +406,12 @@ TEST(TrackTraining, TheShippedTrackModelIsConfigsTrackYamlsOnTheShippedDetector)
   EXPECT_EQ(next_model["config_hash"].get<std::string>(), benchmark::hash_hex(next.canonical()));
   EXPECT_EQ(next_model["detector_hash"], "6413b443fb7d5d5d");
   EXPECT_FALSE(next.track.union_refit);
+  // models/world2/: configs/track_world2.yaml on the world-2 detector.
+  const TrackFitConfig world2 = load_track_fit_config(root / "configs" / "track_world2.yaml");
+  const auto world2_model = nlohmann::json::parse(std::ifstream(root / "models" / "world2" / "track.json"));
+  EXPECT_EQ(world2_model["config_hash"].get<std::string>(), benchmark::hash_hex(world2.canonical()));
+  EXPECT_EQ(world2_model["detector_hash"], "7b82f2c5a49cc407");
+  EXPECT_EQ(world2_model["world"], 2);
 }
 
 TEST(TrackTraining, ConfigErrorsNameTheFileAndTheKey) {
