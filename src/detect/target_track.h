@@ -19,8 +19,9 @@
 //    and did not;
 //  - the fused box: the views' boxes averaged (centre, log sizes, and the heading on the
 //    90-degree circle, each view weighted by its predicted IoU to the view_weight_power),
-//    then widened to the union's points between their union_quantile quantiles along the
-//    box's footprint axes (union_refit).
+//    then, with union_refit (on by default, off in every shipped track model: val chose
+//    so), widened to the union's points between their union_quantile quantiles along the
+//    box's footprint axes.
 // Nothing is allocated per frame after the first frames of the first search (buffers are
 // reserved to their bounds at construction).
 
