@@ -41,35 +41,28 @@ TrackFitConfig parse_track_fit_config(const std::string& text, const std::string
   const YAML::Node root = ConfigReader::parse(text, source);
   ConfigReader r(source);
   TrackFitConfig c;
+  // A logged searches file: its path (relative to the config's folder) and its bytes' hash.
+  auto log_path = [&](std::filesystem::path& path, std::string& hash) {
+    return [&](const YAML::Node& n, const std::string& k) {
+      const std::filesystem::path given = r.get<std::string>(n, k);
+      if (given.empty()) r.fail(k, "an episode log's path, got ''");
+      path = given.is_absolute() ? given : base_dir / given;
+      std::string bytes;
+      try {
+        bytes = read_text_file(path);
+      } catch (const std::exception& e) {
+        r.fail(k, e.what());
+      }
+      hash = benchmark::hash_hex(bytes);
+    };
+  };
   r.map(root, "",
         {{"format_version", [&](const YAML::Node& n, const std::string& k) {
             c.format_version = r.integer(n, k, 1, 1000);
             if (c.format_version != 1) r.fail(k, "expected 1, got " + std::to_string(c.format_version));
           }},
-         {"searches", [&](const YAML::Node& n, const std::string& k) {
-            const std::filesystem::path given = r.get<std::string>(n, k);
-            if (given.empty()) r.fail(k, "an episode log's path, got ''");
-            c.searches = given.is_absolute() ? given : base_dir / given;
-            std::string bytes;
-            try {
-              bytes = read_text_file(c.searches);
-            } catch (const std::exception& e) {
-              r.fail(k, e.what());
-            }
-            c.searches_hash = benchmark::hash_hex(bytes);
-          }},
-         {"val_searches", [&](const YAML::Node& n, const std::string& k) {
-            const std::filesystem::path given = r.get<std::string>(n, k);
-            if (given.empty()) r.fail(k, "an episode log's path, got ''");
-            c.val_searches = given.is_absolute() ? given : base_dir / given;
-            std::string bytes;
-            try {
-              bytes = read_text_file(c.val_searches);
-            } catch (const std::exception& e) {
-              r.fail(k, e.what());
-            }
-            c.val_searches_hash = benchmark::hash_hex(bytes);
-          }},
+         {"searches", log_path(c.searches, c.searches_hash)},
+         {"val_searches", log_path(c.val_searches, c.val_searches_hash)},
          {"thresholds", [&](const YAML::Node& n, const std::string& k) {
             if (!n.IsSequence() || n.size() == 0) r.fail(k, "expected a list of thresholds in (0, 1)");
             c.thresholds.clear();
@@ -116,10 +109,11 @@ TrackFitConfig load_track_fit_config(const std::filesystem::path& path) {
 
 namespace {
 
-// A tracker without a controller: the rows are what the controller will be fitted on.
+// One worker's environment, detector and tracker, reused search after search. Without a
+// track model the tracker's controller is zero (the rows are what it will be fitted on).
 struct Replayer {
-  Replayer(std::shared_ptr<const detect::DetectorModel> detector, const detect::TrackOptions& options)
-      : detector(std::make_shared<detect::ObjectDetector>(detector)), target(this->detector, untrained(options)) {}
+  Replayer(std::shared_ptr<const detect::DetectorModel> detector, std::shared_ptr<const detect::TrackModel> track)
+      : detector(std::make_shared<detect::ObjectDetector>(std::move(detector))), target(this->detector, std::move(track)) {}
   static std::shared_ptr<const detect::TrackModel> untrained(const detect::TrackOptions& options) {
     auto m = std::make_shared<detect::TrackModel>();
     m->options = options;
@@ -133,14 +127,24 @@ struct Replayer {
   detect::TrackedTarget target;
 };
 
-std::vector<TrackRow> replay_rows(Replayer& rp, const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
-  std::vector<TrackRow> rows;
+// Replays a search from its sample's start: each frame analysed and tracked, then
+// on_step(t, truth) (t 1-based; the truth for labels only).
+template <typename OnStep>
+void replay(Replayer& rp, const benchmark::Sample& s, const std::vector<sim::Action>& actions, OnStep on_step) {
   sim::Observation o = rp.env.reset(s.scene_spec(), s.start);
-  const geometry::OrientedBox truth = sim::EnvGroundTruth::target(rp.env).box;  // labels only
+  const geometry::OrientedBox truth = sim::EnvGroundTruth::target(rp.env).box;
   rp.target.begin(s.target);
   for (size_t t = 0; t <= actions.size(); ++t) {
     rp.detector->analyse(o);
     rp.target.update(o, static_cast<int>(t) + 1);
+    on_step(static_cast<int>(t) + 1, truth);
+    if (t < actions.size()) o = rp.env.step(actions[t]).observation;
+  }
+}
+
+std::vector<TrackRow> replay_rows(Replayer& rp, const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
+  std::vector<TrackRow> rows;
+  replay(rp, s, actions, [&](int step, const geometry::OrientedBox& truth) {
     const detect::TargetTracker& tracker = rp.target.tracker();
     for (int i = 0; i < tracker.track_count(); ++i) {
       const detect::Track& track = tracker.track(i);
@@ -148,42 +152,25 @@ std::vector<TrackRow> replay_rows(Replayer& rp, const benchmark::Sample& s, cons
       row.features = tracker.features(i, s.target);
       row.iou = geometry::box_iou_fast(track.box, truth).iou;
       row.frame_iou = track.seen_now ? geometry::box_iou_fast(track.views.back().box, truth).iou : 0.0;
-      row.step = static_cast<int>(t) + 1;
+      row.step = step;
       rows.push_back(row);
     }
-    if (t < actions.size()) o = rp.env.step(actions[t]).observation;
-  }
+  });
   return rows;
 }
 
-}  // namespace
-
-std::vector<TrackRow> replay_search_rows(const detect::DetectorModel& detector, const detect::TrackOptions& options,
-                                         const benchmark::Sample& sample, const std::vector<sim::Action>& actions) {
-  Replayer rp(std::make_shared<const detect::DetectorModel>(detector), options);
-  return replay_rows(rp, sample, actions);
-}
-
-ReplayedSearch replay_search_best(const detect::DetectorModel& detector, std::shared_ptr<const detect::TrackModel> track,
-                                  const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
-  sim::Env env;
-  auto shared = std::make_shared<detect::ObjectDetector>(std::make_shared<const detect::DetectorModel>(detector));
-  detect::TrackedTarget tracked(shared, std::move(track));
+ReplayedSearch replay_best(Replayer& rp, const benchmark::Sample& s, const std::vector<sim::Action>& actions) {
   ReplayedSearch out;
-  sim::Observation o = env.reset(s.scene_spec(), s.start);
-  const geometry::OrientedBox truth = sim::EnvGroundTruth::target(env).box;  // labels only
-  tracked.begin(s.target);
-  for (size_t t = 0; t <= actions.size(); ++t) {
-    shared->analyse(o);
-    tracked.update(o, static_cast<int>(t) + 1);
-    const auto& best = tracked.best();
+  replay(rp, s, actions, [&](int, const geometry::OrientedBox& truth) {
+    const auto& best = rp.target.best();
     out.has_box.push_back(best.has_value());
     out.confidence.push_back(best ? best->confidence : 0.0f);
     out.iou.push_back(best ? geometry::box_iou_exact(best->box, truth).iou : 0.0);  // as the runner scores
-    if (t < actions.size()) o = env.step(actions[t]).observation;
-  }
+  });
   return out;
 }
+
+}  // namespace
 
 std::vector<ThresholdOutcome> sweep_thresholds(const std::vector<ReplayedSearch>& searches,
                                                const std::vector<double>& thresholds) {
@@ -232,7 +219,7 @@ detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const 
   const int threads = std::max(1, options.threads);
   auto shared = std::make_shared<const detect::DetectorModel>(detector);
   std::vector<std::unique_ptr<Replayer>> replayers;
-  for (int w = 0; w < threads; ++w) replayers.push_back(std::make_unique<Replayer>(shared, config.track));
+  for (int w = 0; w < threads; ++w) replayers.push_back(std::make_unique<Replayer>(shared, Replayer::untrained(config.track)));
   std::vector<std::vector<TrackRow>> per_sample(train.size());
   parallel_for(
       static_cast<int>(train.size()), threads,
@@ -287,12 +274,14 @@ detect::TrackModel fit_track_model(const detect::DetectorModel& detector, const 
     int val_used = 0;
     const auto val_actions = read_logged_searches(vbytes, vsource, val, "val_searches", &val_used, "val");
     auto fitted = std::make_shared<const detect::TrackModel>(model);
+    std::vector<std::unique_ptr<Replayer>> val_replayers;
+    for (int w = 0; w < threads; ++w) val_replayers.push_back(std::make_unique<Replayer>(shared, fitted));
     std::vector<ReplayedSearch> replayed(val.size());
     parallel_for(
         static_cast<int>(val.size()), threads,
-        [&](int i, int) {
+        [&](int i, int w) {
           const auto& actions = val_actions[static_cast<size_t>(i)];
-          if (actions) replayed[static_cast<size_t>(i)] = replay_search_best(detector, fitted, val[i], *actions);
+          if (actions) replayed[static_cast<size_t>(i)] = replay_best(*val_replayers[static_cast<size_t>(w)], val[i], *actions);
         },
         [&](int done, int total) {
           if (options.progress) options.progress("replay val searches", done, total);

@@ -57,11 +57,6 @@ struct TrackRow {
   int step = 0;
 };
 
-/// The rows of one search: the sample's start, then its logged actions replayed (the
-/// simulator is deterministic), the detector and a tracker run on every frame.
-std::vector<TrackRow> replay_search_rows(const detect::DetectorModel& detector, const detect::TrackOptions& options,
-                                         const benchmark::Sample& sample, const std::vector<sim::Action>& actions);
-
 /// Fits the track model's controller on `train`'s searches, then (with val_searches)
 /// chooses its stop threshold on `val`'s. `detector_hash` is the file hash of the detector
 /// model (recorded in the result).
@@ -80,14 +75,13 @@ struct ThresholdOutcome {
   int wrong_object_stops = 0;      ///< Stops on a box of IoU 0.
 };
 
-/// Each search's best track per step: the predicted IoU and the box's exact IoU with the truth.
+/// A replayed search's best track per step: the predicted IoU and the box's exact IoU with
+/// the truth (what the fit's threshold sweep reads).
 struct ReplayedSearch {
   std::vector<float> confidence;
   std::vector<double> iou;
   std::vector<char> has_box;
 };
-ReplayedSearch replay_search_best(const detect::DetectorModel& detector, std::shared_ptr<const detect::TrackModel> track,
-                                  const benchmark::Sample& sample, const std::vector<sim::Action>& actions);
 std::vector<ThresholdOutcome> sweep_thresholds(const std::vector<ReplayedSearch>& searches,
                                                const std::vector<double>& thresholds);
 

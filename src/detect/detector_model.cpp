@@ -82,17 +82,8 @@ std::string detector_model_json(const DetectorModel& model) {
 }
 
 DetectorModel parse_detector_model(const std::string& text, const std::string& source) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::exception& e) {
-    throw InputError(source + ": not valid JSON (truncated or corrupt model file?)");
-  }
+  const Json j = model_json::parse_model_object(text, source, "aos-detector", "detector model");
   const Reader r(source);
-  if (!j.is_object()) throw InputError(source + ": not a detector model (expected a JSON object)");
-  if (!j.contains("format") || j["format"] != "aos-detector") {
-    throw InputError(source + ": not a detector model (field 'format' is not \"aos-detector\")");
-  }
   DetectorModel m;
   m.format_version = r.integer(j, "format_version", "");
   if (m.format_version != kModelFormatVersion) {

@@ -111,4 +111,22 @@ class Reader {
 };
 
 
+/// The JSON object of a model file's text, checked to be of `format` ("aos-track"): else
+/// "SOURCE: not valid JSON (truncated or corrupt model file?)" or "SOURCE: not a WHAT
+/// (field 'format' is not \"FORMAT\")".
+inline Json parse_model_object(const std::string& text, const std::string& source, const std::string& format,
+                               const std::string& what) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::exception&) {
+    throw InputError(source + ": not valid JSON (truncated or corrupt model file?)");
+  }
+  if (!j.is_object()) throw InputError(source + ": not a " + what + " (expected a JSON object)");
+  if (!j.contains("format") || j["format"] != format) {
+    throw InputError(source + ": not a " + what + " (field 'format' is not \"" + format + "\")");
+  }
+  return j;
+}
+
 }  // namespace aos::detect::model_json

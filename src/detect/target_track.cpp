@@ -258,9 +258,13 @@ void TargetTracker::add_view(Track& t, const TrackCandidate& c, int step) {
 void TargetTracker::refit(Track& t) {
   // Weighted mean of the views' boxes; the heading on the 90-degree circle (a footprint
   // rectangle is the same under quarter turns with its sizes swapped).
+  // A view's weight: its predicted IoU (floored) to the view_weight_power.
+  auto weight_of = [&](const TrackView& v) {
+    return std::pow(std::max(0.02, static_cast<double>(v.confidence)), options_.view_weight_power);
+  };
   double sum_w = 0.0, s4 = 0.0, c4 = 0.0;
   for (const TrackView& v : t.views) {
-    const double w = std::pow(std::max(0.02, static_cast<double>(v.confidence)), options_.view_weight_power);
+    const double w = weight_of(v);
     const double a = footprint_angle(v.box);
     s4 += w * std::sin(4 * a), c4 += w * std::cos(4 * a);
     sum_w += w;
@@ -269,7 +273,7 @@ void TargetTracker::refit(Track& t) {
   Eigen::Vector3d center = Eigen::Vector3d::Zero(), log_size = Eigen::Vector3d::Zero();
   double confidence = 0.0, probability = 0.0;
   for (const TrackView& v : t.views) {
-    const double w = std::pow(std::max(0.02, static_cast<double>(v.confidence)), options_.view_weight_power) / sum_w;
+    const double w = weight_of(v) / sum_w;
     const long turns = std::lround((footprint_angle(v.box) - angle) / kQuarterTurn);
     Eigen::Vector3d size = v.box.size;
     if (turns % 2 != 0) std::swap(size.x(), size.z());
@@ -306,7 +310,7 @@ void TargetTracker::refit(Track& t) {
   double agreement = 0.0, spread = 0.0, widest = 0.0;
   for (size_t i = 0; i < t.views.size(); ++i) {
     const TrackView& v = t.views[i];
-    const double w = std::pow(std::max(0.02, static_cast<double>(v.confidence)), options_.view_weight_power) / sum_w;
+    const double w = weight_of(v) / sum_w;
     agreement += w * geometry::box_iou_fast(v.box, t.box).iou;
     spread += w * (v.box.center - center).squaredNorm();
     const Eigen::Vector2d a(v.camera_W.x() - t.box.center.x(), v.camera_W.z() - t.box.center.z());

@@ -40,17 +40,8 @@ std::string track_model_json(const TrackModel& model) {
 }
 
 TrackModel parse_track_model(const std::string& text, const std::string& source) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error&) {
-    throw InputError(source + ": not valid JSON (truncated or corrupt model file?)");
-  }
+  const Json j = model_json::parse_model_object(text, source, "aos-track", "track model");
   model_json::Reader r(source);
-  if (!j.is_object()) throw InputError(source + ": not a track model (expected a JSON object)");
-  if (!j.contains("format") || j["format"] != "aos-track") {
-    throw InputError(source + ": not a track model (field 'format' is not \"aos-track\")");
-  }
   TrackModel m;
   m.format_version = r.integer(j, "format_version", "");
   if (m.format_version != kTrackModelFormatVersion) {
