@@ -21,9 +21,10 @@ from results_io import fail, load_json
 # Which of our methods fills which row of the paper's tables; a row whose method is not
 # (yet) an aos_eval method, or whose model is not shipped, says so.
 TABLE1 = [("nd", "ND"), ("ra", "RA"), ("csasr", "CSASR")]
-TABLE2 = [("ra", "RA"), ("nav", "Nav"), ("dqn", "DQN"), ("td-rl", "TD-RL"), ("dnn-rl", "DNN-RL"), ("cmp", "CMP"),
+TABLE2 = [("ra", "RA"), ("nav", "Nav"), ("dqn", "DQN"), ("td-rl", "TD-RL"), ("td-rl-features", "TD-RL (features)"), ("dnn-rl", "DNN-RL"), ("cmp", "CMP"),
           ("csasr", "CSASR")]
 TABLE2_BEYOND = [("nd", "ND"), ("frontier", "frontier exploration"), ("bc", "BC + DAgger (CSASR's pretraining)"),
+                 ("csasr-cnn", "CSASR with the CNN encoder (64 x 64 RGB)"),
                  ("oracle", "oracle policy (reads ground truth)")]
 TABLE3 = [("asr", "ASR"), ("lambda-1e-4", "CSASR lambda=1e-4"), ("csasr", "CSASR lambda=1e-3"),
           ("lambda-1e-2", "CSASR lambda=1e-2"), ("lambda-1e-1", "CSASR lambda=1e-1")]

@@ -39,7 +39,7 @@ STYLE = {"csasr": ("black", "-", 2.5), "oracle": ("tab:green", "--", 1.5), "ra":
          "asr": ("tab:orange", "-", 1.5), "bc": ("tab:brown", "-.", 1.5),
          # The competitors (docs/baselines.md): dashed, colours no row of ours uses.
          "frontier": ("tab:purple", "--", 1.5), "nav": ("tab:cyan", "--", 1.5), "dnn-rl": ("tab:olive", "--", 1.5),
-         "dqn": ("tab:pink", "--", 1.5), "td-rl": ("gold", "--", 1.5), "cmp": ("navy", "--", 1.5)}
+         "dqn": ("tab:pink", "--", 1.5), "td-rl": ("gold", "--", 1.5), "td-rl-features": ("goldenrod", ":", 1.5), "cmp": ("navy", "--", 1.5)}
 # The lambda sweep's rows: thin, shades of grey-blue, so that the competitors stand out.
 for _name, _colour in (("lambda-1e-4", "#9ecae1"), ("lambda-1e-2", "#6baed6"), ("lambda-1e-1", "#3182bd")):
     STYLE[_name] = (_colour, "-", 1.0)
@@ -63,7 +63,7 @@ def save(fig, path):
 REFERENCES = ("ra", "csasr", "oracle")
 # The paper's competitors and ours (docs/baselines.md); a new one counts here too when its
 # config lives in configs/baselines/.
-COMPETITORS = ("frontier", "nav", "td-rl", "dnn-rl", "dqn", "cmp")
+COMPETITORS = ("frontier", "nav", "td-rl", "td-rl-features", "dnn-rl", "dqn", "cmp")
 
 
 def is_competitor(method):

@@ -60,7 +60,7 @@ target_compile_definitions(fault_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_
 add_dependencies(fault_tests aos_iou aos_sim aos_make_benchmark aos_eval)
 gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(planner_tests planner_network_test.cpp planner_training_test.cpp frontier_policy_test.cpp dnn_rl_test.cpp dqn_test.cpp
+add_executable(planner_tests planner_network_test.cpp conv_encoder_test.cpp planner_training_test.cpp frontier_policy_test.cpp dnn_rl_test.cpp dqn_test.cpp
   td_rl_test.cpp value_iteration_test.cpp egocentric_map_test.cpp cmp_test.cpp staged_work_test.cpp)
 target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
 target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -68,7 +68,8 @@ gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)
 
 # Compiles the network itself with Eigen's run-time allocation check (a binary of its own:
 # it replaces operator new and Eigen's assertion macro).
-add_executable(planner_alloc_tests planner_alloc_test.cpp ${PROJECT_SOURCE_DIR}/src/plan/planner_network.cpp)
+add_executable(planner_alloc_tests planner_alloc_test.cpp ${PROJECT_SOURCE_DIR}/src/plan/planner_network.cpp
+  ${PROJECT_SOURCE_DIR}/src/plan/conv_encoder.cpp)
 target_link_libraries(planner_alloc_tests PRIVATE aos_common Eigen3::Eigen GTest::gtest_main aos_warnings)
 target_include_directories(planner_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(planner_alloc_tests PRIVATE -include ${PROJECT_SOURCE_DIR}/tests/eigen_no_malloc.h)
@@ -118,6 +119,10 @@ gtest_discover_tests(detect_tests DISCOVERY_TIMEOUT 60)
 add_executable(detect_bench bench/detect_bench.cpp)
 target_link_libraries(detect_bench PRIVATE aos_detect benchmark::benchmark aos_warnings)
 set_target_properties(detect_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(conv_bench bench/conv_bench.cpp)
+target_link_libraries(conv_bench PRIVATE aos_plan benchmark::benchmark aos_warnings)
+set_target_properties(conv_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
 add_executable(planner_bench bench/planner_bench.cpp)
 target_link_libraries(planner_bench PRIVATE aos_train benchmark::benchmark aos_warnings)
 target_compile_definitions(planner_bench PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

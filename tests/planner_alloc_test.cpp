@@ -10,9 +10,7 @@
 namespace aos::plan {
 namespace {
 
-TEST(PlannerAllocations, ForwardAndBackwardAllocateNothing) {
-  NetworkShape shape;
-  shape.features = 72;
+void expect_no_allocation(const NetworkShape& shape) {
   const int batch = 8, steps = 6;
   PlannerNetwork<float> net(shape, batch, steps);
   std::vector<float> p(static_cast<size_t>(net.parameter_count())), g(p.size());
@@ -37,6 +35,19 @@ TEST(PlannerAllocations, ForwardAndBackwardAllocateNothing) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(testing_support::g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(g[0]));
+}
+
+TEST(PlannerAllocations, ForwardAndBackwardAllocateNothing) {
+  NetworkShape shape;
+  shape.features = 72;
+  expect_no_allocation(shape);
+}
+
+// The CNN encoder's convolutions (im2col, GEMMs, col2im) at A2C's chunk of 8 columns.
+TEST(PlannerAllocations, TheCnnEncoderAllocatesNothing) {
+  NetworkShape shape;
+  shape.image_channels = 4, shape.features = 4 * 64 * 64;
+  expect_no_allocation(shape);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "src/common/error.h"
 #include "src/common/text_file.h"
 #include "train/planner_config.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/methods.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
@@ -87,19 +88,19 @@ TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_NE(expect_input_error([&] { plan::load_planner_model(path); }).find("the network's shape needs"), std::string::npos);
   f.arrays[0].second = m.parameters;
-  f.header["format_version"] = 2;
+  f.header["format_version"] = 3;
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
-            p + ": field 'format_version': this build reads version 1, got 2");
+            p + ": field 'format_version': this build reads versions 1 to 2, got 3");
   f.header = m.header();
   f.header["network"]["actions"] = 7;
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }), p + ": field 'network.actions': must be 8 or 9, got 7");
   f.header = m.header();
-  f.header["encoder_version"] = 5;
+  f.header["encoder_version"] = 7;
   plan::write_float_array_file(path, "AOSPLNR1", f);
   EXPECT_EQ(expect_input_error([&] { plan::load_planner_model(path); }),
-            p + ": field 'encoder_version': this build's observation features are versions 1 to 4, got 5");
+            p + ": field 'encoder_version': this build's observation features are versions 1 to 6, got 7");
   f.header = m.header();
   f.header["encoder_version"] = m.encoder_version == 2 ? 1 : 2;
   plan::write_float_array_file(path, "AOSPLNR1", f);
@@ -189,10 +190,18 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
       EXPECT_EQ(c.reward.goal, RewardGoal::kNavigation);
       c.reward.goal = RewardGoal::kSearch;
     } else if (method.name == "td-rl") {
-      // The target as an image: the target-free features and the image branch.
+      // The target as an image through the observation's CNN.
+      EXPECT_EQ(c.encoder, plan::kRgbImageEncoderVersion);
+      EXPECT_EQ(c.target_images_per_category, 8);
+      c.encoder = csasr.encoder, c.target_images_per_category = 0;
+    } else if (method.name == "td-rl-features") {
+      // The target as a view's features: the target-free features and the image branch.
       EXPECT_EQ(c.encoder, plan::kTargetFreeEncoderVersion);
       EXPECT_EQ(c.target_images_per_category, 8);
       c.encoder = csasr.encoder, c.target_images_per_category = 0;
+    } else if (method.name == "csasr-cnn") {
+      EXPECT_EQ(c.encoder, plan::kRgbImageEncoderVersion);  // the CNN over the RGB image
+      c.encoder = csasr.encoder;
     } else if (method.name == "bc") {
       continue;  // the paper's config (TheDefaultsAreThePapersAndTheShippedYamlDiffersInTwoA2cSettings)
     }
@@ -226,8 +235,8 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
   EXPECT_EQ(parse_planner_config("encoder: 1\n", "p.yaml").shape().features, 72);
   EXPECT_EQ(parse_planner_config("encoder: 2\n", "p.yaml").shape().features, 104);
   EXPECT_EQ(parse_planner_config("", "p.yaml").shape().features, 72);
-  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 5\n", "p.yaml"); }),
-            "p.yaml: key 'encoder': must be in 1..4, got 5");
+  EXPECT_EQ(expect_input_error([] { parse_planner_config("encoder: 7\n", "p.yaml"); }),
+            "p.yaml: key 'encoder': must be in 1..6, got 7");
   // reward.end_on: the default keeps the canonical text (and the shipped models' hashes).
   EXPECT_EQ(parse_planner_config("reward: {end_on: truth}\n", "p.yaml").canonical(), PlannerConfig{}.canonical());
   const PlannerConfig controller = parse_planner_config("reward: {end_on: controller}\n", "p.yaml");
@@ -315,7 +324,9 @@ TEST(ObservationFeatures, DependOnTheObservationBytesAlone) {
   EXPECT_EQ(plan::encoder_feature_count(2), 104);
   EXPECT_EQ(plan::encoder_feature_count(3), plan::kMaxEncoderFeatureCount);
   EXPECT_EQ(plan::encoder_feature_count(4), 84);
-  EXPECT_THROW(plan::encoder_feature_count(5), InputError);
+  EXPECT_EQ(plan::encoder_feature_count(5), 3 * 64 * 64);
+  EXPECT_EQ(plan::encoder_feature_count(6), 4 * 64 * 64);
+  EXPECT_THROW(plan::encoder_feature_count(7), InputError);
   // Version 4 is version 1 and the surfaces.
   plan::EncodedObservation v4;
   plan::encode_observation(copy, fresh, detection_again, s.target, memory_again, 4, v4);

@@ -5,6 +5,7 @@
 // planner_network_test.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -13,6 +14,7 @@
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
 #include "src/common/text_file.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
@@ -139,7 +141,8 @@ TEST(TdRlTest, TheModelFileKeepsTheImagesAndRejectsInconsistentOnes) {
   EXPECT_EQ(load_with(h), p + ": field 'target_images': unknown category 'Sofa'");
   h = m.header();
   h["encoder_version"] = 1, h["network"]["features"] = 72;
-  EXPECT_EQ(load_with(h), p + ": field 'encoder_version': target images need the target-free encoder version 3, got 1");
+  EXPECT_EQ(load_with(h), p + ": field 'encoder_version': target images need the target-free encoder version 3 or an "
+                              "image encoder (5, 6), got 1");
   h = m.header();
   h.erase("target_images");
   EXPECT_EQ(load_with(h), p + ": field 'target_images': missing or not a list");
@@ -148,7 +151,8 @@ TEST(TdRlTest, TheModelFileKeepsTheImagesAndRejectsInconsistentOnes) {
 TEST(TdRlTest, TheConfigNeedsTheTargetFreeEncoder) {
   const std::string yaml = "encoder: 1\nnetwork: {target_images_per_category: 4}\n";
   EXPECT_EQ(expect_input_error([&] { parse_planner_config(yaml, "td.yaml"); }),
-            "td.yaml: key 'encoder': must be 3 (the target-free features) with network.target_images_per_category, got 1");
+            "td.yaml: key 'encoder': must be 3 (the target-free features) or an image encoder (5, 6) with "
+            "network.target_images_per_category, got 1");
   const PlannerConfig c = parse_planner_config("encoder: 3\nnetwork: {target_images_per_category: 4}\n", "td.yaml");
   EXPECT_TRUE(c.shape().target_images);
   EXPECT_EQ(c.shape().targets, 24);
@@ -156,6 +160,35 @@ TEST(TdRlTest, TheConfigNeedsTheTargetFreeEncoder) {
   EXPECT_NE(c.canonical().find("target_images_per_category=4"), std::string::npos);
   // The other planners' canonical form (and so their models' config hashes) is unchanged.
   EXPECT_EQ(PlannerConfig{}.canonical().find("target_images"), std::string::npos);
+}
+
+// The image TD-RL (configs/baselines/td_rl.yaml): the table holds the oracle's final views
+// as 64 x 64 images, which go through the observation's CNN (shared weights).
+TEST(TdRlTest, TheImageVariantStoresTheRenderedViewsAndSharesTheCnn) {
+  PlannerConfig config = td_rl_config();
+  config.encoder = plan::kRgbImageEncoderVersion;
+  const plan::PlannerModel m = initial_planner_model(config, "h", train_samples(), shipped_detector());
+  ASSERT_EQ(m.shape.image_channels, 3);
+  ASSERT_EQ(m.shape.features, 3 * 64 * 64);
+  const plan::PlannerNetwork<float> layout(m.shape, 1, 1);
+  ASSERT_NE(layout.target_cnn, nullptr);
+  EXPECT_EQ(layout.target_cnn->conv[0].offset, layout.cnn->conv[0].offset);
+  const plan::TargetImage& image = m.target_images[5];
+  const benchmark::Sample* s = nullptr;
+  for (const auto& t : train_samples()) {
+    if (t.id == image.sample) s = &t;
+  }
+  ASSERT_NE(s, nullptr);
+  sim::Env env;
+  sim::Observation o = env.reset(sim::SceneSpec{s->room, s->seed, s->target}, s->start);
+  for (const sim::Action a : s->oracle_actions) o = env.step(a).observation;
+  std::vector<float> expected(static_cast<size_t>(m.shape.features));
+  plan::encode_image(o, 3, expected.data());
+  const float* column = m.parameters.data() + layout.word_embedding.offset + 5 * m.shape.features;
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), column));
+  const fs::path path = scratch("td_cnn.bin");
+  plan::save_planner_model(path, m);
+  EXPECT_TRUE(plan::load_planner_model(path).shape == m.shape);
 }
 
 // Both stages' code trains a TD-RL model (a few updates), each environment shown an image

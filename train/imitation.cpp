@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 
 #include "src/benchmark/oracle_teacher.h"
@@ -18,6 +19,7 @@
 #include "src/common/error.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_policy.h"
 #include "train/planner_training.h"
 #include "train/search_environment.h"
@@ -33,14 +35,39 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 /// step (-1: no label, e.g. at a goal).
 struct Sequence {
   int target = 0;
-  std::vector<float> features;  // steps x the encoder's feature count
+  std::vector<float> features;        // steps x the encoder's feature count (fixed features)
+  std::vector<std::uint8_t> pixels;   // the same, a byte a value, for the CNN's images (exact)
   std::vector<int> labels;
   int length() const { return static_cast<int>(labels.size()); }
+
+  /// Step s's observation (F values) into out.
+  void observation(int s, int F, float* out) const {
+    const size_t at = static_cast<size_t>(s) * static_cast<size_t>(F);
+    if (pixels.empty()) {
+      std::copy_n(features.data() + at, F, out);
+    } else {
+      for (int i = 0; i < F; ++i) out[i] = plan::image_byte_value(pixels[at + static_cast<size_t>(i)]);
+    }
+  }
 };
 
-void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int label) {
-  q.features.insert(q.features.end(), x.data(), x.data() + x.size());
+// An image (an image encoder's observation) is kept a byte a value: 12 KB a step instead
+// of 48, for the ~100k steps of a full pretraining.
+void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int label, bool image) {
+  if (image) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) q.pixels.push_back(plan::image_value_byte(x[i]));
+  } else {
+    q.features.insert(q.features.end(), x.data(), x.data() + x.size());
+  }
   q.labels.push_back(label);
+}
+
+// Bytes packed four to a float of a checkpoint's float arrays (a bit copy, never read as
+// numbers), and back.
+std::vector<float> pack_bytes(const std::vector<std::uint8_t>& bytes) {
+  std::vector<float> out((bytes.size() + 3) / 4, 0.0f);
+  if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
 }
 
 /// The expert's own trajectory from the sample's start (its stored oracle actions).
@@ -48,8 +75,9 @@ Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
   env.reset(EpisodeStart{s.scene_spec(), s.start});
   Sequence q;
   q.target = env.target_input();
+  const bool image = plan::is_image_encoder(env.encoder_version());
   for (const sim::Action a : s.oracle_actions) {
-    append_step(q, env.features(), static_cast<int>(a));
+    append_step(q, env.features(), static_cast<int>(a), image);
     env.step(static_cast<int>(a));
   }
   return q;
@@ -58,7 +86,7 @@ Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
 std::string sequence_bytes(const Sequence& q, bool success = false) {
   ByteWriter w;
   w.put(q.target), w.put(success);
-  w.put_vector(q.features), w.put_vector(q.labels);
+  w.put_vector(q.features), w.put_vector(q.pixels), w.put_vector(q.labels);
   return w.take();
 }
 
@@ -68,7 +96,7 @@ Sequence sequence_from_bytes(const std::string& bytes, bool* success = nullptr) 
   q.target = r.get<int>();
   const bool ok = r.get<bool>();
   if (success) *success = ok;
-  q.features = r.get_vector<float>(), q.labels = r.get_vector<int>();
+  q.features = r.get_vector<float>(), q.pixels = r.get_vector<std::uint8_t>(), q.labels = r.get_vector<int>();
   return q;
 }
 
@@ -211,7 +239,7 @@ class SequenceFitter {
       for (int j = 0; j < B; ++j) {
         const Sequence* q = cols[static_cast<size_t>(j)];
         if (q != nullptr && s < q->length()) {
-          x.col(j) = Eigen::Map<const Eigen::VectorXf>(q->features.data() + static_cast<size_t>(s) * F, F);
+          q->observation(s, F, x.col(j).data());
         } else {
           x.col(j).setZero();
         }
@@ -271,7 +299,7 @@ RolloutResult dagger_rollout(SearchEnvironment& env, const benchmark::OracleTeac
   for (int t = 0; t < max_steps; ++t) {
     const std::optional<std::vector<sim::Action>> expert = teacher.shortest(env.pose());
     const int label = expert && !expert->empty() ? static_cast<int>(expert->front()) : -1;
-    append_step(r.sequence, env.features(), label);
+    append_step(r.sequence, env.features(), label, plan::is_image_encoder(env.encoder_version()));
     if (expert && expert->empty()) break;  // at a goal view
     const int time = std::min(t, model.shape.max_steps - 1);
     const std::uint8_t reset = 0;
@@ -296,8 +324,10 @@ void save_pretrain_checkpoint(const std::filesystem::path& out, const plan::Plan
   f.header = {{"kind", "pretrain"}, {"model", model.header()}, {"optimizer_steps", optimizer.steps()},
               {"completed_rounds", completed_rounds}};
   std::vector<float> features, labels, targets;
+  std::vector<std::uint8_t> pixels;
   for (const Sequence& q : data) {
     features.insert(features.end(), q.features.begin(), q.features.end());
+    pixels.insert(pixels.end(), q.pixels.begin(), q.pixels.end());
     for (const int l : q.labels) labels.push_back(static_cast<float>(l));
     targets.push_back(static_cast<float>(q.target));
     targets.push_back(static_cast<float>(q.length()));
@@ -307,6 +337,10 @@ void save_pretrain_checkpoint(const std::filesystem::path& out, const plan::Plan
   f.arrays.emplace_back("optimizer_m", optimizer.first_moment());
   f.arrays.emplace_back("optimizer_v", optimizer.second_moment());
   f.arrays.emplace_back("sequence_features", std::move(features));
+  if (!pixels.empty()) {  // the CNN's images (only their files carry these)
+    f.header["sequence_pixel_bytes"] = pixels.size();
+    f.arrays.emplace_back("sequence_pixels", pack_bytes(pixels));
+  }
   f.arrays.emplace_back("sequence_labels", std::move(labels));
   f.arrays.emplace_back("sequence_target_length", std::move(targets));
   plan::write_float_array_file(checkpoint_path(out), "AOSPCKP1", f);
@@ -363,18 +397,32 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
       optimizer.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
       completed_rounds = f.header.at("completed_rounds").get<int>();
       const int feature_count = model.shape.features;
+      const bool image = plan::is_image_encoder(model.encoder_version);
       const std::vector<float>& features = f.array("sequence_features", source);
       const std::vector<float>& labels = f.array("sequence_labels", source);
       const std::vector<float>& tl = f.array("sequence_target_length", source);
+      std::vector<std::uint8_t> pixels;
+      if (image) {
+        const std::vector<float>& packed = f.array("sequence_pixels", source);
+        pixels.resize(f.header.at("sequence_pixel_bytes").get<size_t>());
+        if (pixels.size() > packed.size() * 4) throw InputError(source + ": array 'sequence_pixels' is short");
+        if (!pixels.empty()) std::memcpy(pixels.data(), packed.data(), pixels.size());
+      }
+      const size_t stored = image ? pixels.size() : features.size();
       size_t fo = 0, lo = 0;
       for (size_t i = 0; i + 1 < tl.size(); i += 2) {
         Sequence q;
         q.target = static_cast<int>(tl[i]);
         const size_t n = static_cast<size_t>(tl[i + 1]);
-        if (lo + n > labels.size() || fo + n * static_cast<size_t>(feature_count) > features.size()) {
+        if (lo + n > labels.size() || fo + n * static_cast<size_t>(feature_count) > stored) {
           throw InputError(source + ": sequence arrays are inconsistent");
         }
-        q.features.assign(features.begin() + static_cast<long>(fo), features.begin() + static_cast<long>(fo + n * static_cast<size_t>(feature_count)));
+        const auto begin = static_cast<long>(fo), end = static_cast<long>(fo + n * static_cast<size_t>(feature_count));
+        if (image) {
+          q.pixels.assign(pixels.begin() + begin, pixels.begin() + end);
+        } else {
+          q.features.assign(features.begin() + begin, features.begin() + end);
+        }
         for (size_t k = 0; k < n; ++k) q.labels.push_back(static_cast<int>(labels[lo + k]));
         fo += n * static_cast<size_t>(feature_count);
         lo += n;

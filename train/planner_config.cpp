@@ -5,6 +5,7 @@
 
 #include "src/common/text_file.h"
 #include "train/config_reader.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
 #include "src/sim/scene.h"
 
@@ -13,6 +14,7 @@ namespace aos::train {
 plan::NetworkShape PlannerConfig::shape() const {
   plan::NetworkShape s = network;
   s.features = plan::encoder_feature_count(encoder);
+  s.image_channels = plan::image_encoder_channels(encoder);
   s.actions = stop_action ? 9 : 8;
   s.max_steps = reward.max_steps;
   if (target_images_per_category > 0) {
@@ -31,6 +33,7 @@ std::string PlannerConfig::canonical() const {
   s << "network features=" << n.features << " visual=" << n.visual << " word=" << n.word << " targets=" << n.targets
     << " hidden=" << n.hidden << " time=" << n.time << " max_steps=" << n.max_steps << " actions=" << n.actions;
   if (n.target_images) s << " target_images_per_category=" << target_images_per_category;  // TD-RL only
+  if (n.image_channels > 0) s << " image_channels=" << n.image_channels;                  // the CNN's only
   s << "\n";
   s << "reward success_iou=" << reward.success_iou << " cost_weight=" << reward.cost_weight
     << " step_cost=" << reward.step_cost << " timeout=" << reward.timeout << " wrong_stop=" << reward.wrong_stop;
@@ -174,9 +177,10 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
     r.fail("reward.timeout_at", "must be at most reward.max_steps (" + std::to_string(c.reward.max_steps) + "), got " +
                                     std::to_string(c.reward.timeout_at));
   }
-  if (c.target_images_per_category > 0 && c.encoder != plan::kTargetFreeEncoderVersion) {
+  if (c.target_images_per_category > 0 && c.encoder != plan::kTargetFreeEncoderVersion &&
+      !plan::is_image_encoder(c.encoder)) {
     r.fail("encoder", "must be " + std::to_string(plan::kTargetFreeEncoderVersion) +
-                          " (the target-free features) with network.target_images_per_category, got " +
+                          " (the target-free features) or an image encoder (5, 6) with network.target_images_per_category, got " +
                           std::to_string(c.encoder));
   }
   if (c.a2c.chunks > c.a2c.envs) r.fail("a2c.chunks", "must be <= a2c.envs (" + std::to_string(c.a2c.envs) + ")");

@@ -16,7 +16,9 @@ SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel
       stop_action_(stop_action),
       detector_(std::move(detector)),
       encoder_version_(encoder_version),
-      feature_count_(plan::encoder_feature_count(encoder_version)) {}
+      feature_count_(plan::encoder_feature_count(encoder_version)) {
+  if (plan::is_image_encoder(encoder_version)) image_.assign(static_cast<size_t>(feature_count_), 0.0f);
+}
 
 void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
   // A refused action leaves the frame as it was: its analysis and detection stand, only
@@ -27,6 +29,10 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     // Ground truth for the reward only; the fast IoU agrees with the exact one to 1e-9.
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
     if (reward_.goal == RewardGoal::kNavigation) reached_ = view_reaches_target(o);
+  }
+  if (!image_.empty()) {
+    if (!same_frame) plan::encode_image(o, plan::image_encoder_channels(encoder_version_), image_.data());
+    return;
   }
   if (encoder_version_ == 2) memory_.record(o, detection_);  // only version 2 reads the map
   plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);

@@ -14,6 +14,7 @@
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "train/planner_config.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
 #include "src/plan/target_images.h"
 
@@ -52,8 +53,11 @@ class SearchEnvironment {
   SearchStep step(int action);
 
   /// The current observation's features (valid until the next reset or step).
-  Eigen::Map<const Eigen::VectorXf> features() const { return {features_.data(), feature_count_}; }
+  Eigen::Map<const Eigen::VectorXf> features() const {
+    return {image_.empty() ? features_.data() : image_.data(), feature_count_};
+  }
   int feature_count() const { return feature_count_; }
+  int encoder_version() const { return encoder_version_; }
   sim::Category target() const { return target_; }
   int steps_taken() const { return t_; }
   /// Exact IoU of the current detection with the truth (0 without one).
@@ -92,6 +96,7 @@ class SearchEnvironment {
   int target_input_ = 0;
   plan::AgentMemory memory_;
   plan::EncodedObservation features_;
+  std::vector<float> image_;  // the CNN encoder's image (encoder versions 5, 6), else empty
   std::optional<detect::Detection> detection_;
   double iou_ = 0.0;
   bool reached_ = false;

@@ -1,16 +1,18 @@
 # aos_train_planner (docs/baselines.md, "TD-RL"): the TD-RL baseline [41], target-driven
-# navigation: the target is given as an image (a rendered view of another instance of the
-# category, from a train room) that passes through the observation's own branch (siamese),
-# instead of the target's word embedding; the observation features know nothing of the
-# target (encoder 3). Actor-critic (A2C) with CSASR's reward, schedule and budget: imitation
-# pretraining with this config (aos_train_planner --pretrain), then 600k A2C env steps.
-# Evaluated like every row, with the learned detector and stop (aos_eval --method td-rl).
+# navigation: the target is given as an image, a rendered view of another instance of the
+# category from a train room (64 x 64 RGB), which passes through the observation's own CNN
+# encoder and FC (siamese: the same weights, docs/planner.md "The CNN encoder"), instead of
+# the target's word embedding; the observation is the camera image (encoder 5). Actor-critic
+# (A2C) with CSASR's reward, schedule and budget: imitation pretraining with this config
+# (aos_train_planner --pretrain), then 600k A2C env steps. Evaluated like every row, with
+# the learned detector and stop (aos_eval --method td-rl). Its first form, on features, is
+# configs/baselines/td_rl_features.yaml (td-rl-features).
 format_version: 1
 seed: 20211020
 stop_action: false        # true: NC-CSASR (a 9th action "Stop" instead of the controller)
-encoder: 3                # the target-free observation features (docs/planner.md): TD-RL is not told the target class
+encoder: 5                # the 64 x 64 RGB image through the CNN encoder (docs/planner.md): TD-RL is not told the target class
 network:
-  visual: 512             # FC after the observation features (paper: 512)
+  visual: 512             # FC after the CNN (paper: 512)
   word: 512               # the target image's branch: the observation's FC (word = visual)
   hidden: 256             # LSTM state (not given in the paper)
   time: 32                # time-step embedding (paper: 32)

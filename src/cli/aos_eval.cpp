@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,8 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/plan/methods.h"
+#include "src/plan/occlusion_map.h"
+#include "src/plan/planner_model.h"
 
 namespace {
 
@@ -44,6 +47,30 @@ void write_figures(const std::filesystem::path& dir, int count, int budget,
   }
   aos::write_file_atomically(dir / "figures.json", index.dump(1) + "\n");
   std::fprintf(stderr, "aos_eval: drew %zu searches in %s\n", chosen.size(), dir.string().c_str());
+}
+
+// What the CNN planner looks at in the chosen episodes (occlusion maps), and
+// occlusion.json naming them.
+void write_occlusion_figures(const std::filesystem::path& dir, const aos::plan::PlannerModel& model, int count,
+                             int budget, const std::vector<aos::benchmark::Sample>& samples,
+                             const std::vector<aos::benchmark::EpisodeRecord>& records) {
+  const std::vector<size_t> chosen = aos::benchmark::figure_episodes(records, count, budget);
+  aos::plan::OcclusionFigureOptions figure;
+  figure.budget = budget;
+  nlohmann::ordered_json index;
+  index["budget"] = budget;
+  index["patch"] = figure.occlusion.patch, index["stride"] = figure.occlusion.stride;
+  index["episodes"] = nlohmann::ordered_json::array();
+  for (const size_t i : chosen) {
+    const auto png = aos::plan::occlusion_figure_png(model, samples[i], records[i], figure);
+    const std::string name = records[i].sample_id + "_occlusion.png";
+    aos::write_file_atomically(dir / name, std::string(png.begin(), png.end()));
+    const aos::benchmark::EpisodeOutcome out = aos::benchmark::evaluate(records[i], budget);
+    index["episodes"].push_back({{"sample_id", records[i].sample_id}, {"target", records[i].target},
+                                 {"success", out.success}, {"steps", out.length}, {"png", name}});
+  }
+  aos::write_file_atomically(dir / "occlusion.json", index.dump(1) + "\n");
+  std::fprintf(stderr, "aos_eval: drew the occlusion maps of %zu searches in %s\n", chosen.size(), dir.string().c_str());
 }
 
 // What rank 0 gathers of an episode: the record, bit for bit (the episode log's JSON
@@ -108,7 +135,7 @@ int main(int argc, char** argv) {
   aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_eval: run a benchmark split through Algorithm 1 and report R@T, MIoU@T, MEL@T, SPL."};
   std::string benchmark_dir, split = "val", budgets_text = "10,20,30", report, episodes, searches, method_name,
-      models_dir = "models", figures_dir;
+      models_dir = "models", figures_dir, occlusion_dir;
   int figure_count = 6;
   double noise_multiplier = 1.0, actuation_noise = 0.0;
   bool by_category = false, list_methods = false, list_json = false, allow_detector_mismatch = false;
@@ -165,8 +192,12 @@ int main(int argc, char** argv) {
   app.add_option("--figures", figures_dir,
                  "Draw searches here (the paper's Figure 7): key frames with the predicted box and the top-down map, "
                  "one PNG per chosen episode, and figures.json naming them");
+  app.add_option("--occlusion", occlusion_dir,
+                 "A CNN planner (csasr-cnn): draw what it looks at here, the occlusion map of the action taken at "
+                 "key steps of chosen searches, one PNG each, and occlusion.json naming them");
   app.add_option("--figure-episodes", figure_count,
-                 "--figures: how many episodes (default 6: a successful search of each target category first)");
+                 "--figures, --occlusion: how many episodes (default 6 for --figures, 3 for --occlusion alone: a "
+                 "successful search of each target category first)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -233,8 +264,24 @@ int main(int argc, char** argv) {
     if (root && !report.empty()) aos::check_output_writable(report);
     if (root && !episodes.empty()) aos::check_output_writable(episodes);
     if (root && !searches.empty()) aos::check_output_writable(searches);
-    if (app.count("--figure-episodes") > 0 && figures_dir.empty()) {
-      throw aos::InputError("--figure-episodes: applies with --figures DIR only");
+    if (app.count("--figure-episodes") > 0 && figures_dir.empty() && occlusion_dir.empty()) {
+      throw aos::InputError("--figure-episodes: applies with --figures DIR or --occlusion DIR only");
+    }
+    if (app.count("--figure-episodes") == 0 && figures_dir.empty() && !occlusion_dir.empty()) figure_count = 3;
+    std::optional<aos::plan::PlannerModel> occlusion_model;
+    if (!occlusion_dir.empty()) {
+      if (options.policy != "learned") {
+        throw aos::InputError("--occlusion: needs a learned planner (--method csasr-cnn), not policy " + options.policy);
+      }
+      occlusion_model = aos::plan::load_planner_model(files.planner_model);
+      if (occlusion_model->shape.image_channels <= 0 || occlusion_model->shape.target_images) {
+        throw aos::InputError("--occlusion: " + files.planner_model.string() +
+                              " has no CNN encoder over the camera image (--method csasr-cnn has)");
+      }
+      if (root) {
+        std::filesystem::create_directories(occlusion_dir);
+        aos::check_output_writable(std::filesystem::path(occlusion_dir) / "occlusion.json");
+      }
     }
     if (figure_count < 1 || figure_count > 100) {
       throw aos::InputError("--figure-episodes: must be in 1..100, got " + std::to_string(figure_count));
@@ -263,6 +310,9 @@ int main(int argc, char** argv) {
       aos::write_file_atomically(report, aos::benchmark::report_json(split, options, records, budgets));
     }
     if (!figures_dir.empty()) write_figures(figures_dir, figure_count, budgets.back(), samples, records);
+    if (occlusion_model) {
+      write_occlusion_figures(occlusion_dir, *occlusion_model, figure_count, budgets.back(), samples, records);
+    }
     if (!episodes.empty()) {
       std::string lines;
       for (const auto& r : records) lines += aos::benchmark::episode_json_line(r) + "\n";

@@ -9,6 +9,9 @@ add_library(aos_plan STATIC
   egocentric_map.cpp
   frontier_policy.cpp
   methods.cpp
+  conv_encoder.cpp
+  image_observation.cpp
+  occlusion_map.cpp
   planner_encoder.cpp
   planner_model.cpp
   planner_network.cpp
@@ -17,4 +20,4 @@ add_library(aos_plan STATIC
   value_iteration.cpp
 )
 target_include_directories(aos_plan PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(aos_plan PUBLIC aos_detect aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings)
+target_link_libraries(aos_plan PUBLIC aos_detect aos_benchmark nlohmann_json::nlohmann_json PRIVATE aos_warnings ${OpenCV_LIBS})

@@ -68,6 +68,11 @@ std::vector<Method> make_methods() {
                                "CSASR's planner with the tracked stop: the target tracked and fused across views, "
                                "its box reported and scored by the track controller (track.json)",
                                "planner.bin", "configs/planner.yaml", "tracked"));
+  all.push_back(planner_method("csasr-cnn", "CSASR (CNN encoder)",
+                               "CSASR's network and training with a learned CNN over the 64 x 64 RGB image (SimpleCNN) "
+                               "instead of the fixed features, pretrained by its own imitation; the learned detector "
+                               "and stop",
+                               "planner_cnn.bin", "configs/planner_cnn.yaml"));
   all.push_back(planner_method("bc", "BC + DAgger",
                                "the imitation pretraining alone (the start of every A2C run), before any reward",
                                "planner_bc.bin", "configs/planner_paper.yaml"));
@@ -87,10 +92,15 @@ std::vector<Method> make_methods() {
                                "(reaching a view of the target) instead of the active search reward",
                                "baselines/nav.bin", "configs/baselines/nav.yaml"));
   all.push_back(planner_method("td-rl", "TD-RL",
-                               "the TD-RL baseline [41]: the target given as a rendered view of another instance "
-                               "(train rooms) through the observation's branch (siamese), target-free observation "
-                               "features; actor-critic with CSASR's reward and budget",
+                               "the TD-RL baseline [41]: the target given as a rendered image of another instance "
+                               "(train rooms) through the observation's CNN encoder (siamese), the camera image as "
+                               "the observation; actor-critic with CSASR's reward and budget",
                                "baselines/td_rl.bin", "configs/baselines/td_rl.yaml"));
+  all.push_back(planner_method("td-rl-features", "TD-RL (features)",
+                               "TD-RL's first form: the target given as the target-free features of a rendered view "
+                               "(the detector's class evidence) through the observation's FC (siamese), target-free "
+                               "observation features; actor-critic with CSASR's reward and budget",
+                               "baselines/td_rl_features.bin", "configs/baselines/td_rl_features.yaml"));
   all.push_back(baseline_method("dnn-rl", "DNN-RL",
                                 "the DNN-RL baseline [2]: next-best-view selection, a network scoring each action by "
                                 "the detector-confidence gain of a rendered look-ahead, greedy at test time",

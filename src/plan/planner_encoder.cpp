@@ -208,7 +208,9 @@ int encoder_feature_count(int version) {
   if (version == 2) return 104;
   if (version == 3) return 138;
   if (version == 4) return 84;
-  throw InputError("observation features: this build has encoder versions 1 to 4, got " + std::to_string(version));
+  if (version == 5) return 3 * 64 * 64;
+  if (version == 6) return 4 * 64 * 64;
+  throw InputError("observation features: this build has encoder versions 1 to 6, got " + std::to_string(version));
 }
 
 void AgentMemory::begin(const sim::AgentPose& pose) {
@@ -277,7 +279,7 @@ void encode_observation(const sim::Observation& o, const detect::ObjectDetector&
                         const std::optional<detect::Detection>& detection, sim::Category target,
                         const AgentMemory& memory, int version, EncodedObservation& out) {
   out.setZero();
-  AOS_DEMAND(version >= 1 && version <= kLatestEncoderVersion);
+  AOS_DEMAND(version >= 1 && version <= kLatestFixedEncoderVersion);
   const int W = o.width, H = o.height;
   AOS_DEMAND(W > 0 && H > 0 && o.depth.size() == static_cast<size_t>(W) * static_cast<size_t>(H));
   if (version == kTargetFreeEncoderVersion) {

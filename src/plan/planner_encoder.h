@@ -51,7 +51,10 @@
 
 namespace aos::plan {
 
-inline constexpr int kLatestEncoderVersion = 4;
+/// Versions 1-4 are the fixed features (encode_observation); 5 and 6 are the camera image
+/// for the CNN encoder (image_observation.h: 64 x 64 RGB, then RGB-D).
+inline constexpr int kLatestEncoderVersion = 6;
+inline constexpr int kLatestFixedEncoderVersion = 4;
 /// What configs/planner.yaml and the shipped planners use: version 2 did not measure
 /// better on val (docs/planner.md, "Observation features").
 inline constexpr int kDefaultEncoderVersion = 1;
@@ -59,7 +62,8 @@ inline constexpr int kMaxEncoderFeatureCount = 138;
 /// The version whose features do not depend on the target (TD-RL's).
 inline constexpr int kTargetFreeEncoderVersion = 3;
 
-/// Feature count of an encoder version (1: 72, 2: 104, 3: 138, 4: 84). @throws InputError for others.
+/// Feature count of an encoder version (1: 72, 2: 104, 3: 138, 4: 84, 5: 12,288, 6: 16,384).
+/// @throws InputError for others.
 int encoder_feature_count(int version);
 
 /// What the agent remembers of its own motion and of what it has seen (reset at every

@@ -9,6 +9,7 @@
 #include "src/common/error.h"
 #include "src/common/fnv1a.h"
 #include "src/common/text_file.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
 
 namespace aos::plan {
@@ -146,7 +147,8 @@ FloatArrayFile parse_float_array_file(std::string_view bytes, const std::string&
 }
 
 nlohmann::json PlannerModel::header() const {
-  nlohmann::json h = {{"format_version", kPlannerModelFormat},
+  // The oldest format that holds the model: the fixed-feature planners' files are as before.
+  nlohmann::json h = {{"format_version", shape.image_channels > 0 ? kPlannerModelFormat : 1},
           {"encoder_version", encoder_version},
           {"network",
            {{"features", shape.features}, {"visual", shape.visual}, {"word", shape.word}, {"targets", shape.targets},
@@ -158,6 +160,7 @@ nlohmann::json PlannerModel::header() const {
           {"env_steps", env_steps},
           {"updates", updates},
           {"pretrain_steps", pretrain_steps}};
+  if (shape.image_channels > 0) h["network"]["image_channels"] = shape.image_channels;
   // Only TD-RL's files carry these, so that the other planners' bytes are as before.
   if (shape.target_images) {
     h["network"]["target_images"] = true;
@@ -186,8 +189,9 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
   };
   PlannerModel m;
   const long long version = integer(h, "format_version", "format_version", 0, 1000000);
-  if (version != kPlannerModelFormat) {
-    fail("format_version", "this build reads version " + std::to_string(kPlannerModelFormat) + ", got " + std::to_string(version));
+  if (version < 1 || version > kPlannerModelFormat) {
+    fail("format_version", "this build reads versions 1 to " + std::to_string(kPlannerModelFormat) + ", got " +
+                               std::to_string(version));
   }
   m.encoder_version = static_cast<int>(integer(h, "encoder_version", "encoder_version", 0, 1000000));
   if (m.encoder_version < 1 || m.encoder_version > kLatestEncoderVersion) {
@@ -210,14 +214,24 @@ PlannerModel PlannerModel::from_header(const nlohmann::json& h, const std::strin
                                  " for encoder version " + std::to_string(m.encoder_version) + ", got " +
                                  std::to_string(m.shape.features));
   }
+  if (n.contains("image_channels")) {
+    if (version < 2) fail("network.image_channels", "needs format version 2, the file is version 1");
+    m.shape.image_channels = static_cast<int>(integer(n, "image_channels", "network.image_channels", 3, 4));
+  }
+  if (m.shape.image_channels != image_encoder_channels(m.encoder_version)) {
+    fail("network.image_channels", "must be " + std::to_string(image_encoder_channels(m.encoder_version)) +
+                                       " for encoder version " + std::to_string(m.encoder_version) + ", got " +
+                                       std::to_string(m.shape.image_channels));
+  }
   if (n.contains("target_images")) {
     if (!n["target_images"].is_boolean()) fail("network.target_images", "not a boolean");
     m.shape.target_images = n["target_images"].get<bool>();
   }
   if (m.shape.target_images) {
-    if (m.encoder_version != kTargetFreeEncoderVersion) {
+    if (m.encoder_version != kTargetFreeEncoderVersion && !is_image_encoder(m.encoder_version)) {
       fail("encoder_version", "target images need the target-free encoder version " +
-                                  std::to_string(kTargetFreeEncoderVersion) + ", got " + std::to_string(m.encoder_version));
+                                  std::to_string(kTargetFreeEncoderVersion) + " or an image encoder (5, 6), got " +
+                                  std::to_string(m.encoder_version));
     }
     if (m.shape.word != m.shape.visual) fail("network.word", "must equal network.visual with target images");
     if (!h.contains("target_images") || !h["target_images"].is_array()) fail("target_images", "missing or not a list");

@@ -22,7 +22,9 @@
 
 namespace aos::plan {
 
-inline constexpr int kPlannerModelFormat = 1;
+/// The newest planner model format: 2 adds network.image_channels (the CNN encoder).
+/// Version 1 files are read; a model is written in the oldest format that holds it.
+inline constexpr int kPlannerModelFormat = 2;
 
 struct FloatArrayFile {
   nlohmann::json header;  ///< Without "arrays" (added on write, removed on read).

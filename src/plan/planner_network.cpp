@@ -14,8 +14,15 @@ PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_
   AOS_DEMAND(shape.features > 0 && shape.visual > 0 && shape.word > 0 && shape.targets > 0 && shape.hidden > 0 &&
              shape.time > 0 && shape.max_steps > 0 && shape.actions > 1 && batch > 0 && max_steps > 0);
   AOS_DEMAND(!shape.target_images || shape.word == shape.visual);
+  AOS_DEMAND(shape.image_channels >= 0);
   int offset = 0;
-  visual_fc = {shape.features, shape.visual, offset};
+  if (shape.image_channels > 0) {
+    cnn = std::make_unique<ConvEncoder<T>>(shape.image_channels, batch, max_steps, offset);
+    AOS_DEMAND(shape.features == cnn->input_size());
+    if (shape.target_images) target_cnn = std::make_unique<ConvEncoder<T>>(shape.image_channels, batch, max_steps, offset);
+    offset += cnn->parameter_count();
+  }
+  visual_fc = {shape.visual_input(), shape.visual, offset};
   offset += visual_fc.parameter_count();
   word_embedding = {shape.targets, shape.target_images ? shape.features : shape.word, offset};
   offset += word_embedding.parameter_count();
@@ -52,6 +59,7 @@ PlannerNetwork<T>::PlannerNetwork(const NetworkShape& shape, int batch, int max_
   dh_.resize(H, B), dc_.resize(H, B), dh_prev_.resize(H, B), dc_prev_.resize(H, B);
   dx_.resize(X, B);
   dtime_.resize(shape.time, B);
+  if (cnn) dcnn_.resize(kCnnOutputSize, B);
 }
 
 template <typename T>
@@ -78,6 +86,8 @@ void PlannerNetwork<T>::initialise(T* params, std::uint64_t seed) const {
   for (int i = 0; i < 4 * H; ++i) bias[i] = (i >= H && i < 2 * H) ? T(1) : T(0);  // forget gate
   linear(policy_head, 0.01);  // a near-uniform initial policy
   linear(value_head, 1.0);
+  // Its own stream, so that the fixed-feature networks' draws are unchanged.
+  if (cnn) cnn->initialise(params, seed);
 }
 
 template <typename T>
@@ -104,12 +114,20 @@ void PlannerNetwork<T>::forward_step(const T* p, int s, const nn::In<T>& feature
     AOS_DEMAND(target[j] >= 0 && target[j] < shape_.targets && time[j] >= 0 && time[j] < shape_.max_steps);
     st.target[j] = target[j], st.time_index[j] = time[j], st.reset[j] = reset[j];
   }
-  visual_fc.forward(p, st.features, st.lstm.x.topRows(V));
+  if (cnn) {
+    visual_fc.forward(p, cnn->forward(p, s, st.features.data()), st.lstm.x.topRows(V));
+  } else {
+    visual_fc.forward(p, st.features, st.lstm.x.topRows(V));
+  }
   nn::relu_in_place<T>(st.lstm.x.topRows(V));
   if (shape_.target_images) {
     // The target image's features through the observation's own FC (siamese).
     word_embedding.forward(p, st.target.data(), st.target_features);
-    visual_fc.forward(p, st.target_features, st.lstm.x.bottomRows(V));
+    if (target_cnn) {
+      visual_fc.forward(p, target_cnn->forward(p, s, st.target_features.data()), st.lstm.x.bottomRows(V));
+    } else {
+      visual_fc.forward(p, st.target_features, st.lstm.x.bottomRows(V));
+    }
   } else {
     word_embedding.forward(p, st.target.data(), st.lstm.x.bottomRows(shape_.word));
   }
@@ -160,11 +178,22 @@ void PlannerNetwork<T>::backward(const T* p, T* g, int steps, const std::vector<
     auto dvisual = dx_.topRows(V);
     nn::Out<T> dvisual_ref(dvisual);
     nn::relu_backward_in_place<T>(st.lstm.x.topRows(V), dvisual_ref);
-    visual_fc.backward(p, g, st.features, dvisual, nullptr);
+    if (cnn) {
+      nn::Out<T> dcnn(dcnn_);
+      // forward() of step s left its output in the encoder's step-s cache.
+      visual_fc.backward(p, g, cnn->output(s), dvisual, &dcnn);
+      cnn->backward(p, g, s, st.features.data(), dcnn_);
+    } else {
+      visual_fc.backward(p, g, st.features, dvisual, nullptr);
+    }
     auto dword = dx_.bottomRows(shape_.word);
     nn::Out<T> dword_ref(dword);
     nn::relu_backward_in_place<T>(st.lstm.x.bottomRows(shape_.word), dword_ref);
-    if (shape_.target_images) {
+    if (target_cnn) {
+      nn::Out<T> dcnn(dcnn_);
+      visual_fc.backward(p, g, target_cnn->output(s), dword, &dcnn);
+      target_cnn->backward(p, g, s, st.target_features.data(), dcnn_);
+    } else if (shape_.target_images) {
       visual_fc.backward(p, g, st.target_features, dword, nullptr);
     } else {
       word_embedding.backward(g, st.target.data(), dword);

@@ -2,9 +2,12 @@
 // The cross-modal action planner's network (paper Fig. 3; docs/planner.md, "Network"):
 //
 //   observation features --FC + ReLU--> visual (512)
+//     or, with image_channels > 0: the 64 x 64 image --ConvEncoder (SimpleCNN)--> 512
+//     --the same FC + ReLU--> visual (512)
 //   target index --Embedding + ReLU--> word (512)
 //     or, with target_images (TD-RL, docs/baselines.md): target index --> that target
-//     image's features (a frozen table) --the same FC + ReLU (siamese)--> word (= visual)
+//     image's features (a frozen table) --the same FC + ReLU (siamese)--> word (= visual);
+//     with image_channels too, the table holds images, through the same CNN and FC
 //   [visual; word] --LSTM--> h (hidden)
 //   time step --Embedding + ReLU--> time (32)
 //   [h; time] --Linear--> policy logits (8 actions, 9 with the stop action)
@@ -18,6 +21,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <memory>
+
+#include "src/plan/conv_encoder.h"
 #include "src/plan/nn_layers.h"
 
 namespace aos::plan {
@@ -34,8 +40,17 @@ struct NetworkShape {
   /// TD-RL: `targets` indexes target images, whose observation features (features floats
   /// each) form the word table; they pass through visual_fc, shared with the observation,
   /// and receive no gradient (the table is an input stored with the parameters). word must
-  /// equal visual.
+  /// equal visual. With image_channels > 0 the table holds the images themselves, and they
+  /// pass through the observation's CNN as well (siamese: the same weights, whose gradient
+  /// sums both branches).
   bool target_images = false;
+  /// > 0: the observation is a kCnnImageSize^2 image of this many channels (HWC, in
+  /// [0, 1]; features = channels * 64 * 64) read by the CNN encoder, whose 512 outputs
+  /// feed visual_fc. 0: visual_fc reads the fixed features.
+  int image_channels = 0;
+
+  /// What visual_fc reads: the CNN's output or the features.
+  int visual_input() const { return image_channels > 0 ? kCnnOutputSize : features; }
 
   bool operator==(const NetworkShape&) const = default;
 };
@@ -43,7 +58,8 @@ struct NetworkShape {
 /// The number of parameters of a network of this shape (the layers' sum, in the order
 /// the constructor lays them out).
 inline int planner_parameter_count(const NetworkShape& s) {
-  return (s.features * s.visual + s.visual) + s.targets * (s.target_images ? s.features : s.word) +
+  return (s.image_channels > 0 ? cnn_parameter_count(s.image_channels) : 0) +
+         (s.visual_input() * s.visual + s.visual) + s.targets * (s.target_images ? s.features : s.word) +
          4 * s.hidden * (s.visual + s.word + s.hidden + 1) +
          s.max_steps * s.time + (s.hidden + s.time + 1) * s.actions + (s.hidden + s.time + 1);
 }
@@ -89,6 +105,11 @@ class PlannerNetwork {
                 const std::vector<Matrix>& dvalues);
 
   // Layers (public for the per-layer tests and the model file's documentation).
+  /// With image_channels > 0 (its parameters come first), else null.
+  std::unique_ptr<ConvEncoder<T>> cnn;
+  /// With image_channels > 0 and target_images: the same CNN (the same parameters) over the
+  /// target images, with its own activations for backpropagation; else null.
+  std::unique_ptr<ConvEncoder<T>> target_cnn;
   nn::Linear<T> visual_fc;
   nn::Embedding<T> word_embedding;  ///< With target_images: the frozen table of image features.
   nn::Lstm<T> lstm;
@@ -113,7 +134,7 @@ class PlannerNetwork {
   std::vector<Step> steps_;
   // Backward scratch.
   nn::LstmScratch<T> lstm_scratch_;
-  Matrix dz_, dz_value_, dh_, dc_, dh_prev_, dc_prev_, dx_, dtime_;
+  Matrix dz_, dz_value_, dh_, dc_, dh_prev_, dc_prev_, dx_, dtime_, dcnn_;
 };
 
 extern template class PlannerNetwork<float>;

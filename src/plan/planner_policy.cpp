@@ -38,6 +38,7 @@ PlannerPolicy::PlannerPolicy(std::shared_ptr<const PlannerModel> planner, std::s
   AOS_DEMAND(static_cast<int>(planner_->parameters.size()) == network_.parameter_count());
   h_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
   c_ = Eigen::MatrixXf::Zero(planner_->shape.hidden, 1);
+  if (is_image_encoder(planner_->encoder_version)) image_.assign(static_cast<size_t>(planner_->shape.features), 0.0f);
 }
 
 void PlannerPolicy::begin_episode(const std::string&, std::uint64_t seed) {
@@ -57,8 +58,12 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   detector_->analyse_once(o);
   const std::optional<detect::Detection> detection = detector_->detect_in_analysed(target);
   const int version = planner_->encoder_version;
-  if (version == 2) memory_.record(o, detection);  // only version 2 reads the map
-  encode_observation(o, *detector_, detection, target, memory_, version, features_);
+  if (!image_.empty()) {
+    encode_image(o, image_encoder_channels(version), image_.data());
+  } else {
+    if (version == 2) memory_.record(o, detection);  // only version 2 reads the map
+    encode_observation(o, *detector_, detection, target, memory_, version, features_);
+  }
   // TD-RL is shown one of its target images of the category (train rooms only), chosen
   // once an episode; the others read the target's class.
   if (target_index_ < 0) {
@@ -69,7 +74,8 @@ int PlannerPolicy::decide(const sim::Observation& o, sim::Category target, int t
   const int time = std::min(t - 1, planner_->shape.max_steps - 1);
   const std::uint8_t reset = 0;
   network_.begin_segment(h_, c_);
-  network_.forward_step(planner_->parameters.data(), 0, features_.head(planner_->shape.features), &target_index, &time, &reset);
+  const Eigen::Map<const Eigen::VectorXf> x(image_.empty() ? features_.data() : image_.data(), planner_->shape.features);
+  network_.forward_step(planner_->parameters.data(), 0, x, &target_index, &time, &reset);
   h_ = network_.h(0);
   c_ = network_.c(0);
   decided_t_ = t;

@@ -10,6 +10,7 @@
 #include "src/benchmark/runner.h"
 #include "src/common/random.h"
 #include "src/detect/detector.h"
+#include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
 #include "src/plan/planner_model.h"
 
@@ -50,6 +51,7 @@ class PlannerPolicy final : public benchmark::Policy {
   PlannerNetwork<float> network_;
   Eigen::MatrixXf h_, c_;
   EncodedObservation features_;
+  std::vector<float> image_;  // the CNN encoder's image (encoder versions 5, 6), else empty
   AgentMemory memory_;
   sim::AgentPose last_pose_;
   std::uint64_t episode_key_ = 0;  // picks a TD-RL target image

@@ -179,7 +179,7 @@ def test_methods_name_the_rows_and_load_their_planners(source_dir, tmp_path):
     reference.begin_episode(seed=1)
     assert planner.act(obs) == reference.act(obs)
     # TD-RL is a planner too, shown a target image instead of the name it is given.
-    td_rl = aos.Planner.from_method("td-rl", models=models)
+    td_rl = aos.Planner.from_method("td-rl-features", models=models)
     td_rl.begin_episode(seed=1)
     first = td_rl.act(obs)
     td_rl.begin_episode(seed=1)
