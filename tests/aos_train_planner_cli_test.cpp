@@ -152,7 +152,7 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --method csasr --models " + path("m") +
            " --figure-episodes 2");
   EXPECT_EQ(o.code, 2);
-  EXPECT_EQ(o.err, "aos_eval: --figure-episodes: applies with --figures DIR only\n");
+  EXPECT_EQ(o.err, "aos_eval: --figure-episodes: applies with --figures DIR or --occlusion DIR only\n");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --method csasr --models " + path("m") + " --figures " +
            path("fig") + " --figure-episodes 0");
   EXPECT_EQ(o.code, 2);
@@ -266,6 +266,78 @@ TEST_F(TrainPlannerCli, PretrainA2cDeterminismKillResumeAndEvaluation) {
            "--detector-model " + kDetector + " --planner-model " + path("cut.bin"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_eval: " + path("cut.bin") + ": checksum mismatch: the file is truncated or corrupted\n");
+}
+
+// The CNN planner (encoder 5) through both stages' tools: its pretraining and A2C, the
+// same bytes on 1 and 2 threads and after a stop and --resume, format 2, and aos_eval
+// --occlusion's pictures (and its refusal of a planner without the CNN).
+TEST_F(TrainPlannerCli, CnnPlannerTrainsResumesAndDrawsWhatItLooksAt) {
+  write("tiny.yaml", std::string(kTinyConfig) + "encoder: 5\n");
+  Outcome o = run(common() + " --pretrain --out " + path("pre.bin") + " --benchmark-config " +
+                  (bench_dir() / "bench.yaml").string() + " --threads 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("bc: 12 sequences"), std::string::npos) << o.out;
+  const std::string header = slurp(dir / "pre.bin").substr(16, 400);
+  EXPECT_NE(header.find("\"format_version\":2"), std::string::npos) << header;
+  EXPECT_NE(header.find("\"image_channels\":3"), std::string::npos) << header;
+  // The same bytes on 1 thread; and a pretraining killed after its first checkpoint
+  // (behaviour cloning) resumes, its images kept a byte a value, to the same bytes.
+  o = run(common() + " --pretrain --out " + path("pre1.bin") + " --benchmark-config " +
+          (bench_dir() / "bench.yaml").string() + " --threads 1");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(slurp(dir / "pre1.bin"), slurp(dir / "pre.bin"));
+  write("rounds.yaml", std::string(kTinyConfig) + "encoder: 5\n" +
+                           "pretrain: {bc_epochs: 1, dagger_rounds: 2, dagger_episodes: 12, dagger_epochs: 1, "
+                           "rollout_max_steps: 8, batch: 4}\n");
+  const std::string rounds = "--benchmark " + (bench_dir() / "b").string() + " --detector-model " + kDetector +
+                             " --config " + path("rounds.yaml") + " --pretrain --benchmark-config " +
+                             (bench_dir() / "bench.yaml").string();
+  o = run(rounds + " --out " + path("full.bin"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string cmd = std::string(AOS_TRAIN_PLANNER_BINARY) + " " + rounds + " --out " + path("k.bin") +
+                          " >/dev/null 2>&1 & echo $! > " + path("pid");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir / "k.bin.ckpt") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(dir / "k.bin.ckpt"));
+  ASSERT_EQ(::kill(std::stoi(slurp(dir / "pid")), SIGKILL), 0) << "the run ended before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  o = run(rounds + " --out " + path("k.bin") + " --resume");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("resumed pretraining from"), std::string::npos) << o.out;
+  EXPECT_EQ(slurp(dir / "full.bin"), slurp(dir / "k.bin"));
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("a.bin") + " --threads 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --stop-after-updates 5 --threads 1");
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = run(common() + " --init " + path("pre.bin") + " --out " + path("s.bin") + " --resume --threads 1");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_EQ(slurp(dir / "a.bin"), slurp(dir / "s.bin"));
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + kDetector + " --planner-model " + path("a.bin") + " --occlusion " +
+           path("occ") + " --figure-episodes 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const nlohmann::json index = nlohmann::json::parse(slurp(dir / "occ" / "occlusion.json"));
+  EXPECT_EQ(index["patch"], 12);
+  ASSERT_EQ(index["episodes"].size(), 2u);
+  for (const auto& e : index["episodes"]) {
+    const std::string png = slurp(dir / "occ" / e["png"].get<std::string>());
+    EXPECT_GT(png.size(), 10000u) << e;
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+  }
+  // The fixed-feature planner has no image to occlude: refused before the run.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy learned --detector learned --stop "
+           "learned --detector-model " + kDetector + " --planner-model " + std::string(AOS_SOURCE_DIR) +
+           "/models/planner.bin --occlusion " + path("occ2"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --occlusion: " + std::string(AOS_SOURCE_DIR) +
+                       "/models/planner.bin has no CNN encoder over the camera image (--method csasr-cnn has)\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --split test --policy random --detector learned --stop "
+           "learned --detector-model " + kDetector + " --occlusion " + path("occ2"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --occlusion: needs a learned planner (--method csasr-cnn), not policy random\n");
 }
 
 TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <functional>
 
 #include "src/benchmark/oracle_teacher.h"
@@ -62,11 +61,32 @@ void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int la
   q.labels.push_back(label);
 }
 
-// Bytes packed four to a float of a checkpoint's float arrays (a bit copy, never read as
-// numbers), and back.
+// Bytes packed three to a float of a checkpoint's float arrays, as the integer
+// b0 + 256 b1 + 65536 b2 (exact: float32 holds every integer below 2^24, and every value is
+// finite, as the container demands), and back.
 std::vector<float> pack_bytes(const std::vector<std::uint8_t>& bytes) {
-  std::vector<float> out((bytes.size() + 3) / 4, 0.0f);
-  if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
+  std::vector<float> out((bytes.size() + 2) / 3, 0.0f);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    out[i / 3] += static_cast<float>(static_cast<std::uint32_t>(bytes[i]) << (8 * (i % 3)));
+  }
+  return out;
+}
+
+/// @throws InputError naming `source` when `packed` is not such a packing of `count` bytes.
+std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t count, const std::string& source) {
+  if (packed.size() != (count + 2) / 3) {
+    throw InputError(source + ": array 'sequence_pixels': " + std::to_string(packed.size()) + " values for " +
+                     std::to_string(count) + " bytes");
+  }
+  std::vector<std::uint8_t> out(count);
+  for (size_t k = 0; k < packed.size(); ++k) {
+    const float v = packed[k];
+    if (!(v >= 0.0f && v < 16777216.0f) || v != std::floor(v)) {
+      throw InputError(source + ": array 'sequence_pixels': value " + std::to_string(k) + " is not three packed bytes");
+    }
+    const auto word = static_cast<std::uint32_t>(v);
+    for (size_t j = 0; j < 3 && 3 * k + j < count; ++j) out[3 * k + j] = static_cast<std::uint8_t>(word >> (8 * j));
+  }
   return out;
 }
 
@@ -403,10 +423,8 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
       const std::vector<float>& tl = f.array("sequence_target_length", source);
       std::vector<std::uint8_t> pixels;
       if (image) {
-        const std::vector<float>& packed = f.array("sequence_pixels", source);
-        pixels.resize(f.header.at("sequence_pixel_bytes").get<size_t>());
-        if (pixels.size() > packed.size() * 4) throw InputError(source + ": array 'sequence_pixels' is short");
-        if (!pixels.empty()) std::memcpy(pixels.data(), packed.data(), pixels.size());
+        pixels = unpack_bytes(f.array("sequence_pixels", source), f.header.at("sequence_pixel_bytes").get<size_t>(),
+                              source);
       }
       const size_t stored = image ? pixels.size() : features.size();
       size_t fo = 0, lo = 0;

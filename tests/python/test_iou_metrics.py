@@ -184,6 +184,12 @@ def test_methods_name_the_rows_and_load_their_planners(source_dir, tmp_path):
     first = td_rl.act(obs)
     td_rl.begin_episode(seed=1)
     assert td_rl.act(obs) == first and 0 <= first < 8
+    # The CNN planner reads the camera image itself (the 64 x 64 RGB), deterministically.
+    cnn = aos.Planner.from_method("csasr-cnn", models=models)
+    cnn.begin_episode(seed=1)
+    first = cnn.act(obs)
+    cnn.begin_episode(seed=1)
+    assert cnn.act(obs) == first and 0 <= first < 8
     with pytest.raises(ValueError, match="unknown method 'nope' \\(known: nd, ra, "):
         aos.Planner.from_method("nope", models=models)
     with pytest.raises(ValueError, match="method 'ra' has no planner \\(policy random\\)"):
