@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -338,6 +339,32 @@ TEST_F(TrainPlannerCli, CnnPlannerTrainsResumesAndDrawsWhatItLooksAt) {
            "learned --detector-model " + kDetector + " --occlusion " + path("occ2"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_eval: --occlusion: needs a learned planner (--method csasr-cnn), not policy random\n");
+}
+
+// The shipped DNN-RL and CMP rows end to end through aos_eval: each search moves, stays
+// within the budget, and the same command gives the same log.
+TEST_F(TrainPlannerCli, ShippedDnnRlAndCmpSearchEndToEnd) {
+  for (const std::string method : {"dnn-rl", "cmp"}) {
+    const std::string args = "--benchmark " + (bench_dir() / "b").string() + " --split val --T 30 --method " + method +
+                             " --models " + std::string(AOS_SOURCE_DIR) + "/models --threads 2 --episodes ";
+    Outcome o = eval(args + path(method + "_1.jsonl"));
+    ASSERT_EQ(o.code, 0) << method << ": " << o.err;
+    o = eval(args + path(method + "_2.jsonl"));
+    ASSERT_EQ(o.code, 0) << method << ": " << o.err;
+    const std::string log = slurp(dir / (method + "_1.jsonl"));
+    EXPECT_EQ(log, slurp(dir / (method + "_2.jsonl"))) << method;
+    std::istringstream lines(log);
+    int episodes = 0, moves = 0;
+    for (std::string line; std::getline(lines, line);) {
+      const nlohmann::json e = nlohmann::json::parse(line);
+      ++episodes;
+      EXPECT_LE(e["actions"].size(), 30u) << method;
+      EXPECT_LE(e["steps"].size(), 31u) << method;
+      for (const auto& a : e["actions"]) moves += a.get<std::string>().rfind("Move", 0) == 0;
+    }
+    EXPECT_EQ(episodes, 4) << method;
+    EXPECT_GE(moves, 1) << method << " never moved";
+  }
 }
 
 TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {

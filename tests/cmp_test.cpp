@@ -1,8 +1,10 @@
 // The CMP baseline (src/plan/cmp_policy.h, train/baselines/cmp_training.h): its inputs
-// (the refused-move flag and the horizon), the model file's round trip and bad files, the
+// (the refused-move flag, the horizon, the goal and the detector's evidence), the model
+// file's round trip and bad files (the first, single-scale format refused), the
 // policy's determinism, and a tiny DAgger run that learns the expert's actions and gives
 // the same bytes on 1 and 2 threads. The map and the value iteration network have their
 // own tests (egocentric_map_test.cpp, value_iteration_test.cpp).
+#include <algorithm>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -15,7 +17,9 @@
 #include "src/plan/planner_model.h"
 #include "tests/planner_test_support.h"
 #include "tests/shipped_models.h"
+#include "train/baselines/cmp_a2c.h"
 #include "train/baselines/cmp_training.h"
+#include "train/planner_config.h"
 
 namespace aos::train {
 namespace {
@@ -36,15 +40,21 @@ TEST(CmpInputs, ARefusedMoveAndTheHorizonReachTheHead) {
   const benchmark::Sample& s = train_samples()[0];
   sim::Env env;
   sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
-  plan::CmpInputs inputs;
+  plan::CmpInputs inputs(plan::EgocentricMapOptions{}, plan::cmp_shape(15, 3, 8, 10));
+  detect::ObjectDetector detector(shipped_detector());
   inputs.begin();
-  inputs.observe(o, std::nullopt, std::nullopt);
+  detector.analyse(o);
+  inputs.observe(o, detector, std::nullopt, s.target, std::nullopt);
   EXPECT_EQ(inputs.extra()[6], 0.0f);
+  // The goal: the target's one-hot, and the goal index the planner's reward maps use.
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(inputs.extra()[7 + static_cast<size_t>(k)], k == detect::class_index(s.target) ? 1.0f : 0.0f);
+  EXPECT_EQ(inputs.goal(), detect::class_index(s.target));
   // Walk ahead until the room refuses: the pose stays, and the flag says so.
   bool refused = false;
   for (int k = 0; k < 60 && !refused; ++k) {
     const sim::StepResult r = env.step(sim::Action::kMoveAhead);
-    inputs.observe(r.observation, std::nullopt, sim::Action::kMoveAhead);
+    detector.analyse(r.observation);
+    inputs.observe(r.observation, detector, std::nullopt, s.target, sim::Action::kMoveAhead);
     refused = !r.success;
     EXPECT_EQ(inputs.extra()[6], refused ? 1.0f : 0.0f) << k;
     o = r.observation;
@@ -52,16 +62,23 @@ TEST(CmpInputs, ARefusedMoveAndTheHorizonReachTheHead) {
   ASSERT_TRUE(refused);
   // A look is not a move: no flag; the horizon's one-hot follows the camera.
   const sim::StepResult r = env.step(sim::Action::kLookDown);
-  inputs.observe(r.observation, std::nullopt, sim::Action::kLookDown);
+  detector.analyse(r.observation);
+  inputs.observe(r.observation, detector, std::nullopt, s.target, sim::Action::kLookDown);
   EXPECT_EQ(inputs.extra()[6], 0.0f);
   const int h = (r.observation.pose.horizon_deg + 30) / 30;
   for (int k = 0; k < 4; ++k) EXPECT_EQ(inputs.extra()[static_cast<size_t>(k)], k == h ? 1.0f : 0.0f);
   EXPECT_EQ(inputs.extra()[4], 0.0f);  // no detection given
+  // The detector's evidence for the target reached the belief channel of some cell.
+  const auto& m = inputs.coarse_map();
+  const int n = 15 * 15;
+  float belief = 0.0f;
+  for (int i = 0; i < n; ++i) belief = std::max(belief, m[static_cast<size_t>(plan::EgocentricMap::kBelief * n + i)]);
+  EXPECT_GT(belief, 0.0f);
 }
 
 TEST(CmpModelFile, RoundTripsAndBadFilesNameTheProblem) {
   plan::CmpModel m;
-  m.shape = plan::cmp_shape(15, 8, 10);
+  m.shape = plan::cmp_shape(15, 3, 8, 10);
   m.config_hash = "c", m.detector_model_hash = "d", m.states = 42;
   m.parameters.assign(static_cast<size_t>(m.shape.parameter_count()), 0.25f);
   m.parameters[3] = -1.5f;
@@ -82,10 +99,21 @@ TEST(CmpModelFile, RoundTripsAndBadFilesNameTheProblem) {
             std::string::npos);
   // An even map.
   plan::CmpModel even = m;
-  even.shape.size = 14;
+  even.shape.fine_size = 14;
   even.parameters.assign(static_cast<size_t>(even.shape.parameter_count()), 0.0f);
   plan::save_cmp_model(scratch("even.bin"), even);
   EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("even.bin")); }).find("field 'size': must be odd"),
+            std::string::npos);
+  // The first CMP (one scale, not told its goal) is no longer read.
+  std::ofstream(scratch("v1.bin")) << "";
+  {
+    plan::FloatArrayFile f;
+    f.header = {{"format_version", 1}, {"kind", "cmp"}};
+    f.arrays.emplace_back("parameters", std::vector<float>(3, 0.0f));
+    plan::write_float_array_file(scratch("v1.bin"), std::string(plan::kCmpModelMagic), f);
+  }
+  EXPECT_NE(expect_input_error([] { plan::load_cmp_model(scratch("v1.bin")); })
+                .find("field 'format_version': 1 is the single-scale CMP that was not told its goal"),
             std::string::npos);
   // Another model kind's file, and a missing one.
   std::ofstream(scratch("other.bin")) << "AOSNBV01 not a cmp model";
@@ -150,6 +178,67 @@ TEST(CmpTraining, ATinyDaggerRunLearnsTheExpertAndIsDeterministic) {
             std::string::npos);
 }
 
+// The A2C stage: CSASR's reward, the same bytes on 1 and 2 threads, the critic's warm-up
+// moving the critic alone, and a resumed run from its checkpoint.
+TEST(CmpA2c, LearnsOnCsasrsRewardDeterministicallyAndResumes) {
+  const PlannerConfig csasr = load_planner_config(std::filesystem::path(AOS_SOURCE_DIR) / "configs" / "planner.yaml");
+  const RewardConfig r = cmp_a2c_reward();
+  EXPECT_EQ(r.success_iou, csasr.reward.success_iou);
+  EXPECT_EQ(r.cost_weight, csasr.reward.cost_weight);
+  EXPECT_EQ(r.step_cost, csasr.reward.step_cost);
+  EXPECT_EQ(r.timeout, csasr.reward.timeout);
+  EXPECT_EQ(r.timeout_at, csasr.reward.timeout_at);
+  EXPECT_EQ(r.max_steps, csasr.reward.max_steps);
+  EXPECT_EQ(r.end_on, csasr.reward.end_on);
+  EXPECT_EQ(r.goal, csasr.reward.goal);
+  const CmpA2cConfig shipped = load_cmp_config(std::filesystem::path(AOS_SOURCE_DIR) / "configs" / "baselines" / "cmp.yaml").a2c;
+  EXPECT_EQ(shipped.env_steps, csasr.a2c.env_steps);  // CSASR's budget
+  EXPECT_EQ(shipped.gamma, csasr.a2c.gamma);
+
+  const benchmark::BenchmarkConfig bench;
+  const plan::CmpModel init = train_cmp(tiny_config(), bench, shipped_detector(), train_samples(), {});
+  CmpA2cConfig c;
+  c.envs = 3, c.rollout = 4, c.env_steps = 3 * 4 * 6, c.value_warmup_updates = 2, c.checkpoint_every = 0;
+  CmpA2cOptions options;
+  options.seed = 5;
+  options.threads = 2;
+  const plan::CmpModel two = train_cmp_a2c(c, init, shipped_detector(), train_samples(), options);
+  options.threads = 1;
+  const plan::CmpModel one = train_cmp_a2c(c, init, shipped_detector(), train_samples(), options);
+  EXPECT_EQ(one.parameters, two.parameters);
+  EXPECT_EQ(one.env_steps, 72);
+  EXPECT_NE(one.parameters, init.parameters);
+  // Warm-up only: the policy's parameters stay; the critic's output row and bias move.
+  CmpA2cConfig warm = c;
+  warm.env_steps = 3 * 4 * 2;
+  const plan::CmpModel critic = train_cmp_a2c(warm, init, shipped_detector(), train_samples(), options);
+  const plan::CmpNetwork<float> net(init.shape);
+  const int offset = init.shape.coarse().parameter_count(), H = init.shape.fine().head_inputs();
+  const int row = offset + net.fine().head_offset() + 8 * H, bias = offset + net.fine().head_bias_offset() + 8;
+  int moved = 0;
+  for (size_t k = 0; k < init.parameters.size(); ++k) {
+    const bool is_critic = (static_cast<int>(k) >= row && static_cast<int>(k) < row + H) || static_cast<int>(k) == bias;
+    if (!is_critic) EXPECT_EQ(critic.parameters[k], init.parameters[k]) << "parameter " << k;
+    moved += is_critic && critic.parameters[k] != init.parameters[k];
+  }
+  EXPECT_GT(moved, 3);
+  // A checkpoint, then a resumed run to the end of the budget.
+  CmpA2cConfig first = c;
+  first.checkpoint_every = 2, first.env_steps = 3 * 4 * 4;
+  options.checkpoint = scratch("a2c.ckpt").string();
+  train_cmp_a2c(first, init, shipped_detector(), train_samples(), options);
+  options.resume = true;
+  const plan::CmpModel resumed = train_cmp_a2c(c, init, shipped_detector(), train_samples(), options);
+  EXPECT_EQ(resumed.env_steps, 72);
+  EXPECT_NE(resumed.parameters, init.parameters);
+  // A checkpoint of another config is refused.
+  plan::CmpModel other = init;
+  other.config_hash = "another";
+  EXPECT_NE(expect_input_error([&] { train_cmp_a2c(c, other, shipped_detector(), train_samples(), options); })
+                .find("field 'config_hash': the checkpoint was made with another config"),
+            std::string::npos);
+}
+
 TEST(CmpMethod, IsARowOfTable2WithItsModelAndConfig) {
   const plan::Method& m = plan::find_method("cmp");
   EXPECT_EQ(m.policy, "cmp");
@@ -160,7 +249,7 @@ TEST(CmpMethod, IsARowOfTable2WithItsModelAndConfig) {
   const plan::CmpModel shipped = plan::load_cmp_model(root / "models" / m.planner_model);
   EXPECT_EQ(shipped.config_hash, benchmark::hash_hex(load_cmp_config(root / m.config).canonical()));
   EXPECT_EQ(shipped.detector_model_hash, plan::file_hash(root / "models" / "detector.json"));
-  EXPECT_EQ(shipped.shape, plan::cmp_shape(15, 8, 10));
+  EXPECT_EQ(shipped.shape, plan::cmp_shape(15, 3, 8, 10));
 }
 
 }  // namespace

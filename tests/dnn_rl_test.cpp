@@ -1,7 +1,9 @@
 // The DNN-RL baseline (src/plan/dnn_rl_policy.h, train/baselines/dnn_rl_training.h): the
-// scorer's gradient against finite differences, the look-ahead equal to really stepping,
-// labels deterministic whatever the thread count, a fit that learns a known function, the
-// model file's round trip and its errors, and the config's errors.
+// scorer's gradient against finite differences, the look-ahead equal to really stepping
+// (confidence, refusal and the features there), labels deterministic whatever the thread
+// count, a fit that learns a known function, fitted Q iteration's discounted returns on a
+// known chain, the label file's round trip and refusals, the loop breaker leaving a
+// LookDown/LookUp cycle, the model file's round trip and its errors, and the config's errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -68,19 +70,19 @@ TEST(DnnRlTest, TheLookAheadIsWhatSteppingGives) {
     SearchEnvironment probe(shipped_detector(), RewardConfig{}, false, 1);
     probe.reset(start);
     for (int a = 0; a < sim::kActionCount; ++a) {
-      const auto c = ahead.confidence_after(probe.env(), static_cast<sim::Action>(a), s.target);
+      const NbvOutcome& o = ahead.look(probe.env(), probe.memory(), static_cast<sim::Action>(a), s.target);
       SearchEnvironment env(shipped_detector(), RewardConfig{}, false, 1);
       env.reset(start);
       const SearchStep step = env.step(a);
-      ASSERT_EQ(c.has_value(), !step.refused) << s.id << " action " << a;
+      ASSERT_EQ(o.refused, step.refused) << s.id << " action " << a;
       refused += step.refused;
-      if (c) {
-        EXPECT_EQ(*c, env.detection_confidence()) << s.id << " action " << a;
-        ++compared;
-      }
+      EXPECT_EQ(o.confidence, env.detection_confidence()) << s.id << " action " << a;
+      // The state it leads to is the one the agent would see there, to the bit.
+      EXPECT_EQ(o.features.head(72), env.features()) << s.id << " action " << a;
+      ++compared;
     }
   }
-  EXPECT_GE(compared, 30);
+  EXPECT_EQ(compared, 48);
   EXPECT_GE(refused, 1);  // LookUp or LookDown at a limit, or a move into something
 }
 
@@ -96,6 +98,12 @@ TEST(DnnRlTest, LabelsAreTheSameOnAnyNumberOfThreads) {
   for (size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(one[i].input, two[i].input);
     EXPECT_EQ(one[i].gains, two[i].gains);
+    EXPECT_EQ(one[i].next, two[i].next);
+    EXPECT_EQ(one[i].goes_on, two[i].goes_on);
+    for (int a = 0; a < 8; ++a) {
+      EXPECT_FLOAT_EQ(one[i].next.col(a).segment(72, 6).sum(), 1.0f);
+      EXPECT_EQ(one[i].next(58 + a, a), 1.0f);  // the action is the next state's last
+    }
     for (int a = 0; a < 8; ++a) refused += one[i].gains[a] == static_cast<float>(c.refused_gain);
     EXPECT_FLOAT_EQ(one[i].input.segment(72, 6).sum(), 1.0f);  // the target's one-hot
   }
@@ -119,7 +127,7 @@ TEST(DnnRlTest, TheFitLearnsAKnownFunction) {
   }
   variance /= data.size();
   DnnRlConfig c;
-  c.hidden = 32, c.epochs = 200, c.batch = 32;
+  c.hidden = 32, c.epochs = 200, c.batch = 32, c.gamma = 0.0, c.iterations = 1;
   c.optimizer.learning_rate = 3e-3;
   std::vector<std::string> lines;
   const plan::NbvModel m = fit_next_best_view(c, data, [&](const std::string& l) { lines.push_back(l); });
@@ -131,6 +139,137 @@ TEST(DnnRlTest, TheFitLearnsAKnownFunction) {
     error += (net.forward(m.parameters.data(), in).leftCols(1) - s.gains).squaredNorm() / 8.0;
   }
   EXPECT_LT(error / data.size(), 0.1 * variance);  // predicting 0 would give the variance
+}
+
+// Fitted Q iteration on a known chain: state i's action 0 leads to state i + 1, the last
+// pays 1 and stops; every other action stays and gains nothing. Q(i, 0) = gamma^(N-1-i).
+TEST(DnnRlTest, FittedQIterationLearnsDiscountedReturns) {
+  constexpr int kStates = 5;
+  auto input_of = [](int i, int target) {
+    Eigen::VectorXf x = Eigen::VectorXf::Zero(78);
+    x[i] = 1.0f;
+    x[72 + target] = 1.0f;
+    return x;
+  };
+  std::vector<NbvSample> data;
+  for (int target = 0; target < 2; ++target) {
+    for (int i = 0; i < kStates; ++i) {
+      NbvSample s;
+      s.input = input_of(i, target);
+      s.gains.setZero();
+      s.goes_on.setOnes();
+      s.next.resize(78, 8);
+      for (int a = 0; a < 8; ++a) s.next.col(a) = s.input;
+      if (i + 1 < kStates) {
+        s.next.col(0) = input_of(i + 1, target);
+      } else {
+        s.gains[0] = 1.0f, s.goes_on[0] = 0.0f;
+      }
+      data.push_back(s);
+    }
+  }
+  DnnRlConfig c;
+  c.hidden = 64, c.batch = 10, c.gamma = 0.8, c.iterations = 12, c.epochs = 300;
+  c.optimizer.learning_rate = 3e-3;
+  const plan::NbvModel m = fit_next_best_view(c, data, nullptr);
+  EXPECT_EQ(m.gamma, 0.8);
+  plan::NbvNetwork<float> net(m.shape, 1);
+  for (const NbvSample& s : data) {
+    int i = 0;
+    while (s.input[i] == 0.0f) ++i;
+    Eigen::MatrixXf in = s.input;
+    const auto& q = net.forward(m.parameters.data(), in);
+    EXPECT_NEAR(q(0, 0), std::pow(0.8, kStates - 1 - i), 0.03) << "state " << i;
+    // Staying: gamma times the state's own best, gamma^(N-i).
+    EXPECT_NEAR(q(3, 0), std::pow(0.8, kStates - i), 0.03) << "state " << i;
+  }
+  // gamma = 0 is the one-step gain: only the last state's action 0 scores.
+  c.gamma = 0.0, c.iterations = 1, c.epochs = 600;
+  const plan::NbvModel one_step = fit_next_best_view(c, data, nullptr);
+  Eigen::MatrixXf first = data[0].input;
+  EXPECT_NEAR(net.forward(one_step.parameters.data(), first)(0, 0), 0.0, 0.03);
+}
+
+TEST(DnnRlTest, LabelFilesRoundTripAndRefuseOtherLabels) {
+  const fs::path dir = fs::temp_directory_path() / "aos_dnn_rl_labels_test";
+  fs::create_directories(dir);
+  DnnRlConfig c;
+  c.episodes = 2, c.steps = 3;
+  const auto samples = label_next_best_views(c, shipped_detector(), train_samples(18, 97), 1);
+  const std::string labels = benchmark::hash_hex(c.labels_canonical());
+  save_nbv_labels(dir / "l.bin", samples, labels, "d0");
+  const auto back = load_nbv_labels(dir / "l.bin", labels, "d0");
+  ASSERT_EQ(back.size(), samples.size());
+  for (size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].input, samples[i].input);
+    EXPECT_EQ(back[i].gains, samples[i].gains);
+    EXPECT_EQ(back[i].next, samples[i].next);
+    EXPECT_EQ(back[i].goes_on, samples[i].goes_on);
+  }
+  auto error_of = [&](const std::string& l, const std::string& d) {
+    try {
+      load_nbv_labels(dir / "l.bin", l, d);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  DnnRlConfig more = c;
+  more.episodes = 3;
+  const std::string other = benchmark::hash_hex(more.labels_canonical());
+  EXPECT_EQ(error_of(other, "d0"), (dir / "l.bin").string() + ": field 'labels_hash': made with other labels settings (" +
+                                       labels + ", this config's " + other +
+                                       "): delete the file or name another with --labels");
+  EXPECT_NE(error_of(labels, "d1").find("field 'detector_model_hash': made with another detector"), std::string::npos);
+  // The fit's settings are not the labels': a gamma does not change their hash.
+  DnnRlConfig fit = c;
+  fit.gamma = 0.9, fit.iterations = 5, fit.epochs = 2;
+  EXPECT_EQ(fit.labels_canonical(), c.labels_canonical());
+  EXPECT_NE(fit.canonical(), c.canonical());
+  fs::remove_all(dir);
+}
+
+// A scorer that always prefers to undo its last look: greedy, it cycles LookDown, LookUp
+// for ever; the loop breaker (epsilon) leaves the cycle.
+TEST(DnnRlTest, TheLoopBreakerLeavesALookDownLookUpCycle) {
+  auto model = std::make_shared<plan::NbvModel>();
+  model->shape.hidden = 9;
+  plan::NbvNetwork<float> net(model->shape, 1);
+  model->parameters.assign(static_cast<size_t>(net.parameter_count()), 0.0f);
+  // Hidden unit k copies the last-action one-hot's entry k (k = 0..8, 8 = none).
+  const int in = model->shape.inputs(), h = model->shape.hidden;
+  auto w1 = [&](int row, int col) -> float& { return model->parameters[static_cast<size_t>(col * h + row)]; };
+  for (int k = 0; k < 9; ++k) w1(k, 58 + k) = 1.0f;
+  const int w2_at = h * in + h;
+  auto w2 = [&](int row, int col) -> float& { return model->parameters[static_cast<size_t>(w2_at + col * 8 + row)]; };
+  const int down = static_cast<int>(sim::Action::kLookDown), up = static_cast<int>(sim::Action::kLookUp);
+  w2(down, up) = 1.0f;    // after LookUp: LookDown
+  w2(up, down) = 1.0f;    // after LookDown: LookUp
+  w2(down, 8) = 1.0f;     // first: LookDown
+  for (int k = 0; k < 8; ++k) {
+    if (k != down && k != up) w2(down, k) = 1.0f;  // after anything else: LookDown
+  }
+  const benchmark::Sample s = train_samples(4)[3];
+  auto run = [&](double epsilon) {
+    model->test_epsilon = epsilon;
+    plan::DnnRlPolicy policy(model, std::make_shared<detect::ObjectDetector>(shipped_detector()));
+    sim::Env env;
+    sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+    policy.begin_episode(s.id, 7);
+    std::vector<int> actions;
+    for (int t = 1; t <= 60; ++t) {
+      actions.push_back(static_cast<int>(policy.act(o, s.target, t)));
+      o = env.step(static_cast<sim::Action>(actions.back())).observation;
+    }
+    return actions;
+  };
+  const std::vector<int> greedy = run(0.0);
+  for (size_t t = 0; t < greedy.size(); ++t) ASSERT_EQ(greedy[t], t % 2 == 0 ? down : up) << "step " << t;
+  const std::vector<int> broken = run(0.05);
+  EXPECT_EQ(broken, run(0.05));  // the episode's seed decides
+  int others = 0;
+  for (const int a : broken) others += a != down && a != up;
+  EXPECT_GE(others, 1);
 }
 
 TEST(DnnRlTest, ModelFilesRoundTripAndNameTheirKind) {
@@ -147,6 +286,8 @@ TEST(DnnRlTest, ModelFilesRoundTripAndNameTheirKind) {
   EXPECT_EQ(back.shape.hidden, 5);
   EXPECT_EQ(back.states, 42);
   EXPECT_EQ(back.config_hash, m.config_hash);
+  EXPECT_EQ(back.test_epsilon, m.test_epsilon);
+  EXPECT_EQ(back.gamma, m.gamma);
   auto error_of = [](const fs::path& p) {
     try {
       plan::load_nbv_model(p);

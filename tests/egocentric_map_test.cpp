@@ -17,6 +17,47 @@ benchmark::Sample val_sample(int index) {
   return benchmark::make_sample(config, config.splits[1], index);
 }
 
+// The coarse crop (CMP's second scale): a cell spans 3 x 3 accumulator cells, their rays
+// summed and the belief their largest; evidence 1.5 m ahead is 2 coarse rows up.
+TEST(EgocentricMap, TheCoarseCropSumsItsCellsAndKeepsTheBelief) {
+  const benchmark::Sample s = val_sample(0);
+  sim::Env env;
+  const sim::Observation o = env.reset(sim::SceneSpec{s.room, s.seed, s.target}, s.start);
+  EgocentricMap map;
+  map.integrate(o);
+  sim::AgentPose pose = o.pose;
+  pose.yaw_deg = 90.0;
+  const double yaw = pose.yaw_deg * M_PI / 180.0;
+  const Eigen::Vector2d ahead(std::sin(yaw), std::cos(yaw)), right(-std::cos(yaw), std::sin(yaw));
+  const Eigen::Vector2d at = Eigen::Vector2d(pose.x, pose.z) + 1.5 * ahead + 0.25 * right;
+  map.add_evidence(at.x(), at.y(), 0.4f);
+  map.add_evidence(at.x(), at.y(), 0.3f);  // the largest stays
+  const int S = 15, n = S * S;
+  std::vector<float> coarse(static_cast<size_t>(EgocentricMap::kChannels * n));
+  map.crop(pose, coarse.data(), 3, S);
+  for (int i = 0; i < n; ++i) {
+    const float belief = coarse[static_cast<size_t>(EgocentricMap::kBelief * n + i)];
+    if (i == (S / 2 - 2) * S + S / 2) {
+      EXPECT_FLOAT_EQ(belief, 0.4f);
+    } else {
+      EXPECT_EQ(belief, 0.0f) << "cell " << i;
+    }
+  }
+  // The centre coarse cell's free fraction is that of the 3 x 3 cells around the agent.
+  double free = 0.0, rays = 0.0;
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      const Eigen::Vector2d p = Eigen::Vector2d(pose.x, pose.z) + 0.25 * a * ahead + 0.25 * b * right;
+      const auto c = map.cell_of(p.x(), p.y());
+      ASSERT_TRUE(c.has_value());
+      free += map.free_count(*c), rays += map.free_count(*c) + map.occupied_count(*c);
+    }
+  }
+  ASSERT_GT(rays, 0.0);
+  EXPECT_NEAR(coarse[static_cast<size_t>(EgocentricMap::kFree * n + n / 2)], free / rays, 1e-6);
+  EXPECT_THROW(map.crop(pose, coarse.data(), 2, S), std::invalid_argument);  // even scales are refused
+}
+
 // A detection 1 m ahead and 0.5 m to the right of the agent lands 4 rows up and 2 columns
 // right of the centre when the agent faces along the grid, and within a cell's diagonal
 // of that when it faces a diagonal.

@@ -58,7 +58,7 @@ for run in planner.bin:configs/planner.yaml asr.bin:configs/planner_asr.yaml nc_
            lambda/lambda_1e-1.bin:configs/lambda/planner_lambda_1e-1.yaml; do
   expect "$bin/aos_train_planner --benchmark $work/benchmark --config ${run#*:} --init $m/planner_bc.bin --detector-model $m/detector.json --out $m/${run%%:*} --threads 2"
 done
-# The competitors (docs/baselines.md): Nav and TD-RL are A2C planners; DNN-RL and DQN have their own learner.
+# The competitors (docs/baselines.md): Nav and TD-RL are A2C planners; DNN-RL, DQN and CMP have their own learner.
 expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/baselines/nav.yaml --init $m/planner_bc.bin --detector-model $m/detector.json --out $m/baselines/nav.bin --threads 2"
 # TD-RL, on images and on features: each pretrained with its own config (another network), then A2C from that.
 for td in td_rl td_rl_features; do
@@ -68,7 +68,7 @@ done
 # csasr-cnn: the CNN encoder's own imitation pretraining, then A2C from that.
 expect "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/planner_cnn.yaml --detector-model $m/detector.json --out $m/planner_cnn_bc.bin --threads 2"
 expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/planner_cnn.yaml --init $m/planner_cnn_bc.bin --detector-model $m/detector.json --out $m/planner_cnn.bin --threads 2"
-for name in dnn-rl:dnn_rl dqn:dqn; do
+for name in dnn-rl:dnn_rl dqn:dqn cmp:cmp; do
   expect "$bin/aos_train_baseline --method ${name%%:*} --benchmark $work/benchmark --config configs/baselines/${name#*:}.yaml --detector-model $m/detector.json --out $m/baselines/${name#*:}.bin --threads 2"
 done
 [ "$(wc -l < "$work/train.txt")" = 19 ] || { cat "$work/train.txt"; fail "expected 19 trainings"; }

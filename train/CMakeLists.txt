@@ -3,6 +3,7 @@
 # only). The planner at inference is aos_plan (src/plan/).
 add_library(aos_train STATIC
   a2c.cpp
+  baselines/cmp_a2c.cpp
   baselines/cmp_training.cpp
   baselines/dnn_rl_training.cpp
   baselines/dqn_training.cpp

@@ -23,6 +23,7 @@ SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel
 void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
   // A refused action leaves the frame as it was: its analysis and detection stand, only
   // the agent's memory (last action, refused) changes the features.
+  observation_ = o;
   if (!same_frame) {
     detector_.analyse(o);
     detection_ = detector_.detect_in_analysed(target_);

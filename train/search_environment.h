@@ -57,6 +57,8 @@ class SearchEnvironment {
     return {image_.empty() ? features_.data() : image_.data(), feature_count_};
   }
   int feature_count() const { return feature_count_; }
+  /// The agent's memory of this episode (its start, last action, map).
+  const plan::AgentMemory& memory() const { return memory_; }
   int encoder_version() const { return encoder_version_; }
   sim::Category target() const { return target_; }
   int steps_taken() const { return t_; }
@@ -74,6 +76,11 @@ class SearchEnvironment {
   bool search_is_over() const;
   const sim::AgentPose& pose() const { return env_.pose(); }
   const sim::Env& env() const { return env_; }
+  /// The current frame (valid until the next reset or step), the detector that analysed
+  /// it and the target's detection there: what a policy with its own inputs reads (CMP).
+  const sim::Observation& observation() const { return observation_; }
+  const detect::ObjectDetector& detector() const { return detector_; }
+  const std::optional<detect::Detection>& detection() const { return detection_; }
   bool stop_action() const { return stop_action_; }
 
  private:
@@ -98,6 +105,7 @@ class SearchEnvironment {
   plan::EncodedObservation features_;
   std::vector<float> image_;  // the CNN encoder's image (encoder versions 5, 6), else empty
   std::optional<detect::Detection> detection_;
+  sim::Observation observation_;
   double iou_ = 0.0;
   bool reached_ = false;
   int t_ = 0;

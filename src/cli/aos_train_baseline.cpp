@@ -25,17 +25,23 @@ int main(int argc, char** argv) {
   aos::dist::Session session(&argc, &argv);
   CLI::App app{"aos_train_baseline: train a competitor of the paper's Table 2 (docs/baselines.md)."};
   std::string method, benchmark_dir, config_path, detector_path = "models/detector.json", out;
-  std::string benchmark_config_path = "configs/benchmark.yaml";
+  std::string benchmark_config_path = "configs/benchmark.yaml", labels_path;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool resume = false;
+  bool resume = false, pretrain = false;
+  std::string init_path;
   app.add_option("--method", method, "The baseline: dnn-rl, dqn or cmp")->required();
-  app.add_flag("--resume", resume, "dqn: continue from <out>.ckpt");
+  app.add_flag("--resume", resume, "dqn, cmp's A2C: continue from <out>.ckpt");
+  app.add_flag("--pretrain", pretrain, "cmp: the imitation stage (DAgger on the A* expert)");
+  app.add_option("--init", init_path, "cmp: the A2C stage, from this DAgger model (made with --pretrain)");
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark (its train split)")->required();
   app.add_option("--config", config_path, "Training config (default configs/baselines/<method>.yaml)");
   app.add_option("--detector-model", detector_path, "The learned detector (default models/detector.json)");
   app.add_option("--out", out, "Model file to write (default models/baselines/<method>.bin)");
   app.add_option("--benchmark-config", benchmark_config_path,
                  "cmp: the config the benchmark was made with, for the expert (default configs/benchmark.yaml)");
+  app.add_option("--labels", labels_path,
+                 "dnn-rl: label file, read when it exists (made with this config's labels settings and this "
+                 "detector), else labelled and written, so that fits of several gammas share one labelling");
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
@@ -45,10 +51,13 @@ int main(int argc, char** argv) {
     if (method != "dnn-rl" && method != "dqn" && method != "cmp") {
       throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl, dqn, cmp)");
     }
-    if (method == "cmp" && aos::dist::ranks() > 1) {
-      throw aos::InputError("--method cmp trains on one process (its DAgger roll-outs are not split yet; docs/scaling.md)");
+    if (!labels_path.empty() && method != "dnn-rl") throw aos::InputError("--labels: applies to --method dnn-rl only");
+    if (resume && method == "dnn-rl") throw aos::InputError("--resume: applies to --method dqn and cmp (dnn-rl's labels: --labels)");
+    if ((pretrain || !init_path.empty()) && method != "cmp") throw aos::InputError("--pretrain, --init: apply to --method cmp only");
+    if (method == "cmp" && pretrain == !init_path.empty()) {
+      throw aos::InputError("--method cmp: give --pretrain (DAgger) or --init DAGGER_MODEL (A2C from it)");
     }
-    if (resume && method != "dqn") throw aos::InputError("--resume: applies to --method dqn only (dnn-rl takes minutes)");
+    if (method == "cmp" && resume && pretrain) throw aos::InputError("--resume: applies to cmp's A2C stage (--init)");
     const std::string stem = method == "dnn-rl" ? "dnn_rl" : method;
     if (config_path.empty()) config_path = "configs/baselines/" + stem + ".yaml";
     if (out.empty()) out = "models/baselines/" + stem + ".bin";
@@ -97,15 +106,44 @@ int main(int argc, char** argv) {
         std::printf("%s\n", line.c_str());
         std::fflush(stdout);
       };
-      std::printf("cmp: config %s (hash %s), detector %s, %zu train samples, %d threads\n", config_path.c_str(),
-                  options.config_hash.c_str(), detector_path.c_str(), train.size(), threads);
+      if (!root) options.log = nullptr;
+      if (root) {
+        std::printf("cmp: config %s (hash %s), detector %s, %zu train samples, %d threads, %d ranks\n",
+                    config_path.c_str(), options.config_hash.c_str(), detector_path.c_str(), train.size(), threads,
+                    aos::dist::ranks());
+      }
       std::fflush(stdout);
       const auto t0 = std::chrono::steady_clock::now();
-      const aos::plan::CmpModel model = aos::train::train_cmp(config, bench, detector, train, options);
+      aos::plan::CmpModel model;
+      if (pretrain) {
+        model = aos::train::train_cmp(config, bench, detector, train, options);
+      } else {
+        if (aos::dist::ranks() > 1) throw aos::InputError("--method cmp --init: the A2C stage runs on one process");
+        const aos::plan::CmpModel init = aos::plan::load_cmp_model(init_path);
+        if (init.config_hash != options.config_hash) {
+          throw aos::InputError(init_path + ": made with another config (" + init.config_hash + ", " + config_path +
+                                " is " + options.config_hash + ")");
+        }
+        if (init.detector_model_hash != options.detector_model_hash) {
+          throw aos::InputError(init_path + ": made with another detector (" + init.detector_model_hash + ", " +
+                                detector_path + " is " + options.detector_model_hash + ")");
+        }
+        if (init.env_steps != 0) throw aos::InputError(init_path + ": already trained by A2C (give the DAgger model)");
+        aos::train::CmpA2cOptions a2c;
+        a2c.threads = threads;
+        a2c.seed = aos::mix_seed(config.seed, 0xA2C);
+        a2c.checkpoint = out + ".ckpt";
+        a2c.resume = resume;
+        a2c.log = options.log;
+        model = aos::train::train_cmp_a2c(config.a2c, init, detector, train, a2c);
+      }
+      if (!root) return 0;
       aos::plan::save_cmp_model(out, model);
-      std::printf("cmp: wrote %s (%zu parameters, %lld states, %.0f s)\n", out.c_str(), model.parameters.size(),
-                  static_cast<long long>(model.states),
+      std::printf("cmp: wrote %s (%zu parameters, %lld states, %lld A2C env steps, %.0f s)\n", out.c_str(),
+                  model.parameters.size(), static_cast<long long>(model.states),
+                  static_cast<long long>(model.env_steps),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (!pretrain) std::filesystem::remove(out + ".ckpt");
       return 0;
     }
     const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
@@ -114,18 +152,35 @@ int main(int argc, char** argv) {
                 config_hash.c_str(), detector_path.c_str(), train.size(), threads);
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto samples = aos::train::label_next_best_views(config, detector, train, threads);
-    const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!root) return 0;  // the fit is rank 0's
-    std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s)\n", samples.size(), config.episodes,
-                label_s, samples.size() / label_s);
+    const std::string labels_hash = aos::benchmark::hash_hex(config.labels_canonical());
+    const std::string detector_hash = aos::plan::file_hash(detector_path);
+    std::vector<aos::train::NbvSample> samples;
+    if (!labels_path.empty() && std::filesystem::exists(labels_path)) {
+      samples = aos::train::load_nbv_labels(labels_path, labels_hash, detector_hash);
+      if (!root) return 0;
+      std::printf("dnn-rl labels: %zu states read from %s\n", samples.size(), labels_path.c_str());
+    } else {
+      samples = aos::train::label_next_best_views(config, detector, train, threads, [&](const std::string& line) {
+        if (root) std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+      });
+      const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!root) return 0;  // the fit is rank 0's
+      std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s, %lld env steps)\n", samples.size(),
+                  config.episodes, label_s, samples.size() / label_s,
+                  static_cast<long long>(samples.size()) * aos::train::DnnRlConfig::kEnvStepsPerState);
+      if (!labels_path.empty()) {
+        aos::train::save_nbv_labels(labels_path, samples, labels_hash, detector_hash);
+        std::printf("dnn-rl labels: wrote %s\n", labels_path.c_str());
+      }
+    }
     std::fflush(stdout);
     aos::plan::NbvModel model = aos::train::fit_next_best_view(config, samples, [](const std::string& line) {
       std::printf("%s\n", line.c_str());
       std::fflush(stdout);
     });
     model.config_hash = config_hash;
-    model.detector_model_hash = aos::plan::file_hash(detector_path);
+    model.detector_model_hash = detector_hash;
     aos::plan::save_nbv_model(out, model);
     std::printf("dnn-rl: wrote %s (%zu parameters, %.0f s in all)\n", out.c_str(), model.parameters.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -3,6 +3,7 @@
 # named methods of the paper's tables.
 # Acting (aos_eval, the Python module) links this, never aos_train.
 add_library(aos_plan STATIC
+  cmp_network.cpp
   cmp_policy.cpp
   dnn_rl_policy.cpp
   dqn_policy.cpp

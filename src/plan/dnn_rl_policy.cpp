@@ -52,8 +52,10 @@ void nbv_input(const EncodedObservation& features, int feature_count, int target
 
 void save_nbv_model(const std::filesystem::path& path, const NbvModel& model) {
   FloatArrayFile f;
-  f.header = {{"format_version", 1},
+  f.header = {{"format_version", 2},
               {"kind", "dnn-rl"},
+              {"gamma", model.gamma},
+              {"test_epsilon", model.test_epsilon},
               {"features", model.shape.features},
               {"targets", model.shape.targets},
               {"hidden", model.shape.hidden},
@@ -69,8 +71,11 @@ NbvModel load_nbv_model(const std::filesystem::path& path) {
   const std::string source = path.string();
   const FloatArrayFile f = read_float_array_file(path, std::string(kNbvModelMagic));
   const HeaderFields h(f.header, source);
-  if (h.integer("format_version", 1, 1) != 1) h.fail("format_version", "unknown");
+  const long long format = h.integer("format_version", 1, 2);
   NbvModel m;
+  // Format 1 (the first, one-step form) had neither: greedy, gamma 0.
+  m.gamma = format >= 2 ? h.number("gamma", 0.0, 1.0) : 0.0;
+  m.test_epsilon = format >= 2 ? h.number("test_epsilon", 0.0, 1.0) : 0.0;
   m.shape.features = static_cast<int>(h.integer("features", 72, 72));  // encoder version 1
   m.shape.targets = static_cast<int>(h.integer("targets", 6, 6));
   m.shape.hidden = static_cast<int>(h.integer("hidden", 1, 4096));
@@ -89,9 +94,10 @@ DnnRlPolicy::DnnRlPolicy(std::shared_ptr<const NbvModel> model, std::shared_ptr<
   scores_.resize(model_->shape.actions, 1);
 }
 
-void DnnRlPolicy::begin_episode(const std::string&, std::uint64_t) {
+void DnnRlPolicy::begin_episode(const std::string&, std::uint64_t seed) {
   memory_.begin(sim::AgentPose{});
   detector_->forget();
+  rng_ = Random(mix_seed(seed, 0xB4EA));
 }
 
 sim::Action DnnRlPolicy::act(const sim::Observation& o, sim::Category target, int t) {
@@ -105,8 +111,13 @@ sim::Action DnnRlPolicy::act(const sim::Observation& o, sim::Category target, in
   for (int a = 1; a < model_->shape.actions; ++a) {
     if (scores_(a, 0) > scores_(best, 0)) best = a;
   }
-  memory_.last_action = best;
-  return static_cast<sim::Action>(best);
+  // The loop breaker: where no action's score leads anywhere new, greedy choices cycle
+  // (LookDown, LookUp, ...); a random action now and then leaves the cycle.
+  const double u = rng_.uniform();
+  const int random = rng_.index(model_->shape.actions);  // drawn every step: the stream does not depend on u
+  const int action = u < model_->test_epsilon ? random : best;
+  memory_.last_action = action;
+  return static_cast<sim::Action>(action);
 }
 
 }  // namespace aos::plan

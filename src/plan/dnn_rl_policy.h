@@ -1,9 +1,10 @@
 #pragma once
 // The DNN-RL baseline (paper [2], Ammirato et al. 2017; `aos_eval --method dnn-rl`,
 // docs/baselines.md): next-best-view selection. A network scores each of the eight actions
-// by the gain in the learned detector's confidence that it brings (trained on rendered
-// look-aheads in train rooms, train/baselines/dnn_rl_training.h); at test time the agent
-// takes the best-scored action (greedy). Its input is the planner's observation features
+// by the return in the learned detector's confidence that it brings (trained on rendered
+// look-aheads in train rooms by fitted Q iteration, train/baselines/dnn_rl_training.h); at
+// test time the agent takes the best-scored action, and with probability test_epsilon
+// (the loop breaker, 0.05) a random one, drawn from the episode's seed. Its input is the planner's observation features
 // (encoder version 1: what the detector sees in this frame, the last action and whether
 // it was refused) and the target category, one-hot. Agent-side only.
 //
@@ -19,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "src/benchmark/runner.h"
+#include "src/common/random.h"
 #include "src/detect/detector.h"
 #include "src/plan/nn_layers.h"
 #include "src/plan/planner_encoder.h"
@@ -66,6 +68,8 @@ struct NbvModel {
   std::string config_hash;          ///< Of the training config's canonical text.
   std::string detector_model_hash;  ///< Of the detector file it was labelled with.
   std::int64_t states = 0;          ///< Labelled states it was fitted on.
+  double gamma = 0.0;               ///< The return's discount it was fitted with.
+  double test_epsilon = 0.05;       ///< The loop breaker (format 1 files: 0, greedy).
   std::vector<float> parameters;
 };
 inline constexpr std::string_view kNbvModelMagic = "AOSNBV01";
@@ -91,6 +95,7 @@ class DnnRlPolicy final : public benchmark::Policy {
   EncodedObservation features_;
   AgentMemory memory_;
   sim::AgentPose last_pose_;
+  Random rng_{0};
 };
 
 }  // namespace aos::plan

@@ -14,7 +14,7 @@ EgocentricMap::EgocentricMap(EgocentricMapOptions options) : options_(options) {
                                 "(got size " + std::to_string(options.size) + ")");
   }
   const size_t n = static_cast<size_t>(options.world_cells) * static_cast<size_t>(options.world_cells);
-  free_.assign(n, 0.0f), occupied_.assign(n, 0.0f), target_.assign(n, 0.0f);
+  free_.assign(n, 0.0f), occupied_.assign(n, 0.0f), target_.assign(n, 0.0f), belief_.assign(n, 0.0f);
 }
 
 void EgocentricMap::reset() {
@@ -22,6 +22,7 @@ void EgocentricMap::reset() {
   std::fill(free_.begin(), free_.end(), 0.0f);
   std::fill(occupied_.begin(), occupied_.end(), 0.0f);
   std::fill(target_.begin(), target_.end(), 0.0f);
+  std::fill(belief_.begin(), belief_.end(), 0.0f);
 }
 
 std::optional<Eigen::Vector2i> EgocentricMap::cell_of(double x, double z) const {
@@ -78,23 +79,44 @@ void EgocentricMap::add_detection(const geometry::OrientedBox& box, double confi
   if (c) target_[index(*c)] = std::max(target_[index(*c)], static_cast<float>(confidence));
 }
 
-void EgocentricMap::crop(const sim::AgentPose& pose, float* out) const {
-  const int S = options_.size, half = S / 2, n = S * S;
+void EgocentricMap::add_evidence(double x, double z, float probability) {
+  if (!centred_) return;
+  const std::optional<Eigen::Vector2i> c = cell_of(x, z);
+  if (c) belief_[index(*c)] = std::max(belief_[index(*c)], probability);
+}
+
+void EgocentricMap::crop(const sim::AgentPose& pose, float* out, int scale, int size) const {
+  if (scale < 1 || scale % 2 == 0) throw std::invalid_argument("EgocentricMap::crop: the scale must be odd");
+  const int S = size == 0 ? options_.size : size, half = S / 2, n = S * S;
+  if (S < 1 || S % 2 == 0) throw std::invalid_argument("EgocentricMap::crop: the size must be odd");
   const double yaw = pose.yaw_deg * M_PI / 180.0;
   const Eigen::Vector2d ahead(std::sin(yaw), std::cos(yaw)), right(-std::cos(yaw), std::sin(yaw));
+  const double step = scale * options_.cell_m;
   for (int r = 0; r < S; ++r) {
     for (int c = 0; c < S; ++c) {
-      const Eigen::Vector2d p = Eigen::Vector2d(pose.x, pose.z) + ((half - r) * options_.cell_m) * ahead +
-                                ((c - half) * options_.cell_m) * right;
-      const std::optional<Eigen::Vector2i> cell = centred_ ? cell_of(p.x(), p.y()) : std::nullopt;
+      const Eigen::Vector2d centre =
+          Eigen::Vector2d(pose.x, pose.z) + ((half - r) * step) * ahead + ((c - half) * step) * right;
+      float free = 0.0f, occupied = 0.0f, target = 0.0f, belief = 0.0f;
+      // An odd scale puts every sub-sample at an accumulator cell's centre (the agent
+      // stands at one, the crop's cells are whole numbers of cells away).
+      for (int a = 0; a < scale && centred_; ++a) {
+        for (int b = 0; b < scale; ++b) {
+          const Eigen::Vector2d p = centre + ((scale / 2 - a) * options_.cell_m) * ahead +
+                                    ((b - scale / 2) * options_.cell_m) * right;
+          const std::optional<Eigen::Vector2i> cell = cell_of(p.x(), p.y());
+          if (!cell) continue;
+          const size_t k = index(*cell);
+          free += free_[k], occupied += occupied_[k];
+          target = std::max(target, target_[k]), belief = std::max(belief, belief_[k]);
+        }
+      }
       const int i = r * S + c;
-      float free = 0.0f, occupied = 0.0f, target = 0.0f;
-      if (cell) free = free_[index(*cell)], occupied = occupied_[index(*cell)], target = target_[index(*cell)];
       const float rays = free + occupied;
       out[kFree * n + i] = rays > 0.0f ? free / rays : 0.0f;
       out[kOccupied * n + i] = rays > 0.0f ? occupied / rays : 0.0f;
       out[kUnseen * n + i] = rays > 0.0f ? 0.0f : 1.0f;
       out[kTarget * n + i] = target;
+      out[kBelief * n + i] = belief;
     }
   }
 }

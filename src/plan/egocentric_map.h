@@ -6,8 +6,11 @@
 // An allocentric accumulator, centred on the episode's first pose, counts for each cell
 // the depth rays that passed through it (free) and ended in it above the floor
 // (occupied); the target channel keeps the largest controller confidence of a detection
-// whose box centre fell in the cell. `crop` samples it around the agent, rotated so that
-// row 0 is ahead: the value iteration network's input (src/plan/value_iteration.h).
+// whose box centre fell in the cell, and the belief channel the largest p(target) the
+// detector gave any proposal centred there (its evidence for the category, before any
+// detection). `crop` samples it around the agent, rotated so that row 0 is ahead, at the
+// accumulator's cell or at a coarser one (CMP's second scale): the value iteration
+// networks' input (src/plan/cmp_network.h).
 
 #include <cstdint>
 #include <optional>
@@ -32,8 +35,8 @@ struct EgocentricMapOptions {
 class EgocentricMap {
  public:
   /// The crop's channels, in order.
-  enum Channel : int { kFree = 0, kOccupied = 1, kUnseen = 2, kTarget = 3 };
-  static constexpr int kChannels = 4;
+  enum Channel : int { kFree = 0, kOccupied = 1, kUnseen = 2, kTarget = 3, kBelief = 4 };
+  static constexpr int kChannels = 5;
 
   explicit EgocentricMap(EgocentricMapOptions options = {});
 
@@ -44,10 +47,14 @@ class EgocentricMap {
   void integrate(const sim::Observation& o);
   /// Marks a detection: the cell of the box's centre keeps the largest confidence seen.
   void add_detection(const geometry::OrientedBox& box, double confidence);
+  /// Marks the detector's evidence: the cell of world (x, z) keeps the largest p(target).
+  void add_evidence(double x, double z, float probability);
   /// The crop around `pose` (kChannels x size x size, channel-major, row-major; row 0
   /// ahead, column 0 left, the agent in the centre cell). Free and occupied are the
   /// fractions of the rays that crossed or ended in the cell; unseen is 1 where no ray did.
-  void crop(const sim::AgentPose& pose, float* out) const;
+  /// With `scale` > 1 (odd) a crop cell spans scale x scale accumulator cells: their rays
+  /// are summed, the target and belief are their largest; `size` 0 is options().size.
+  void crop(const sim::AgentPose& pose, float* out, int scale = 1, int size = 0) const;
 
   /// The accumulator cell of world (x, z), or nullopt outside (for tests).
   std::optional<Eigen::Vector2i> cell_of(double x, double z) const;
@@ -64,7 +71,7 @@ class EgocentricMap {
   EgocentricMapOptions options_;
   bool centred_ = false;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  // world (x, z) of cell (0, 0)'s corner
-  std::vector<float> free_, occupied_, target_;
+  std::vector<float> free_, occupied_, target_, belief_;
 };
 
 }  // namespace aos::plan

@@ -53,6 +53,8 @@ std::string_view float_array_file_kind(std::string_view magic) {
       {"AOSNBV01", "DNN-RL next-best-view model"},
       {"AOSDQN01", "DQN model"},
       {"AOSDQCK1", "DQN checkpoint"},
+      {"AOSNBL01", "DNN-RL label file"},
+      {"AOSCMP01", "CMP model"},
   };
   for (const auto& [m, kind] : kKinds) {
     if (m == magic) return kind;

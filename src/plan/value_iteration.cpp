@@ -8,9 +8,10 @@ namespace aos::plan {
 template <class T>
 ValueIterationNetwork<T>::ValueIterationNetwork(const ValueIterationShape& shape) : shape_(shape) {
   if (shape.channels < 1 || shape.size < 3 || shape.size % 2 == 0 || shape.planes < 1 || shape.iterations < 0 ||
-      shape.actions < 1 || shape.extras < 0) {
-    throw std::invalid_argument("ValueIterationNetwork: channels >= 1, an odd size >= 3, planes >= 1, iterations >= 0 "
-                                "and actions >= 1 (got size " + std::to_string(shape.size) + ")");
+      shape.actions < 0 || shape.extras < 0 || shape.goals < 1 || (shape.actions == 0 && shape.extras > 0)) {
+    throw std::invalid_argument("ValueIterationNetwork: channels >= 1, an odd size >= 3, planes >= 1, iterations >= 0, "
+                                "actions >= 0 (no extras without a head) and goals >= 1 (got size " +
+                                std::to_string(shape.size) + ")");
   }
   const int n = cells(), P = shape.planes;
   R_.resize(n);
@@ -68,13 +69,15 @@ void ValueIterationNetwork<T>::correlate_backward(const T* k, const T* in, const
 
 template <class T>
 const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forward(const T* p, const T* map,
-                                                                                 const T* extra) {
+                                                                                 const T* extra, int goal) {
   const int n = cells(), P = shape_.planes, C = shape_.channels, S = shape_.size;
+  if (goal < 0 || goal >= shape_.goals) throw std::invalid_argument("ValueIterationNetwork: goal out of range");
   map_ = map;
+  goal_ = goal;
   // The reward map.
-  R_.setConstant(p[reward_offset() + C]);
+  R_.setConstant(p[reward_offset(goal) + C]);
   for (int c = 0; c < C; ++c) {
-    const T w = p[reward_offset() + c];
+    const T w = p[reward_offset(goal) + c];
     for (int i = 0; i < n; ++i) R_[i] += w * map[c * n + i];
   }
   // K_R * R, once.
@@ -98,6 +101,7 @@ const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forwa
       V[i] = Q[b * n + i];
     }
   }
+  if (shape_.actions == 0) return logits_;
   // The head: Q at the agent's cell, V around it.
   const int centre = (S / 2) * S + S / 2;
   const Vector& Q = Q_.back();
@@ -116,7 +120,7 @@ const typename ValueIterationNetwork<T>::Vector& ValueIterationNetwork<T>::forwa
 }
 
 template <class T>
-void ValueIterationNetwork<T>::backward(const T* p, const T* dlogits, T* grad, T* dmap) {
+void ValueIterationNetwork<T>::backward(const T* p, const T* dlogits, T* grad, T* dmap, const T* dvalues) {
   if (map_ == nullptr) throw std::logic_error("ValueIterationNetwork::backward before forward");
   const int n = cells(), P = shape_.planes, C = shape_.channels, S = shape_.size, H = shape_.head_inputs();
   const int centre = (S / 2) * S + S / 2;
@@ -131,11 +135,14 @@ void ValueIterationNetwork<T>::backward(const T* p, const T* dlogits, T* grad, T
     grad[head_bias_offset() + o] += g;
     for (int q = 0; q < H; ++q) grad[head_offset() + o * H + q] += g * head_in_[q];
   }
-  for (int q = 0; q < H; ++q) {
+  for (int q = 0; q < H && shape_.actions > 0; ++q) {
     T g = T(0);
     for (int o = 0; o < shape_.actions; ++o) g += p[head_offset() + o * H + q] * dlogits[o];
     if (q < P) dQ[q * n + centre] += g;
     else if (q < P + 9) dV_[centre + ((q - P) / 3 - 1) * S + ((q - P) % 3 - 1)] += g;
+  }
+  if (dvalues != nullptr) {
+    for (int i = 0; i < n; ++i) dV_[i] += dvalues[i];
   }
   // Back through the steps: V_k = max_a Q_k^a, Q_k^a = K_R^a * R + K_V^a * V_{k-1}.
   for (int k = shape_.iterations; k >= 0; --k) {
@@ -160,13 +167,13 @@ void ValueIterationNetwork<T>::backward(const T* p, const T* dlogits, T* grad, T
   }
   T dbias = T(0);
   for (int i = 0; i < n; ++i) dbias += dR_[i];
-  grad[reward_offset() + C] += dbias;
+  grad[reward_offset(goal_) + C] += dbias;
   for (int c = 0; c < C; ++c) {
     T g = T(0);
     for (int i = 0; i < n; ++i) g += map_[c * n + i] * dR_[i];
-    grad[reward_offset() + c] += g;
+    grad[reward_offset(goal_) + c] += g;
     if (dmap != nullptr) {
-      const T w = p[reward_offset() + c];
+      const T w = p[reward_offset(goal_) + c];
       for (int i = 0; i < n; ++i) dmap[c * n + i] = w * dR_[i];
     }
   }

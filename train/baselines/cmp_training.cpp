@@ -7,6 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "src/benchmark/oracle_teacher.h"
+#include "src/common/byte_buffer.h"
+#include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/common/text_file.h"
@@ -20,11 +22,15 @@ namespace aos::train {
 std::string CmpConfig::canonical() const {
   std::ostringstream s;
   s.precision(17);
-  s << "cmp seed=" << seed << " cell_m=" << cell_m << " size=" << size << " planes=" << planes
+  s << "cmp seed=" << seed << " cell_m=" << cell_m << " size=" << size << " scale=" << scale << " planes=" << planes
     << " iterations=" << iterations << " rounds=" << rounds << " episodes=" << episodes << " max_steps=" << max_steps
     << " epochs=" << epochs << " batch=" << batch << " optimizer " << optimizer.method << " " << optimizer.learning_rate
     << " " << optimizer.beta1 << " " << optimizer.beta2 << " " << optimizer.epsilon << " "
-    << optimizer.max_gradient_norm << "\n";
+    << optimizer.max_gradient_norm << " a2c envs=" << a2c.envs << " rollout=" << a2c.rollout << " gamma=" << a2c.gamma
+    << " entropy=" << a2c.entropy << " value=" << a2c.value << " env_steps=" << a2c.env_steps
+    << " value_warmup_updates=" << a2c.value_warmup_updates << " checkpoint_every=" << a2c.checkpoint_every
+    << " optimizer " << a2c.optimizer.method << " " << a2c.optimizer.learning_rate << " " << a2c.optimizer.beta1 << " "
+    << a2c.optimizer.beta2 << " " << a2c.optimizer.epsilon << " " << a2c.optimizer.max_gradient_norm << "\n";
   return s.str();
 }
 
@@ -43,8 +49,12 @@ CmpConfig parse_cmp_config(const std::string& text, const std::string& source) {
        }},
       {"seed", [&](const YAML::Node& n, const std::string& k) { c.seed = r.get<std::uint64_t>(n, k); }},
       {"map", [&](const YAML::Node& n, const std::string& k) {
-         r.map(n, k, {{"cell_m", r.into(c.cell_m, 0.05, 2.0)}, {"size", integer(c.size, 3, 101)}});
+         r.map(n, k, {{"cell_m", r.into(c.cell_m, 0.05, 2.0)}, {"size", integer(c.size, 3, 101)},
+                      {"scale", integer(c.scale, 1, 15)}});
          if (c.size % 2 == 0) r.fail(k + ".size", "must be odd (the agent is the centre cell), got " + std::to_string(c.size));
+         if (c.scale % 2 == 0) {
+           r.fail(k + ".scale", "must be odd (a coarse cell is centred on a fine one), got " + std::to_string(c.scale));
+         }
        }},
       {"network", [&](const YAML::Node& n, const std::string& k) {
          r.map(n, k, {{"planes", integer(c.planes, 1, 64)}, {"iterations", integer(c.iterations, 0, 200)}});
@@ -59,6 +69,20 @@ CmpConfig parse_cmp_config(const std::string& text, const std::string& source) {
                       {"batch", integer(c.batch, 1, 4096)},
                       {"optimizer", r.optimizer(c.optimizer)}});
        }},
+      {"a2c", [&](const YAML::Node& n, const std::string& k) {
+         r.map(n, k, {{"envs", integer(c.a2c.envs, 1, 4096)},
+                      {"rollout", integer(c.a2c.rollout, 1, 1000)},
+                      {"gamma", r.into(c.a2c.gamma, 0.0, 1.0)},
+                      {"entropy", r.into(c.a2c.entropy, 0.0, 10.0)},
+                      {"value", r.into(c.a2c.value, 0.0, 100.0)},
+                      {"env_steps", [&](const YAML::Node& v, const std::string& kk) {
+                         c.a2c.env_steps = r.get<std::int64_t>(v, kk);
+                         if (c.a2c.env_steps < 0) r.fail(kk, "must be >= 0, got " + std::to_string(c.a2c.env_steps));
+                       }},
+                      {"value_warmup_updates", integer(c.a2c.value_warmup_updates, 0, 1000000)},
+                      {"checkpoint_every", integer(c.a2c.checkpoint_every, 0, 1000000)},
+                      {"optimizer", r.optimizer(c.a2c.optimizer)}});
+       }},
   });
   return c;
 }
@@ -66,8 +90,9 @@ CmpConfig parse_cmp_config(const std::string& text, const std::string& source) {
 namespace {
 
 struct Step {
-  std::vector<float> map;
+  std::vector<float> map, coarse;
   std::array<float, plan::kCmpExtras> extra{};
+  int goal = 0;
   int label = 0;
 };
 
@@ -81,9 +106,9 @@ struct Worker {
   sim::Env env;
   detect::ObjectDetector detector;
   plan::CmpInputs inputs;
-  plan::ValueIterationNetwork<float> net;
+  plan::CmpNetwork<float> net;
   Worker(std::shared_ptr<const detect::DetectorModel> model, const plan::CmpModel& m)
-      : detector(std::move(model)), inputs(m.map), net(m.shape) {}
+      : detector(std::move(model)), inputs(m.map, m.shape), net(m.shape) {}
 };
 
 // Walks from the sample's start: the expert's actions (student null) or the student's,
@@ -97,23 +122,54 @@ Rollout roll_out(const CmpConfig& config, const benchmark::OracleTeacher& teache
   std::optional<sim::Action> last;
   for (int t = 0; t < config.max_steps; ++t) {
     w.detector.analyse(o);
-    w.inputs.observe(o, w.detector.detect_in_analysed(s.target), last);
+    w.inputs.observe(o, w.detector, w.detector.detect_in_analysed(s.target), s.target, last);
     const std::optional<std::vector<sim::Action>> expert = teacher.shortest(o.pose);
     if (!expert) break;  // no goal within the teacher's reach
     if (expert->empty()) {
       out.reached = true;
       break;
     }
-    out.steps.push_back({w.inputs.map(), w.inputs.extra(), static_cast<int>(expert->front())});
+    out.steps.push_back({w.inputs.map(), w.inputs.coarse_map(), w.inputs.extra(), w.inputs.goal(),
+                         static_cast<int>(expert->front())});
     sim::Action a = expert->front();
     if (student != nullptr) {
-      const auto& logits = w.net.forward(student->parameters.data(), w.inputs.map().data(), w.inputs.extra().data());
+      const auto& logits = w.net.forward(student->parameters.data(), w.inputs.map().data(), w.inputs.coarse_map().data(),
+                                         w.inputs.extra().data(), w.inputs.goal());
       a = static_cast<sim::Action>(plan::choose_action(logits.data(), sim::kActionCount, rng.uniform(), false));
     }
     o = w.env.step(a).observation;
     last = a;
   }
   return out;
+}
+
+std::string rollout_bytes(const Rollout& r) {
+  ByteWriter out;
+  out.put<std::uint8_t>(r.reached ? 1 : 0);
+  out.put<std::uint64_t>(r.steps.size());
+  for (const Step& s : r.steps) {
+    out.put_vector(s.map);
+    out.put_vector(s.coarse);
+    out.put_plain(s.extra);
+    out.put<std::int32_t>(s.goal);
+    out.put<std::int32_t>(s.label);
+  }
+  return out.take();
+}
+
+Rollout rollout_of(const std::string& bytes) {
+  ByteReader in(bytes);
+  Rollout r;
+  r.reached = in.get<std::uint8_t>() != 0;
+  r.steps.resize(in.get<std::uint64_t>());
+  for (Step& s : r.steps) {
+    s.map = in.get_vector<float>();
+    s.coarse = in.get_vector<float>();
+    in.get_plain(s.extra);
+    s.goal = in.get<std::int32_t>();
+    s.label = in.get<std::int32_t>();
+  }
+  return r;
 }
 
 }  // namespace
@@ -134,7 +190,7 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
   };
   plan::CmpModel model;
   model.map.cell_m = config.cell_m, model.map.size = config.size;
-  model.shape = plan::cmp_shape(config.size, config.planes, config.iterations);
+  model.shape = plan::cmp_shape(config.size, config.scale, config.planes, config.iterations);
   model.config_hash = options.config_hash;
   model.detector_model_hash = options.detector_model_hash;
   const int n_params = model.shape.parameter_count();
@@ -144,7 +200,7 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
   Random init(mix_seed(config.seed, 0x1417));
   for (float& p : model.parameters) p = static_cast<float>(init.uniform(-0.1, 0.1));
   Optimizer optimizer(config.optimizer, n_params);
-  plan::ValueIterationNetwork<float> net(model.shape);
+  plan::CmpNetwork<float> net(model.shape);
   std::vector<float> grad(static_cast<size_t>(n_params));
   std::vector<Step> data;
   const int threads = std::max(1, options.threads);
@@ -159,7 +215,13 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
     }
     const plan::CmpModel snapshot = model;
     std::vector<Rollout> rollouts(picks.size());
-    parallel_for(static_cast<int>(picks.size()), threads, [&](int i, int wi) {
+    // Under mpirun the roll-outs are dealt out to the ranks in turn (their costs vary).
+    std::vector<int> mine;
+    for (int i = 0; i < static_cast<int>(picks.size()); ++i) {
+      if (dist::is_mine_strided(i)) mine.push_back(i);
+    }
+    parallel_for(static_cast<int>(mine.size()), threads, [&](int j, int wi) {
+      const int i = mine[static_cast<size_t>(j)];
       auto& w = workers[static_cast<size_t>(wi)];
       if (!w) w = std::make_unique<Worker>(detector, model);
       const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
@@ -168,6 +230,12 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
           roll_out(config, teacher, s, round == 0 ? nullptr : &snapshot, *w,
                    mix_seed(config.seed, (static_cast<std::uint64_t>(round) << 32) + static_cast<std::uint64_t>(i)));
     });
+    if (dist::ranks() > 1) {
+      std::vector<std::string> bytes;
+      for (const int i : mine) bytes.push_back(rollout_bytes(rollouts[static_cast<size_t>(i)]));
+      const std::vector<std::string> all = dist::all_gather_strided(bytes, static_cast<int>(picks.size()));
+      for (size_t i = 0; i < picks.size(); ++i) rollouts[i] = rollout_of(all[i]);
+    }
     int reached = 0;
     for (Rollout& r : rollouts) {
       reached += r.reached;
@@ -196,11 +264,14 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
         std::fill(grad.begin(), grad.end(), 0.0f);
         for (size_t k = start; k < end; ++k) {
           const Step& s = data[static_cast<size_t>(order[k])];
-          const auto& z = net.forward(model.parameters.data(), s.map.data(), s.extra.data());
+          const auto& out = net.forward(model.parameters.data(), s.map.data(), s.coarse.data(), s.extra.data(), s.goal);
+          const auto z = out.head(sim::kActionCount);  // the value (the last output) is A2C's
           Eigen::Index best = 0;
           const float m = z.maxCoeff(&best);
           correct += best == s.label;
-          Eigen::Matrix<float, sim::kActionCount, 1> p = (z.array() - m).exp();
+          Eigen::Matrix<float, sim::kActionCount + 1, 1> p;
+          p.head(sim::kActionCount) = (z.array() - m).exp();
+          p[sim::kActionCount] = 0.0f;
           const float sum = p.sum();
           p /= sum;
           loss -= std::log(std::max(p[s.label], 1e-30f));

@@ -4,8 +4,9 @@
 // trained. Round 0 walks the expert's own actions; each later round walks the student's
 // (sampled from its softmax) while the teacher labels every visited pose with its next
 // action; the fit (cross-entropy, Adam) runs over everything gathered so far after each
-// round. The states are the student's own inputs (map crop and extras), never ground
-// truth: the teacher only labels.
+// round. The states are the student's own inputs (map crops, extras and the goal), never
+// ground truth: the teacher only labels. Under mpirun the roll-outs of a round are dealt out
+// to the ranks and every rank gathers all of them and fits the same bytes.
 
 #include <cstdint>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "src/benchmark/sample.h"
 #include "src/detect/detector_model.h"
 #include "src/plan/cmp_policy.h"
+#include "train/baselines/cmp_a2c.h"
 #include "train/optimizer.h"
 
 namespace aos::train {
@@ -25,7 +27,8 @@ namespace aos::train {
 struct CmpConfig {
   std::uint64_t seed = 20170428;
   double cell_m = 0.25;  ///< The map's cell (the move lattice's step).
-  int size = 15;         ///< Cells along the crop's side (odd).
+  int size = 15;         ///< Cells along each crop's side (odd), at both scales.
+  int scale = 3;         ///< The coarse crop's cell in fine cells (odd): 15 x 0.75 m = 11.25 m.
   int planes = 8;        ///< Value planes.
   int iterations = 10;   ///< Value iteration steps.
   int rounds = 3;        ///< DAgger rounds after the expert's round 0.
@@ -34,6 +37,7 @@ struct CmpConfig {
   int epochs = 4;        ///< Passes over the data after each round.
   int batch = 64;
   OptimizerOptions optimizer = {"adam", 3e-3, 0.9, 0.999, 1e-8, 5.0};
+  CmpA2cConfig a2c;      ///< The reinforcement stage after DAgger (aos_train_baseline --init).
 
   std::string canonical() const;
 };

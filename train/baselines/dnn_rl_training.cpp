@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <thread>
@@ -13,6 +15,7 @@
 #include "src/common/error.h"
 #include "src/common/random.h"
 #include "src/common/text_file.h"
+#include "src/plan/planner_model.h"
 #include "src/sim/renderer.h"
 #include "train/config_reader.h"
 #include "train/search_environment.h"
@@ -23,10 +26,24 @@ std::string DnnRlConfig::canonical() const {
   std::ostringstream s;
   s.precision(17);
   s << "dnn-rl seed=" << seed << " hidden=" << hidden << " episodes=" << episodes << " steps=" << steps
-    << " greedy_fraction=" << greedy_fraction << " refused_gain=" << refused_gain << " epochs=" << epochs
-    << " batch=" << batch << " optimizer " << optimizer.method << " " << optimizer.learning_rate << " "
+    << " greedy_fraction=" << greedy_fraction << " refused_gain=" << refused_gain;
+  // Fields added after the first shipped model are written only where they differ from
+  // its behaviour, so that the first config keeps its hash.
+  if (stop_confidence != 0.25) s << " stop_confidence=" << stop_confidence;
+  if (gamma != 0.0 || iterations != 1) s << " gamma=" << gamma << " iterations=" << iterations;
+  if (test_epsilon != 0.0) s << " test_epsilon=" << test_epsilon;
+  s << " epochs=" << epochs << " batch=" << batch << " optimizer " << optimizer.method << " " << optimizer.learning_rate << " "
     << optimizer.beta1 << " " << optimizer.beta2 << " " << optimizer.epsilon << " " << optimizer.max_gradient_norm
     << "\n";
+  return s.str();
+}
+
+std::string DnnRlConfig::labels_canonical() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "dnn-rl labels seed=" << seed << " episodes=" << episodes << " steps=" << steps
+    << " greedy_fraction=" << greedy_fraction << " refused_gain=" << refused_gain
+    << " stop_confidence=" << stop_confidence << "\n";
   return s.str();
 }
 
@@ -52,10 +69,14 @@ DnnRlConfig parse_dnn_rl_config(const std::string& text, const std::string& sour
          r.map(n, k, {{"episodes", integer(c.episodes, 1, 10000000)},
                       {"steps", integer(c.steps, 1, 1000)},
                       {"greedy_fraction", real(c.greedy_fraction, 0.0, 1.0)},
-                      {"refused_gain", real(c.refused_gain, -10.0, 10.0)}});
+                      {"refused_gain", real(c.refused_gain, -10.0, 10.0)},
+                      {"stop_confidence", real(c.stop_confidence, 0.0, 1.0)}});
        }},
+      {"test_epsilon", real(c.test_epsilon, 0.0, 1.0)},
       {"fit", [&](const YAML::Node& n, const std::string& k) {
-         r.map(n, k, {{"epochs", integer(c.epochs, 0, 100000)},
+         r.map(n, k, {{"gamma", real(c.gamma, 0.0, 0.999)},
+                      {"iterations", integer(c.iterations, 1, 10000)},
+                      {"epochs", integer(c.epochs, 0, 100000)},
                       {"batch", integer(c.batch, 1, 4096)},
                       {"optimizer", r.optimizer(c.optimizer)}});
        }},
@@ -66,7 +87,8 @@ DnnRlConfig parse_dnn_rl_config(const std::string& text, const std::string& sour
 NbvLookAhead::NbvLookAhead(std::shared_ptr<const detect::DetectorModel> model) : detector_(std::move(model)) {}
 NbvLookAhead::~NbvLookAhead() = default;
 
-std::optional<float> NbvLookAhead::confidence_after(const sim::Env& env, sim::Action action, sim::Category target) {
+const NbvOutcome& NbvLookAhead::look(const sim::Env& env, const plan::AgentMemory& memory, sim::Action action,
+                                     sim::Category target) {
   // The renderer keeps a reference to the mesh: hold the scene it belongs to, so that a
   // new scene at the freed one's address is not mistaken for it.
   if (scene_ != sim::EnvGroundTruth::shared_scene(env)) {
@@ -76,17 +98,24 @@ std::optional<float> NbvLookAhead::confidence_after(const sim::Env& env, sim::Ac
   }
   const sim::ActionOutcome out =
       sim::apply_action(env.pose(), action, sim::EnvGroundTruth::free_space(env), env.options().agent);
-  if (!out.success) return std::nullopt;
+  // A refused action leaves the agent where it was: the frame there, with the refusal.
+  const sim::AgentPose pose = out.success ? out.pose : env.pose();
   sim::Observation o;
-  o.X_WC = sim::camera_pose_of(out.pose, env.options().agent);
+  o.X_WC = sim::camera_pose_of(pose, env.options().agent);
   renderer_->render(o.X_WC, frame_);
   o.width = frame_.width, o.height = frame_.height;
   o.rgb = frame_.rgb, o.depth = frame_.depth;
   o.intrinsics = env.options().camera;
-  o.pose = out.pose;
+  o.pose = pose;
   detector_.analyse(o);
   const auto d = detector_.detect_in_analysed(target);
-  return d ? d->confidence : 0.0f;
+  memory_ = memory;
+  memory_.last_action = static_cast<int>(action);
+  memory_.last_refused = !out.success;
+  outcome_.refused = !out.success;
+  outcome_.confidence = d ? d->confidence : 0.0f;
+  plan::encode_observation(o, detector_, d, target, memory_, 1, outcome_.features);
+  return outcome_;
 }
 
 namespace {
@@ -105,9 +134,12 @@ std::vector<NbvSample> label_walk(const DnnRlConfig& config, SearchEnvironment& 
     features.head(shape.features) = env.features();
     plan::nbv_input(features, shape.features, detect::class_index(env.target()), column, 0);
     s.input = column.col(0);
+    s.next.resize(shape.inputs(), sim::kActionCount);
     for (int a = 0; a < sim::kActionCount; ++a) {
-      const auto c = ahead.confidence_after(env.env(), static_cast<sim::Action>(a), env.target());
-      s.gains[a] = c ? *c - here : static_cast<float>(config.refused_gain);
+      const NbvOutcome& o = ahead.look(env.env(), env.memory(), static_cast<sim::Action>(a), env.target());
+      s.gains[a] = o.refused ? static_cast<float>(config.refused_gain) : o.confidence - here;
+      s.goes_on[a] = o.confidence > config.stop_confidence ? 0.0f : 1.0f;
+      plan::nbv_input(o.features, shape.features, detect::class_index(env.target()), s.next, a);
     }
     int action = 0;
     if (rng.uniform() < config.greedy_fraction) {
@@ -127,7 +159,8 @@ std::vector<NbvSample> label_walk(const DnnRlConfig& config, SearchEnvironment& 
 
 std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
                                              std::shared_ptr<const detect::DetectorModel> detector,
-                                             const std::vector<benchmark::Sample>& train, int threads) {
+                                             const std::vector<benchmark::Sample>& train, int threads,
+                                             const std::function<void(const std::string&)>& log) {
   const EpisodeSampler sampler(train);
   std::vector<std::vector<NbvSample>> walks(static_cast<size_t>(config.episodes));
   // Under mpirun (docs/scaling.md) the walks are dealt out to the ranks in turn and every
@@ -136,14 +169,30 @@ std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
   for (int w = 0; w < config.episodes; ++w) {
     if (dist::is_mine_strided(w)) mine.push_back(w);
   }
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, done{0};
+  std::atomic<long long> states{0};
+  std::mutex log_mutex;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int total = static_cast<int>(mine.size()), every = std::max(1, total / 50);
   auto worker = [&] {
     // The search's default reward: a walk ends where the detector's box is found.
     SearchEnvironment env(detector, RewardConfig{}, false, 1);
     NbvLookAhead ahead(detector);
-    for (int k; (k = next++) < static_cast<int>(mine.size());) {
+    for (int k; (k = next++) < total;) {
       const int w = mine[static_cast<size_t>(k)];
       walks[static_cast<size_t>(w)] = label_walk(config, env, ahead, sampler, w);
+      states += static_cast<long long>(walks[static_cast<size_t>(w)].size());
+      const int finished = ++done;
+      if (log && (finished % every == 0 || finished == total)) {
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::ostringstream line;
+        line.precision(3);
+        line << "dnn-rl labels: " << finished << "/" << total << " walks, " << states.load() << " states, "
+             << states.load() / std::max(1e-9, s) << " states/s, ETA " << static_cast<long long>(s / finished * (total - finished))
+             << " s";
+        std::lock_guard<std::mutex> lock(log_mutex);
+        log(line.str());
+      }
     }
   };
   std::vector<std::thread> pool;
@@ -158,6 +207,8 @@ std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
       for (const NbvSample& s : walks[static_cast<size_t>(w)]) {
         out.put_vector(std::vector<float>(s.input.data(), s.input.data() + s.input.size()));
         out.put_plain(s.gains);
+        out.put_vector(std::vector<float>(s.next.data(), s.next.data() + s.next.size()));
+        out.put_plain(s.goes_on);
       }
       bytes.push_back(out.take());
     }
@@ -170,6 +221,9 @@ std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
         const auto input = in.get_vector<float>();
         s.input = Eigen::Map<const Eigen::VectorXf>(input.data(), static_cast<Eigen::Index>(input.size()));
         in.get_plain(s.gains);
+        const auto next = in.get_vector<float>();
+        s.next = Eigen::Map<const Eigen::MatrixXf>(next.data(), s.input.size(), sim::kActionCount);
+        in.get_plain(s.goes_on);
       }
     }
   }
@@ -180,12 +234,79 @@ std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
   return all;
 }
 
+void save_nbv_labels(const std::filesystem::path& path, const std::vector<NbvSample>& samples,
+                     const std::string& labels_hash, const std::string& detector_hash) {
+  if (samples.empty()) throw InputError(path.string() + ": no labelled states to write");
+  const Eigen::Index inputs = samples.front().input.size();
+  plan::FloatArrayFile f;
+  f.header = {{"format_version", 1}, {"kind", "dnn-rl labels"}, {"states", samples.size()}, {"inputs", inputs},
+              {"labels_hash", labels_hash}, {"detector_model_hash", detector_hash}};
+  std::vector<float> input, gains, next, goes_on;
+  input.reserve(samples.size() * static_cast<size_t>(inputs));
+  next.reserve(samples.size() * static_cast<size_t>(inputs) * 8);
+  for (const NbvSample& s : samples) {
+    input.insert(input.end(), s.input.data(), s.input.data() + s.input.size());
+    gains.insert(gains.end(), s.gains.data(), s.gains.data() + 8);
+    next.insert(next.end(), s.next.data(), s.next.data() + s.next.size());
+    goes_on.insert(goes_on.end(), s.goes_on.data(), s.goes_on.data() + 8);
+  }
+  f.arrays.emplace_back("inputs", std::move(input));
+  f.arrays.emplace_back("gains", std::move(gains));
+  f.arrays.emplace_back("next", std::move(next));
+  f.arrays.emplace_back("goes_on", std::move(goes_on));
+  plan::write_float_array_file(path, std::string(kNbvLabelMagic), f);
+}
+
+std::vector<NbvSample> load_nbv_labels(const std::filesystem::path& path, const std::string& labels_hash,
+                                       const std::string& detector_hash) {
+  const std::string source = path.string();
+  const plan::FloatArrayFile f = plan::read_float_array_file(path, std::string(kNbvLabelMagic));
+  const plan::HeaderFields h(f.header, source);
+  if (h.integer("format_version", 1, 1) != 1) h.fail("format_version", "unknown");
+  if (h.text("labels_hash") != labels_hash) {
+    h.fail("labels_hash", "made with other labels settings (" + h.text("labels_hash") + ", this config's " + labels_hash +
+                              "): delete the file or name another with --labels");
+  }
+  if (h.text("detector_model_hash") != detector_hash) {
+    h.fail("detector_model_hash", "made with another detector (" + h.text("detector_model_hash") + ", this one " +
+                                      detector_hash + ")");
+  }
+  const auto n = static_cast<size_t>(h.integer("states", 1, 1LL << 32));
+  const auto inputs = static_cast<Eigen::Index>(h.integer("inputs", 1, 4096));
+  const auto& input = f.array("inputs", source);
+  const auto& gains = f.array("gains", source);
+  const auto& next = f.array("next", source);
+  const auto& goes_on = f.array("goes_on", source);
+  const auto in = static_cast<size_t>(inputs);
+  if (input.size() != n * in || gains.size() != n * 8 || next.size() != n * in * 8 || goes_on.size() != n * 8) {
+    h.fail("states", "the arrays do not hold " + std::to_string(n) + " states of " + std::to_string(in) + " inputs");
+  }
+  std::vector<NbvSample> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    NbvSample& s = out[i];
+    s.input = Eigen::Map<const Eigen::VectorXf>(input.data() + i * in, inputs);
+    s.gains = Eigen::Map<const Eigen::Matrix<float, 8, 1>>(gains.data() + i * 8);
+    s.next = Eigen::Map<const Eigen::MatrixXf>(next.data() + i * in * 8, inputs, 8);
+    s.goes_on = Eigen::Map<const Eigen::Matrix<float, 8, 1>>(goes_on.data() + i * 8);
+  }
+  return out;
+}
+
 plan::NbvModel fit_next_best_view(const DnnRlConfig& config, const std::vector<NbvSample>& samples,
                                   const std::function<void(const std::string&)>& log) {
   if (samples.empty()) throw InputError("dnn-rl: no labelled states to fit");
+  if (config.gamma > 0.0) {
+    for (const NbvSample& s : samples) {
+      if (s.next.rows() != s.input.size() || s.next.cols() != sim::kActionCount) {
+        throw InputError("dnn-rl: gamma > 0 needs every state's next states (labels without them: fit with gamma 0)");
+      }
+    }
+  }
   plan::NbvModel model;
   model.shape = plan::NbvShape{72, 6, config.hidden, 8};
   model.states = static_cast<std::int64_t>(samples.size());
+  model.gamma = config.gamma;
+  model.test_epsilon = config.test_epsilon;
   plan::NbvNetwork<float> net(model.shape, config.batch);
   const int n_params = net.parameter_count();
   model.parameters.assign(static_cast<size_t>(n_params), 0.0f);
@@ -200,30 +321,58 @@ plan::NbvModel fit_next_best_view(const DnnRlConfig& config, const std::vector<N
   std::vector<float> grad(static_cast<size_t>(n_params));
   std::vector<int> order(samples.size());
   std::iota(order.begin(), order.end(), 0);
+  // Each iteration's regression targets, 8 a state.
+  Eigen::MatrixXf targets(a, static_cast<Eigen::Index>(samples.size()));
+  for (size_t i = 0; i < samples.size(); ++i) targets.col(static_cast<Eigen::Index>(i)) = samples[i].gains;
+  plan::NbvNetwork<float> frozen(model.shape, sim::kActionCount);
   Eigen::MatrixXf x(in, config.batch), target(a, config.batch), dscores(a, config.batch);
-  for (int epoch = 1; epoch <= config.epochs; ++epoch) {
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[static_cast<size_t>(rng.index(static_cast<int>(i)))]);
-    double loss = 0.0;
-    for (size_t start = 0; start < order.size(); start += static_cast<size_t>(config.batch)) {
-      const int n = static_cast<int>(std::min(order.size() - start, static_cast<size_t>(config.batch)));
-      for (int j = 0; j < n; ++j) {
-        const NbvSample& s = samples[static_cast<size_t>(order[start + static_cast<size_t>(j)])];
-        x.col(j) = s.input;
-        target.col(j) = s.gains;
+  for (int iteration = 1; iteration <= config.iterations; ++iteration) {
+    if (config.gamma > 0.0 && iteration > 1) {
+      // y = gain + gamma * goes_on * max_b Q(s', b), Q the scorer as it stands.
+      const std::vector<float> p = model.parameters;
+      double mean_bootstrap = 0.0;
+      for (size_t i = 0; i < samples.size(); ++i) {
+        const auto& scores = frozen.forward(p.data(), samples[i].next);
+        for (int b = 0; b < a; ++b) {
+          const float best = scores.col(b).maxCoeff();
+          const float boot = static_cast<float>(config.gamma) * samples[i].goes_on[b] * best;
+          targets(b, static_cast<Eigen::Index>(i)) = samples[i].gains[b] + boot;
+          mean_bootstrap += boot;
+        }
       }
-      const auto& scores = net.forward(model.parameters.data(), x.leftCols(n));
-      // loss = mean over the batch of sum over actions of (score - gain)^2 / 2
-      dscores.leftCols(n) = (scores.leftCols(n) - target.leftCols(n)) / static_cast<float>(n);
-      loss += 0.5 * (scores.leftCols(n) - target.leftCols(n)).squaredNorm();
-      std::fill(grad.begin(), grad.end(), 0.0f);
-      net.backward(model.parameters.data(), grad.data(), dscores.leftCols(n));
-      optimizer.step(model.parameters.data(), grad.data());
+      if (log) {
+        std::ostringstream line;
+        line << "dnn-rl fit: iteration " << iteration << "/" << config.iterations << ", mean bootstrapped return "
+             << mean_bootstrap / static_cast<double>(samples.size() * static_cast<size_t>(a));
+        log(line.str());
+      }
     }
-    if (log) {
-      std::ostringstream line;
-      line << "dnn-rl fit: epoch " << epoch << "/" << config.epochs << ", mean squared error per state "
-           << 2.0 * loss / static_cast<double>(samples.size()) / a << " per action";
-      log(line.str());
+    for (int epoch = 1; epoch <= config.epochs; ++epoch) {
+      for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[static_cast<size_t>(rng.index(static_cast<int>(i)))]);
+      double loss = 0.0;
+      for (size_t start = 0; start < order.size(); start += static_cast<size_t>(config.batch)) {
+        const int n = static_cast<int>(std::min(order.size() - start, static_cast<size_t>(config.batch)));
+        for (int j = 0; j < n; ++j) {
+          const auto k = static_cast<size_t>(order[start + static_cast<size_t>(j)]);
+          x.col(j) = samples[k].input;
+          target.col(j) = targets.col(static_cast<Eigen::Index>(k));
+        }
+        const auto& scores = net.forward(model.parameters.data(), x.leftCols(n));
+        // loss = mean over the batch of sum over actions of (score - target)^2 / 2
+        dscores.leftCols(n) = (scores.leftCols(n) - target.leftCols(n)) / static_cast<float>(n);
+        loss += 0.5 * (scores.leftCols(n) - target.leftCols(n)).squaredNorm();
+        std::fill(grad.begin(), grad.end(), 0.0f);
+        net.backward(model.parameters.data(), grad.data(), dscores.leftCols(n));
+        optimizer.step(model.parameters.data(), grad.data());
+      }
+      if (log) {
+        std::ostringstream line;
+        line << "dnn-rl fit: ";
+        if (config.iterations > 1) line << "iteration " << iteration << "/" << config.iterations << ", ";
+        line << "epoch " << epoch << "/" << config.epochs << ", mean squared error per state "
+             << 2.0 * loss / static_cast<double>(samples.size()) / a << " per action";
+        log(line.str());
+      }
     }
   }
   return model;

@@ -9,8 +9,15 @@
 //     a refused action. The walk takes the best-labelled action with probability
 //     `greedy_fraction`, else a random one, so that the states are those of a greedy agent
 //     and around it.
-//  2. Fit. The scorer regresses the eight labels of each state (mean squared error) with
-//     Adam. Deterministic in the seed whatever the thread count.
+//     Every look-ahead also keeps the state it leads to (its observation features, with
+//     that action as the last and its refusal), and whether the search would stop there
+//     (the controller's confidence above `stop_confidence`, Algorithm 1's stop).
+//  2. Fit: fitted Q iteration (Ernst et al. 2005) on the labelled states, the RL of [2] on
+//     a fixed set of look-aheads. Iteration k regresses (mean squared error, Adam)
+//        y(s, a) = gain(s, a) + gamma * [s'_a does not stop] * max_b Q_{k-1}(s'_a, b)
+//     with Q_{k-1} the scorer at the iteration's start: multi-step returns of the
+//     confidence gain. gamma = 0 is the one-step gain (the first form of this baseline).
+//     Deterministic in the seed whatever the thread count.
 //
 // Ground truth (free space, through the renderer) makes the labels only; the policy sees
 // the agent's features.
@@ -21,6 +28,7 @@
 #include <optional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "src/benchmark/sample.h"
@@ -36,50 +44,85 @@ namespace aos::train {
 struct DnnRlConfig {
   std::uint64_t seed = 20170529;
   int hidden = 256;
-  int episodes = 2000;          ///< Walks labelled.
+  int episodes = 6850;          ///< Walks labelled (about 66.7k states: 600k env steps).
   int steps = 16;               ///< States per walk (fewer when the search ends first).
   double greedy_fraction = 0.5;
   double refused_gain = -0.05;  ///< A refused move or look gains nothing and costs a step.
-  int epochs = 30;
+  double stop_confidence = 0.25;  ///< A look-ahead above it ends the search (no bootstrap).
+  double gamma = 0.8;           ///< The return's discount (0: the one-step gain).
+  int iterations = 10;          ///< Fitted Q iterations (targets recomputed at each start).
+  int epochs = 4;               ///< Passes over the states per iteration.
+  double test_epsilon = 0.05;   ///< The loop breaker at test time (stored in the model).
   int batch = 64;
   OptimizerOptions optimizer = {"adam", 1e-3, 0.9, 0.999, 1e-8, 1.0};
 
   std::string canonical() const;
+  /// What the labels depend on (a label file made with another is refused).
+  std::string labels_canonical() const;
+  /// States a labelled walk of this config costs in env steps: the step and the eight
+  /// look-aheads, each one render and detector analysis.
+  static constexpr int kEnvStepsPerState = 1 + 8;
 };
 
 /// @throws InputError naming the file and key for unknown keys and bad values.
 DnnRlConfig load_dnn_rl_config(const std::filesystem::path& path);
 DnnRlConfig parse_dnn_rl_config(const std::string& text, const std::string& source);
 
+/// What an action leads to, looked ahead.
+struct NbvOutcome {
+  bool refused = false;
+  float confidence = 0.0f;  ///< The target's confidence there (0 without a detection).
+  plan::EncodedObservation features;  ///< The observation features there (encoder version 1).
+};
+
 /// Looks an action ahead from an environment's pose: the pose it leads to in the true free
-/// space (refused: nullopt), rendered and run through the learned detector; returns the
-/// target's confidence there (0 without a detection). What stepping the environment with
-/// that action would give, without stepping it.
+/// space (a refused action stays), rendered and run through the learned detector. What
+/// stepping the environment with that action would give, without stepping it.
 class NbvLookAhead {
  public:
   explicit NbvLookAhead(std::shared_ptr<const detect::DetectorModel> model);
   ~NbvLookAhead();
-  std::optional<float> confidence_after(const sim::Env& env, sim::Action action, sim::Category target);
+  /// `memory` is the agent's before the action (its start anchors the pose features).
+  const NbvOutcome& look(const sim::Env& env, const plan::AgentMemory& memory, sim::Action action,
+                         sim::Category target);
 
  private:
   detect::ObjectDetector detector_;
   std::shared_ptr<const sim::Scene> scene_;
   std::unique_ptr<sim::Renderer> renderer_;
   sim::Frame frame_;
+  plan::AgentMemory memory_;
+  NbvOutcome outcome_;
 };
 
-/// One labelled state: the scorer's input column and the eight gains.
+/// One labelled state: the scorer's input column, the eight gains and where each action
+/// leads (the scorer's input there, and 1 where the search goes on, 0 where it stops).
 struct NbvSample {
   Eigen::VectorXf input;
   Eigen::Matrix<float, 8, 1> gains;
+  Eigen::MatrixXf next;                 ///< inputs x 8
+  Eigen::Matrix<float, 8, 1> goes_on;
 };
 
-/// Step 1 on train samples; deterministic in config.seed, in walk order.
+/// The labels as a file (a FloatArrayFile with magic "AOSNBL01", docs/formats.md), so
+/// that fits of several gammas share one labelling. The header names the labels' config
+/// and the detector; reading refuses another.
+inline constexpr std::string_view kNbvLabelMagic = "AOSNBL01";
+void save_nbv_labels(const std::filesystem::path& path, const std::vector<NbvSample>& samples,
+                     const std::string& labels_hash, const std::string& detector_hash);
+/// @throws InputError "PATH: problem" for a damaged file or one of other labels.
+std::vector<NbvSample> load_nbv_labels(const std::filesystem::path& path, const std::string& labels_hash,
+                                       const std::string& detector_hash);
+
+/// Step 1 on train samples; deterministic in config.seed, in walk order. `log` gets a
+/// progress line (walks, states, rate, ETA) every 2 % of this process's walks.
 std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
                                              std::shared_ptr<const detect::DetectorModel> detector,
-                                             const std::vector<benchmark::Sample>& train, int threads);
+                                             const std::vector<benchmark::Sample>& train, int threads,
+                                             const std::function<void(const std::string&)>& log = {});
 
-/// Step 2; `log` gets one line per epoch (mean squared error).
+/// Step 2; `log` gets one line per epoch (mean squared error against that iteration's
+/// targets).
 plan::NbvModel fit_next_best_view(const DnnRlConfig& config, const std::vector<NbvSample>& samples,
                                   const std::function<void(const std::string&)>& log);
 
