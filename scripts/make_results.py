@@ -25,6 +25,7 @@ TABLE2 = [("ra", "RA"), ("nav", "Nav"), ("dqn", "DQN"), ("td-rl", "TD-RL"), ("td
           ("csasr", "CSASR")]
 TABLE2_BEYOND = [("nd", "ND"), ("frontier", "frontier exploration"), ("bc", "BC + DAgger (CSASR's pretraining)"),
                  ("csasr-cnn", "CSASR with the CNN encoder (64 x 64 RGB)"),
+                 ("csasr-a2c-only", "CSASR without imitation (A2C only: the expert's share)"),
                  ("oracle", "oracle policy (reads ground truth)")]
 TABLE3 = [("asr", "ASR"), ("lambda-1e-4", "CSASR lambda=1e-4"), ("csasr", "CSASR lambda=1e-3"),
           ("lambda-1e-2", "CSASR lambda=1e-2"), ("lambda-1e-1", "CSASR lambda=1e-1")]

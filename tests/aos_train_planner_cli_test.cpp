@@ -429,6 +429,21 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
            "--planner-temperature 0 --detector-model " + kDetector + " --planner-model " + path("v2.bin"));
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_eval: --planner-temperature: must be in (0, 100], got 0.000000\n");
+  // The loop breaker's epsilon belongs to dqn and dnn-rl, the action rule to learned and cmp.
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy learned --detector learned --stop learned "
+           "--test-epsilon 0.1 --detector-model " + kDetector + " --planner-model " + path("v2.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --test-epsilon: applies to --policy dqn and dnn-rl only\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy dqn --detector learned --stop learned "
+           "--test-epsilon 2 --detector-model " + kDetector + " --planner-model " + std::string(AOS_SOURCE_DIR) +
+           "/models/baselines/dqn.bin");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --test-epsilon: must be in [0, 1], got 2.000000\n");
+  o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy dqn --detector learned --stop learned "
+           "--planner-actions greedy --detector-model " + kDetector + " --planner-model " + std::string(AOS_SOURCE_DIR) +
+           "/models/baselines/dqn.bin");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: --planner-actions: applies to --policy learned and cmp only\n");
   o = eval("--benchmark " + (bench_dir() / "b").string() + " --policy random --detector learned --stop learned "
            "--stop-threshold 1.5 --detector-model " + kDetector);
   EXPECT_EQ(o.code, 2);

@@ -218,7 +218,9 @@ TEST(CmpA2c, LearnsOnCsasrsRewardDeterministicallyAndResumes) {
   int moved = 0;
   for (size_t k = 0; k < init.parameters.size(); ++k) {
     const bool is_critic = (static_cast<int>(k) >= row && static_cast<int>(k) < row + H) || static_cast<int>(k) == bias;
-    if (!is_critic) EXPECT_EQ(critic.parameters[k], init.parameters[k]) << "parameter " << k;
+    if (!is_critic) {
+      EXPECT_EQ(critic.parameters[k], init.parameters[k]) << "parameter " << k;
+    }
     moved += is_critic && critic.parameters[k] != init.parameters[k];
   }
   EXPECT_GT(moved, 3);

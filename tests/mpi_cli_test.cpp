@@ -181,6 +181,17 @@ TEST_F(MpiCli, BaselineTrainingHasTheSameBytesOnTwoRanks) {
     ASSERT_EQ(o.code, 0) << o.err;
     EXPECT_EQ(slurp(dir / (method + "2.bin")), slurp(dir / (method + "1.bin"))) << method;
   }
+  // CMP's DAgger: the roll-outs dealt out to the ranks, every rank fitting the same bytes.
+  write("cmp.yaml", "method: cmp\nnetwork: {planes: 3, iterations: 3}\ndagger: {rounds: 1, episodes: 6, max_steps: 6}\n"
+                    "fit: {epochs: 1, batch: 8}\n");
+  const std::string cmp = "--method cmp --pretrain --benchmark " + bench() + " --benchmark-config " +
+                          (bench_dir() / "bench.yaml").string() + " --detector-model " + kDetector + " --config " +
+                          path("cmp.yaml") + " --threads 1 --out ";
+  Outcome c = run(0, AOS_TRAIN_BASELINE_BINARY, cmp + path("cmp1.bin"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  c = run(2, AOS_TRAIN_BASELINE_BINARY, cmp + path("cmp2.bin"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(slurp(dir / "cmp2.bin"), slurp(dir / "cmp1.bin"));
   // More ranks than environments: one line, exit 2.
   const Outcome o = run(5, AOS_TRAIN_BASELINE_BINARY, "--method dqn --benchmark " + bench() + " --detector-model " +
                                                        kDetector + " --config " + path("dqn.yaml") + " --out " + path("x.bin"));

@@ -187,7 +187,7 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
       EXPECT_EQ(method.stop, "policy");
       c.stop_action = false;
     } else if (method.name == "nav") {
-      EXPECT_EQ(c.reward.goal, RewardGoal::kNavigation);
+      EXPECT_EQ(c.reward.goal, RewardGoal::kViewRegion);
       c.reward.goal = RewardGoal::kSearch;
     } else if (method.name == "td-rl") {
       // The target as an image through the observation's CNN.
@@ -251,10 +251,13 @@ TEST(PlannerConfigTest, BadKeysAndValuesNameTheKey) {
                 " goal=navigation nav_distance=1.5 nav_visible=0.002 nav_reward=1"),
             std::string::npos);
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {goal: find}\n", "p.yaml"); }),
-            "p.yaml: key 'reward.goal': expected search or navigation, got 'find'");
+            "p.yaml: key 'reward.goal': expected search, navigation or view_region, got 'find'");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {goal: navigation, end_on: controller}\n", "p.yaml"); }),
-            "p.yaml: key 'reward.end_on': 'controller' cannot be used with goal: navigation (reaching the target ends "
-            "the episode)");
+            "p.yaml: key 'reward.end_on': 'controller' cannot be used with goal: navigation or view_region (reaching the "
+            "target ends the episode)");
+  EXPECT_NE(parse_planner_config("reward: {goal: view_region}\n", "p.yaml").canonical().find(
+                " goal=view_region view_min_range=0.5 view_max_range=2.5 view_visible=0.40000000000000002 nav_reward=1"),
+            std::string::npos);
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {timeout_at: 101}\n", "p.yaml"); }),
             "p.yaml: key 'reward.timeout_at': must be at most reward.max_steps (100), got 101");
   EXPECT_EQ(expect_input_error([] { parse_planner_config("reward: {end_on: gt}\n", "p.yaml"); }),
@@ -645,6 +648,45 @@ TEST(SearchEnvironmentTest, NavigationEndsAtTheFirstViewThatReachesTheTarget) {
   }
   EXPECT_GE(reached, 10);
   EXPECT_GE(reached_without_box, 1);  // reaching is not finding the box
+}
+
+// reward.goal view_region (Nav under the protocol): an episode ends, paid nav_reward, at the
+// first pose of the benchmark's good view (the oracle's goal test: 0.5-2.5 m from the
+// target's centre, at least 40 % of it visible), computed here with the oracle's own goal
+// test; the oracle's path ends in one.
+TEST(SearchEnvironmentTest, ViewRegionEndsAtTheFirstGoodViewOfTheTarget) {
+  RewardConfig goal;
+  goal.goal = RewardGoal::kViewRegion;
+  const benchmark::OracleOptions oracle;
+  EXPECT_EQ(goal.view_min_range, oracle.min_range_m);
+  EXPECT_EQ(goal.view_max_range, oracle.max_range_m);
+  EXPECT_EQ(goal.view_visible, oracle.min_visible_fraction);
+  int reached = 0;
+  for (int index = 0; index < 20; ++index) {
+    const benchmark::Sample s = train_sample(index);
+    SearchEnvironment env(shipped_detector(), goal, false);
+    env.reset(EpisodeStart{s.scene_spec(), s.start});
+    const sim::TargetViews views(sim::EnvGroundTruth::scene(env.env()), env.env().options().camera);
+    auto reaches = [&] {
+      const Eigen::Vector3d c = sim::EnvGroundTruth::target(env.env()).box.center;
+      const sim::AgentPose& p = env.env().pose();
+      const double range = std::hypot(c.x() - p.x, c.z() - p.z);
+      return range >= 0.5 && range <= 2.5 && views.visible_fraction(p) >= 0.4;
+    };
+    ASSERT_EQ(env.search_is_over(), reaches());
+    if (env.search_is_over()) continue;
+    for (size_t t = 0; t < s.oracle_actions.size(); ++t) {
+      const SearchStep st = env.step(static_cast<int>(s.oracle_actions[t]));
+      ASSERT_EQ(env.target_reached(), reaches()) << s.id << " t " << t;
+      if (st.done) {
+        EXPECT_TRUE(st.success);
+        EXPECT_EQ(st.reward, static_cast<float>(goal.cost_weight * goal.step_cost) + 1.0f);
+        ++reached;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(reached, 15);  // the oracle's paths end at a good view
 }
 
 TEST(EpisodeSamplerTest, EqualWeightsDrawAsTheUniformSamplerAndWeightsSetTheCategoryMix) {

@@ -68,10 +68,15 @@ done
 # csasr-cnn: the CNN encoder's own imitation pretraining, then A2C from that.
 expect "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/planner_cnn.yaml --detector-model $m/detector.json --out $m/planner_cnn_bc.bin --threads 2"
 expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/planner_cnn.yaml --init $m/planner_cnn_bc.bin --detector-model $m/detector.json --out $m/planner_cnn.bin --threads 2"
-for name in dnn-rl:dnn_rl dqn:dqn cmp:cmp; do
+for name in dnn-rl:dnn_rl dqn:dqn; do
   expect "$bin/aos_train_baseline --method ${name%%:*} --benchmark $work/benchmark --config configs/baselines/${name#*:}.yaml --detector-model $m/detector.json --out $m/baselines/${name#*:}.bin --threads 2"
 done
-[ "$(wc -l < "$work/train.txt")" = 19 ] || { cat "$work/train.txt"; fail "expected 19 trainings"; }
+# CMP: its own imitation stage (DAgger), then A2C from it.
+expect "$bin/aos_train_baseline --method cmp --pretrain --benchmark $work/benchmark --config configs/baselines/cmp.yaml --detector-model $m/detector.json --out $m/baselines/cmp_bc.bin --threads 2"
+expect "$bin/aos_train_baseline --method cmp --init $m/baselines/cmp_bc.bin --benchmark $work/benchmark --config configs/baselines/cmp.yaml --detector-model $m/detector.json --out $m/baselines/cmp.bin --threads 2"
+# CSASR without the imitation stage: A2C from fresh weights.
+expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/planner.yaml --detector-model $m/detector.json --out $m/planner_a2c_only.bin --threads 2"
+[ "$(wc -l < "$work/train.txt")" = 21 ] || { cat "$work/train.txt"; fail "expected 21 trainings"; }
 
 # --help prints the whole header: every option, the last one too.
 scripts/reproduce --help | grep -q -- '--threads N' || fail "--help does not list --threads"

@@ -45,6 +45,10 @@ std::string PlannerConfig::canonical() const {
     s << " goal=navigation nav_distance=" << reward.nav_distance << " nav_visible=" << reward.nav_visible
       << " nav_reward=" << reward.nav_reward;
   }
+  if (reward.goal == RewardGoal::kViewRegion) {
+    s << " goal=view_region view_min_range=" << reward.view_min_range << " view_max_range=" << reward.view_max_range
+      << " view_visible=" << reward.view_visible << " nav_reward=" << reward.nav_reward;
+  }
   s << "\n";
   auto opt = [&](const OptimizerOptions& o) {
     s << " optimizer " << o.method << " " << o.learning_rate << " " << o.beta1 << " " << o.beta2 << " " << o.epsilon
@@ -117,10 +121,15 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
                            c.reward.goal = RewardGoal::kSearch;
                          } else if (g == "navigation") {
                            c.reward.goal = RewardGoal::kNavigation;
+                         } else if (g == "view_region") {
+                           c.reward.goal = RewardGoal::kViewRegion;
                          } else {
-                           r.fail(kk, "expected search or navigation, got '" + g + "'");
+                           r.fail(kk, "expected search, navigation or view_region, got '" + g + "'");
                          }
                        }},
+                      {"view_visible", real(c.reward.view_visible, 0.0, 1.0)},
+                      {"view_min_range", real(c.reward.view_min_range, 0.0, 100.0)},
+                      {"view_max_range", real(c.reward.view_max_range, 0.0, 100.0)},
                       {"nav_distance", real(c.reward.nav_distance, 0.0, 100.0)},
                       {"nav_visible", real(c.reward.nav_visible, 0.0, 1.0)},
                       {"nav_reward", real(c.reward.nav_reward, -100.0, 100.0)},
@@ -170,8 +179,9 @@ PlannerConfig parse_planner_config(const std::string& text, const std::string& s
   if (c.stop_action && c.reward.end_on == EpisodeEnd::kController) {
     r.fail("reward.end_on", "'controller' cannot be used with stop_action: true (the planner's Stop ends the episode)");
   }
-  if (c.reward.goal == RewardGoal::kNavigation && c.reward.end_on == EpisodeEnd::kController) {
-    r.fail("reward.end_on", "'controller' cannot be used with goal: navigation (reaching the target ends the episode)");
+  if (c.reward.goal != RewardGoal::kSearch && c.reward.end_on == EpisodeEnd::kController) {
+    r.fail("reward.end_on", "'controller' cannot be used with goal: navigation or view_region (reaching the target ends "
+                            "the episode)");
   }
   if (c.reward.timeout_at > c.reward.max_steps) {
     r.fail("reward.timeout_at", "must be at most reward.max_steps (" + std::to_string(c.reward.max_steps) + "), got " +

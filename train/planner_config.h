@@ -32,6 +32,11 @@ enum class RewardGoal {
   /// camera within nav_distance of its box's centre with at least nav_visible of the
   /// frame's pixels on it, paid nav_reward. The detector plays no part in the reward.
   kNavigation,
+  /// The Nav baseline under the fair-competitors protocol: reaching the benchmark's
+  /// good-view region of the target (the oracle's goal test: view_min_range..view_max_range
+  /// from the target's centre, seeing at least view_visible of it, exact visibility),
+  /// paid nav_reward; no IoU term.
+  kViewRegion,
 };
 
 /// Paper Eq. (1)-(2): R_a = IoU / 0.5 + 0.5 when the learned detector's box has IoU > 0.25
@@ -53,6 +58,8 @@ struct RewardConfig {
   double nav_distance = 1.5;  ///< Metres, camera to the target box's centre (AI2-THOR's visibility range).
   double nav_visible = 0.002;  ///< Fraction of the frame's pixels on the target (180 of 300 x 300).
   double nav_reward = 1.0;     ///< R_a of reaching it.
+  double view_min_range = 0.5, view_max_range = 2.5;  ///< view_region: the oracle's range to the target.
+  double view_visible = 0.4;  ///< view_region: the oracle's visible fraction of the target.
 };
 
 struct A2cConfig {

@@ -29,7 +29,7 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     detection_ = detector_.detect_in_analysed(target_);
     // Ground truth for the reward only; the fast IoU agrees with the exact one to 1e-9.
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
-    if (reward_.goal == RewardGoal::kNavigation) reached_ = view_reaches_target(o);
+    if (reward_.goal != RewardGoal::kSearch) reached_ = view_reaches_target(o);
   }
   if (!image_.empty()) {
     if (!same_frame) plan::encode_image(o, plan::image_encoder_channels(encoder_version_), image_.data());
@@ -40,8 +40,17 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
 }
 
 bool SearchEnvironment::view_reaches_target(const sim::Observation& o) const {
-  const Eigen::Vector3d d = target_box_.center - o.X_WC.translation();
-  if (std::hypot(d.x(), d.z()) > reward_.nav_distance) return false;
+  if (reward_.goal == RewardGoal::kViewRegion) {
+    // The benchmark's good view (the oracle's goal test, src/benchmark/oracle.h): the agent
+    // at the oracle's range from the target's centre, seeing at least view_visible of it
+    // (exact visibility).
+    const double range = std::hypot(o.pose.x - target_box_.center.x(), o.pose.z - target_box_.center.z());
+    return range >= reward_.view_min_range && range <= reward_.view_max_range &&
+           views_->visible_fraction(o.pose) >= reward_.view_visible;
+  } else {
+    const Eigen::Vector3d d = target_box_.center - o.X_WC.translation();
+    if (std::hypot(d.x(), d.z()) > reward_.nav_distance) return false;
+  }
   const std::uint16_t id = sim::EnvGroundTruth::scene(env_).target_instance;
   const auto ids = sim::EnvGroundTruth::instance_image(env_);
   const auto on_target = std::count(ids.begin(), ids.end(), id);
@@ -68,6 +77,9 @@ void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const s
                       ? detect::class_index(target_)
                       : plan::pick_target_image(*target_images_, target_, target_image_key(start), start.scene.room);
   target_box_ = sim::EnvGroundTruth::target(env_).box;
+  if (reward_.goal == RewardGoal::kViewRegion) {
+    views_ = std::make_unique<sim::TargetViews>(sim::EnvGroundTruth::scene(env_), env_.options().camera);
+  }
   memory_.begin(env_.pose());
   t_ = 0;
   observe(o, false);

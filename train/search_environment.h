@@ -13,6 +13,7 @@
 #include "src/common/random.h"
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
+#include "src/sim/target_view.h"
 #include "train/planner_config.h"
 #include "src/plan/image_observation.h"
 #include "src/plan/planner_encoder.h"
@@ -64,7 +65,7 @@ class SearchEnvironment {
   int steps_taken() const { return t_; }
   /// Exact IoU of the current detection with the truth (0 without one).
   double current_iou() const { return iou_; }
-  /// reward.goal navigation: the current view reaches the target (RewardGoal::kNavigation).
+  /// reward.goal navigation or view_region: the current view reaches the goal.
   bool target_reached() const { return reached_; }
   /// The learned controller's predicted IoU of the current detection (0 without one).
   float detection_confidence() const { return detection_ ? detection_->confidence : 0.0f; }
@@ -87,9 +88,9 @@ class SearchEnvironment {
   void observe(const sim::Observation& o, bool same_frame);
   bool view_reaches_target(const sim::Observation& o) const;
   /// The training episode's success by reward.goal: the box (IoU > success_iou) or the view.
-  bool goal_met() const { return reward_.goal == RewardGoal::kNavigation ? reached_ : iou_ > reward_.success_iou; }
+  bool goal_met() const { return reward_.goal != RewardGoal::kSearch ? reached_ : iou_ > reward_.success_iou; }
   /// R_a of a success (Eq. 1, or nav_reward).
-  double found_reward() const { return reward_.goal == RewardGoal::kNavigation ? reward_.nav_reward : iou_ / 0.5 + 0.5; }
+  double found_reward() const { return reward_.goal != RewardGoal::kSearch ? reward_.nav_reward : iou_ / 0.5 + 0.5; }
 
   RewardConfig reward_;
   bool stop_action_ = false;
@@ -97,6 +98,7 @@ class SearchEnvironment {
   detect::ObjectDetector detector_;
   sim::Category target_ = sim::Category::kBox;
   geometry::OrientedBox target_box_;
+  std::unique_ptr<sim::TargetViews> views_;  // reward.goal view_region: exact visibility of the target
   int encoder_version_ = plan::kDefaultEncoderVersion;
   int feature_count_ = 0;
   std::shared_ptr<const std::vector<plan::TargetImage>> target_images_;

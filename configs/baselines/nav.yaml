@@ -1,6 +1,9 @@
 # aos_train_planner (docs/baselines.md, "Nav"): configs/planner.yaml (the default planner, CSASR)
 # with the navigation reward of the Nav baseline [26] instead of the active search reward:
-# reaching a view of the target (within 1.5 m, at least 0.2 % of the frame on it) pays +1.
+# reaching the benchmark's good view of the target (the oracle's goal test: 0.5-2.5 m from
+# its centre, at least 40 % of it visible, exact visibility) pays +1; no IoU term. Its imitation stage is its own network's, which is CSASR's:
+# the network, encoder, seed and pretrain settings below are planner.yaml's (tested), so
+# `aos_train_planner --pretrain` with this config is models/planner_bc.bin's recipe.
 # Evaluated like every row, with the learned detector and stop (aos_eval --method nav).
 #
 # The default planner's notes:
@@ -25,7 +28,7 @@ reward:
   end_on: truth           # truth: IoU > success_iou ends an episode (paper); controller: the learned controller's stop
   max_steps: 100          # T_max
   timeout_at: 30          # the timeout's -1 after 30 actions (the paper: at T_max)
-  goal: navigation        # search: the detector's box (Eq. 1); navigation: the Nav baseline's view of the target
+  goal: view_region       # search: the detector's box (Eq. 1); view_region: the Nav baseline's good-view region
 a2c:
   envs: 16
   chunks: 2

@@ -95,6 +95,15 @@ void check_evaluation_options(const EvaluationOptions& options) {
   if (temperature != 1.0 && (options.policy != "learned" || options.planner_actions != "sample")) {
     throw InputError("--planner-temperature: applies to --policy learned with --planner-actions sample only");
   }
+  if (options.planner_actions != "sample" && options.policy != "learned" && options.policy != "cmp") {
+    throw InputError("--planner-actions: applies to --policy learned and cmp only");
+  }
+  if (options.test_epsilon >= 0.0 && options.policy != "dqn" && options.policy != "dnn-rl") {
+    throw InputError("--test-epsilon: applies to --policy dqn and dnn-rl only");
+  }
+  if (options.test_epsilon > 1.0) {
+    throw InputError("--test-epsilon: must be in [0, 1], got " + std::to_string(options.test_epsilon));
+  }
 }
 
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
@@ -151,6 +160,8 @@ std::string report_json(const std::string& split, const EvaluationOptions& optio
     j["planner_actions"] = options.planner_actions;
     j["planner_temperature"] = options.planner_temperature;
   }
+  if (options.policy == "cmp") j["planner_actions"] = options.planner_actions;
+  if (options.test_epsilon >= 0.0) j["test_epsilon"] = options.test_epsilon;
   j["oracle_diagnostic"] = is_oracle_diagnostic(options.detector) || is_oracle_diagnostic(options.stop) ||
                            is_oracle_diagnostic(options.policy);
   if (!options.diagnostic.empty()) j["diagnostic"] = options.diagnostic;

@@ -44,6 +44,9 @@ struct EvaluationOptions {
   /// tool builds the planner with them).
   std::string planner_actions = "sample";  ///< sample (a ~ pi) | greedy
   double planner_temperature = 1.0;        ///< sample: softmax(logits / temperature)
+  /// Policies dqn and dnn-rl: the loop breaker's probability of a random action (< 0: the
+  /// model's own, its training config's).
+  double test_epsilon = -1.0;
   int threads = 2;
   std::vector<ModelFileRecord> model_files;  ///< Recorded in the report ("models").
   /// Non-empty: why this run is a diagnostic and not a result (a planner evaluated on a
@@ -76,7 +79,7 @@ void check_evaluation_options(const EvaluationOptions& options);
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options);
 
 /// The JSON report (docs/formats.md, "Evaluation report"): {["method"], "split", "policy",
-/// "detector", "stop", "stop_threshold", ["planner_actions", "planner_temperature"],
+/// "detector", "stop", "stop_threshold", ["planner_actions", "planner_temperature"], ["test_epsilon"],
 /// "oracle_diagnostic", ["diagnostic"], "episodes", "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|
 /// <category>: {"R", "MIoU", "MEL", "SPL", "stop_error_rate", "R_ci", "MIoU_ci", "MEL_ci",
 /// "SPL_ci", "stop_error_rate_ci", "episodes"}}}, ["models": {role: {"path", "hash"}}]}; R,

@@ -154,7 +154,8 @@ int main(int argc, char** argv) {
   app.add_option("--models", models_dir, "--method: the folder of the shipped models (default models)");
   // Setting the parts by hand (exclusive with --method).
   const std::vector<std::string> by_hand = {"--policy", "--detector", "--stop", "--stop-threshold", "--detector-model",
-                                            "--planner-model", "--track-model", "--planner-actions", "--planner-temperature"};
+                                            "--planner-model", "--track-model", "--planner-actions", "--planner-temperature",
+                                            "--test-epsilon"};
   app.add_option("--policy", options.policy,
                  "none (ND: start view only), random, oracle (diagnostic), learned (an A2C planner: CSASR's and its "
                  "variants, Nav, TD-RL), frontier (frontier exploration), dnn-rl (next-best-view), dqn or cmp (map and "
@@ -170,7 +171,10 @@ int main(int argc, char** argv) {
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
   app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
   app.add_option("--track-model", track_model, "Track model for --stop tracked (default models/track.json)");
-  app.add_option("--planner-actions", options.planner_actions, "sample (a ~ pi, the paper's) or greedy (most likely action)")
+  app.add_option("--test-epsilon", options.test_epsilon,
+                 "--policy dqn or dnn-rl: the loop breaker's probability of a random action (default: the model's)");
+  app.add_option("--planner-actions", options.planner_actions,
+                 "--policy learned or cmp: sample (a ~ pi, the paper's) or greedy (most likely action)")
       ->check(CLI::IsMember({"sample", "greedy"}));
   app.add_option("--planner-temperature", options.planner_temperature,
                  "--planner-actions sample: draw from softmax(logits / this) (default 1, the policy itself)");

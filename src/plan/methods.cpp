@@ -73,6 +73,10 @@ std::vector<Method> make_methods() {
                                "instead of the fixed features, pretrained by its own imitation; the learned detector "
                                "and stop",
                                "planner_cnn.bin", "configs/planner_cnn.yaml"));
+  all.push_back(planner_method("csasr-a2c-only", "CSASR (A2C only)",
+                               "CSASR's network, reward and 600k A2C env steps from fresh weights, without the "
+                               "imitation pretraining: the expert's share of CSASR's lead (the competitors' protocol)",
+                               "planner_a2c_only.bin", "configs/planner.yaml"));
   all.push_back(planner_method("bc", "BC + DAgger",
                                "the imitation pretraining alone (the start of every A2C run), before any reward",
                                "planner_bc.bin", "configs/planner_paper.yaml"));
@@ -103,7 +107,8 @@ std::vector<Method> make_methods() {
                                "baselines/td_rl_features.bin", "configs/baselines/td_rl_features.yaml"));
   all.push_back(baseline_method("dnn-rl", "DNN-RL",
                                 "the DNN-RL baseline [2]: next-best-view selection, a network scoring each action by "
-                                "the detector-confidence gain of a rendered look-ahead, greedy at test time",
+                                "the return in detector confidence of rendered look-aheads (fitted Q iteration), "
+                                "epsilon-greedy at test time (the loop breaker)",
                                 "dnn-rl", "baselines/dnn_rl.bin", "configs/baselines/dnn_rl.yaml"));
   all.push_back(baseline_method("dqn", "DQN",
                                 "the DQN baseline [4]: a Q-network over stacked frames' features, Q-learning with replay "
@@ -111,8 +116,8 @@ std::vector<Method> make_methods() {
                                 "dqn", "baselines/dqn.bin", "configs/baselines/dqn.yaml"));
   all.push_back(baseline_method("cmp", "CMP",
                                 "the CMP baseline [18]: an egocentric top-down map from depth and egomotion with the "
-                                "learned detector's reports, a differentiable value iteration planner over it; imitation "
-                                "of the A* expert with DAgger",
+                                "learned detector's reports and evidence, a two-scale value iteration planner told its "
+                                "goal; DAgger on the A* expert, then A2C on CSASR's reward",
                                 "cmp", "baselines/cmp.bin", "configs/baselines/cmp.yaml"));
   Method alias = all[3];
   alias.name = "lambda-1e-3", alias.row = "lambda = 1e-3", alias.same_as = "csasr";
@@ -301,7 +306,9 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     return;
   }
   if (dnn_rl) {
-    auto scorer = std::make_shared<const NbvModel>(load_nbv_model(files.planner_model));
+    auto loaded = load_nbv_model(files.planner_model);
+    if (options->test_epsilon >= 0.0) loaded.test_epsilon = options->test_epsilon;
+    auto scorer = std::make_shared<const NbvModel>(std::move(loaded));
     check_detector_hash(path, scorer->detector_model_hash, detector_path, detector_hash,
                         "its labels came from the detector it names", files, options);
     options->model_files.push_back({"dnn-rl", path, file_hash(files.planner_model)});
@@ -312,7 +319,9 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     return;
   }
   if (dqn) {
-    auto q = std::make_shared<const DqnModel>(load_dqn_model(files.planner_model));
+    auto loaded = load_dqn_model(files.planner_model);
+    if (options->test_epsilon >= 0.0) loaded.test_epsilon = options->test_epsilon;
+    auto q = std::make_shared<const DqnModel>(std::move(loaded));
     check_detector_hash(path, q->detector_model_hash, detector_path, detector_hash,
                         "its features came from the detector it names", files, options);
     options->model_files.push_back({"dqn", path, file_hash(files.planner_model)});
@@ -326,8 +335,10 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
     check_detector_hash(path, m->detector_model_hash, detector_path, detector_hash,
                         "its maps hold the reports of the detector it names", files, options);
     options->model_files.push_back({"cmp", path, file_hash(files.planner_model)});
+    const bool greedy = options->planner_actions == "greedy";
     attach_policy_on_detector(
-        model, track, [m](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d)); },
+        model, track,
+        [m, greedy](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<CmpPolicy>(m, std::move(d), greedy); },
         options);
     return;
   }
