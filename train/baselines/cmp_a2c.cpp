@@ -131,17 +131,19 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
   std::vector<float> grad(static_cast<size_t>(n_params));
   std::vector<std::vector<Finished>> finished(static_cast<size_t>(N));
   std::vector<Finished> recent;
-  const plan::CmpNetwork<float> probe(model.shape);
   // The critic's output: the fine head's last row and bias (the warm-up trains these alone).
   const int fine_offset = model.shape.coarse().parameter_count();
   const int H = model.shape.fine().head_inputs();
-  const int value_row = fine_offset + probe.fine().head_offset() + A * H;
-  const int value_bias = fine_offset + probe.fine().head_bias_offset() + A;
+  const int value_row = fine_offset + nets.front().fine().head_offset() + A * H;
+  const int value_bias = fine_offset + nets.front().fine().head_bias_offset() + A;
+  // Per update: the weights the rollout acts with, and each environment's loss terms.
+  std::vector<float> p(model.parameters.size());
+  std::vector<double> pl(static_cast<size_t>(N)), vl(static_cast<size_t>(N)), en(static_cast<size_t>(N));
   const auto t0 = Clock::now();
   const std::int64_t steps_at_start = env_steps;
   double policy_loss = 0.0, value_loss = 0.0, entropy_sum = 0.0;
   while (env_steps < config.env_steps) {
-    const std::vector<float> p = model.parameters;
+    p = model.parameters;
     // The rollout: every environment k steps, independently.
     parallel_for(N, threads, [&](int i, int w) {
       Slot& s = *slots[static_cast<size_t>(i)];
@@ -169,7 +171,7 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
     });
     // Returns, the loss and its gradient, per environment.
     const bool warmup = updates < config.value_warmup_updates;
-    std::vector<double> pl(static_cast<size_t>(N)), vl(static_cast<size_t>(N)), en(static_cast<size_t>(N));
+    std::fill(pl.begin(), pl.end(), 0.0), std::fill(vl.begin(), vl.end(), 0.0), std::fill(en.begin(), en.end(), 0.0);
     parallel_for(N, threads, [&](int i, int w) {
       plan::CmpNetwork<float>& net = nets[static_cast<size_t>(w)];
       std::vector<float>& g = grads[static_cast<size_t>(i)];
