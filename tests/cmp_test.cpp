@@ -224,15 +224,23 @@ TEST(CmpA2c, LearnsOnCsasrsRewardDeterministicallyAndResumes) {
     moved += is_critic && critic.parameters[k] != init.parameters[k];
   }
   EXPECT_GT(moved, 3);
-  // A checkpoint, then a resumed run to the end of the budget.
+  // A checkpoint after 4 of the 6 updates (mid-episode for some environments), then a
+  // resumed run to the end of the budget: the uninterrupted run's bytes, on 2 threads too.
   CmpA2cConfig first = c;
   first.checkpoint_every = 2, first.env_steps = 3 * 4 * 4;
   options.checkpoint = scratch("a2c.ckpt").string();
   train_cmp_a2c(first, init, shipped_detector(), train_samples(), options);
   options.resume = true;
+  options.threads = 2;
   const plan::CmpModel resumed = train_cmp_a2c(c, init, shipped_detector(), train_samples(), options);
   EXPECT_EQ(resumed.env_steps, 72);
-  EXPECT_NE(resumed.parameters, init.parameters);
+  EXPECT_EQ(resumed.parameters, one.parameters);
+  // With another detector the checkpoint is refused.
+  CmpA2cOptions foreign = options;
+  foreign.detector_model_hash = "0123456789abcdef";
+  EXPECT_NE(expect_input_error([&] { train_cmp_a2c(c, init, shipped_detector(), train_samples(), foreign); })
+                .find("field 'detector_model_hash': made with another detector"),
+            std::string::npos);
   // A checkpoint of another config is refused.
   plan::CmpModel other = init;
   other.config_hash = "another";

@@ -9,6 +9,7 @@
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
+#include "src/common/stop_signal.h"
 #include "src/detect/detector_model.h"
 #include "tests/shipped_models.h"
 #include "src/plan/dqn_policy.h"
@@ -91,6 +92,22 @@ TEST(DqnTest, TrainingIsTheSameOnAnyNumberOfThreadsAndResumes) {
   EXPECT_EQ(one.parameters, two.parameters);
   EXPECT_EQ(one.env_steps, 96);
   ASSERT_TRUE(fs::exists(dir / "m.ckpt"));
+  // A stop asked for at the first progress point (32 env steps; a SIGTERM would set the same
+  // flag) writes a checkpoint at the next iteration and ends the run; resumed, on 1 thread,
+  // it gives the uninterrupted run's bytes: the replay buffer, the environments' episodes
+  // and streams and the sampler's state are all in the checkpoint.
+  {
+    DqnTrainingOptions stopping = options;
+    stopping.checkpoint = dir / "s.ckpt";
+    stopping.log = [](const std::string&) { set_stop_requested(true); };
+    EXPECT_THROW(train_dqn(tiny(), shipped_detector(), samples, stopping), StopRequested);
+    set_stop_requested(false);
+    ASSERT_TRUE(fs::exists(dir / "s.ckpt"));
+    stopping.log = nullptr;
+    stopping.resume = true;
+    stopping.threads = 1;
+    EXPECT_EQ(train_dqn(tiny(), shipped_detector(), samples, stopping).parameters, one.parameters);
+  }
   // Resuming the finished run with a larger budget continues from its step count.
   DqnConfig longer = tiny();
   longer.env_steps = 160;

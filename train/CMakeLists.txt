@@ -8,12 +8,14 @@ add_library(aos_train STATIC
   baselines/dnn_rl_training.cpp
   baselines/dqn_training.cpp
   baselines/td_rl_targets.cpp
+  checkpoint_clock.cpp
   detector_config.cpp
   detector_evaluation.cpp
   detector_range.cpp
   detector_training.cpp
   fit_common.cpp
   imitation.cpp
+  journaled_items.cpp
   planner_config.cpp
   planner_training.cpp
   search_environment.cpp

@@ -28,7 +28,9 @@
 #include "src/common/byte_buffer.h"
 #include "src/common/distributed.h"
 #include "src/common/error.h"
+#include "src/common/stop_signal.h"
 #include "train/a2c_loss.h"
+#include "train/checkpoint_clock.h"
 #include "train/optimizer.h"
 #include "train/parallel.h"
 #include "train/staged_work.h"
@@ -143,6 +145,7 @@ class A2c {
     const Clock::time_point start = Clock::now();
     const std::int64_t start_updates = model_.updates;
     Clock::time_point last_log = start;
+    CheckpointClock clock(options_.checkpoint_seconds);
     while (model_.updates < total_updates) {
       const Clock::time_point t_update = Clock::now();
       update();
@@ -150,19 +153,32 @@ class A2c {
       ++model_.updates;
       model_.env_steps += steps_per_update;
       const bool last = model_.updates == total_updates;
-      if (model_.updates % a_.checkpoint_every == 0 || last) {
+      // A curve point (validation) every checkpoint_every updates; a checkpoint with each
+      // one, and between them whenever the clock says (its bytes hold the whole state, so
+      // when it is written does not change the run).
+      const bool curve_point = model_.updates % a_.checkpoint_every == 0 || last;
+      const bool due = clock.due();
+      if (curve_point || due) {
         const Clock::time_point t_val = Clock::now();
         gather_chunk_states();
         if (dist::is_root()) {
-          CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
-          p.val_recall = val_subset.empty() ? -1.0
-                                            : validation_recall(model_, detector_, val_subset, options_.threads);
-          curves_.push_back(p);
+          if (curve_point) {
+            CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
+            p.val_recall = val_subset.empty() ? -1.0
+                                              : validation_recall(model_, detector_, val_subset, options_.threads);
+            curves_.push_back(p);
+            write_curves(options_.out, curves_);
+            log(summary_line(p), false);
+          }
+          const Clock::time_point t_save = Clock::now();
           save_checkpoint(elapsed_before_ + seconds_since(start));
-          write_curves(options_.out, curves_);
-          log(summary_line(p), false);
+          clock.wrote(seconds_since(t_save));
         }
         validation_seconds_ += seconds_since(t_val);
+        if (clock.stopping() && !last) {
+          throw StopRequested(stopped_message(checkpoint_path(options_.out).string(),
+                                              "at update " + std::to_string(model_.updates)));
+        }
       }
       if (options_.stop_after_updates >= 0 && model_.updates - start_updates >= options_.stop_after_updates) {
         log(profile_line((model_.updates - start_updates) * steps_per_update), false);
@@ -188,6 +204,7 @@ class A2c {
     }
     if (dist::is_root()) plan::save_planner_model(options_.out, model_);
     log(profile_line((model_.updates - start_updates) * steps_per_update), false);
+    log(clock.summary(), false);
     return model_;
   }
 

@@ -61,35 +61,6 @@ void append_step(Sequence& q, const Eigen::Map<const Eigen::VectorXf>& x, int la
   q.labels.push_back(label);
 }
 
-// Bytes packed three to a float of a checkpoint's float arrays, as the integer
-// b0 + 256 b1 + 65536 b2 (exact: float32 holds every integer below 2^24, and every value is
-// finite, as the container demands), and back.
-std::vector<float> pack_bytes(const std::vector<std::uint8_t>& bytes) {
-  std::vector<float> out((bytes.size() + 2) / 3, 0.0f);
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    out[i / 3] += static_cast<float>(static_cast<std::uint32_t>(bytes[i]) << (8 * (i % 3)));
-  }
-  return out;
-}
-
-/// @throws InputError naming `source` when `packed` is not such a packing of `count` bytes.
-std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t count, const std::string& source) {
-  if (packed.size() != (count + 2) / 3) {
-    throw InputError(source + ": array 'sequence_pixels': " + std::to_string(packed.size()) + " values for " +
-                     std::to_string(count) + " bytes");
-  }
-  std::vector<std::uint8_t> out(count);
-  for (size_t k = 0; k < packed.size(); ++k) {
-    const float v = packed[k];
-    if (!(v >= 0.0f && v < 16777216.0f) || v != std::floor(v)) {
-      throw InputError(source + ": array 'sequence_pixels': value " + std::to_string(k) + " is not three packed bytes");
-    }
-    const auto word = static_cast<std::uint32_t>(v);
-    for (size_t j = 0; j < 3 && 3 * k + j < count; ++j) out[3 * k + j] = static_cast<std::uint8_t>(word >> (8 * j));
-  }
-  return out;
-}
-
 /// The expert's own trajectory from the sample's start (its stored oracle actions).
 Sequence expert_sequence(SearchEnvironment& env, const benchmark::Sample& s) {
   env.reset(EpisodeStart{s.scene_spec(), s.start});
@@ -359,7 +330,7 @@ void save_pretrain_checkpoint(const std::filesystem::path& out, const plan::Plan
   f.arrays.emplace_back("sequence_features", std::move(features));
   if (!pixels.empty()) {  // the CNN's images (only their files carry these)
     f.header["sequence_pixel_bytes"] = pixels.size();
-    f.arrays.emplace_back("sequence_pixels", pack_bytes(pixels));
+    f.arrays.emplace_back("sequence_pixels", plan::pack_bytes(pixels));
   }
   f.arrays.emplace_back("sequence_labels", std::move(labels));
   f.arrays.emplace_back("sequence_target_length", std::move(targets));
@@ -423,8 +394,8 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
       const std::vector<float>& tl = f.array("sequence_target_length", source);
       std::vector<std::uint8_t> pixels;
       if (image) {
-        pixels = unpack_bytes(f.array("sequence_pixels", source), f.header.at("sequence_pixel_bytes").get<size_t>(),
-                              source);
+        pixels = plan::unpack_bytes(f.array("sequence_pixels", source), f.header.at("sequence_pixel_bytes").get<size_t>(),
+                                    source, "sequence_pixels");
       }
       const size_t stored = image ? pixels.size() : features.size();
       size_t fo = 0, lo = 0;

@@ -20,6 +20,7 @@
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/detect/detector_model.h"
+#include "train/checkpoint_clock.h"
 #include "train/planner_config.h"
 #include "src/plan/planner_model.h"
 
@@ -29,6 +30,8 @@ struct PlannerTrainingOptions {
   std::filesystem::path out;  ///< The model file; the checkpoint and curves go beside it.
   int threads = 2;
   bool resume = false;        ///< Continue from <out>.ckpt.
+  /// Wall time between A2C checkpoints at most (besides those at the curve points).
+  double checkpoint_seconds = kDefaultCheckpointSeconds;
   std::string detector_model_hash;
   /// One progress line (about every 2 s) or a summary line; printed by the tool.
   std::function<void(const std::string&, bool progress)> log;

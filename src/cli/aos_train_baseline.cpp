@@ -18,6 +18,7 @@
 #include "src/detect/detector_model.h"
 #include "src/plan/planner_model.h"
 #include "train/baselines/cmp_training.h"
+#include "train/checkpoint_clock.h"
 #include "train/baselines/dnn_rl_training.h"
 #include "train/baselines/dqn_training.h"
 
@@ -29,8 +30,12 @@ int main(int argc, char** argv) {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool resume = false, pretrain = false;
   std::string init_path;
+  double checkpoint_minutes = aos::train::kDefaultCheckpointSeconds / 60.0;
   app.add_option("--method", method, "The baseline: dnn-rl, dqn or cmp")->required();
-  app.add_flag("--resume", resume, "dqn, cmp's A2C: continue from <out>.ckpt");
+  app.add_flag("--resume", resume, "dqn, cmp's A2C: continue from <out>.ckpt (an error when it is missing or bad)");
+  app.add_option("--checkpoint-minutes", checkpoint_minutes,
+                 "dqn, cmp's A2C: write a checkpoint at least this often (default 5; 0: at every opportunity)")
+      ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--pretrain", pretrain, "cmp: the imitation stage (DAgger on the A* expert)");
   app.add_option("--init", init_path, "cmp: the A2C stage, from this DAgger model (made with --pretrain)");
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark (its train split)")->required();
@@ -45,6 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
+    aos::cli::catch_preemption();
     // Under mpirun (docs/scaling.md) the environments (dqn) or walks (dnn-rl) are split
     // over the ranks; rank 0 alone prints and writes.
     const bool root = aos::dist::is_root();
@@ -76,6 +82,7 @@ int main(int argc, char** argv) {
       options.threads = threads;
       options.checkpoint = out + ".ckpt";
       options.resume = resume;
+      options.checkpoint_seconds = checkpoint_minutes * 60.0;
       options.config_hash = aos::benchmark::hash_hex(config.canonical());
       options.detector_model_hash = aos::plan::file_hash(detector_path);
       options.log = [](const std::string& line) {
@@ -134,6 +141,8 @@ int main(int argc, char** argv) {
         a2c.seed = aos::mix_seed(config.seed, 0xA2C);
         a2c.checkpoint = out + ".ckpt";
         a2c.resume = resume;
+        a2c.checkpoint_seconds = checkpoint_minutes * 60.0;
+        a2c.detector_model_hash = options.detector_model_hash;
         a2c.log = options.log;
         model = aos::train::train_cmp_a2c(config.a2c, init, detector, train, a2c);
       }
@@ -185,6 +194,8 @@ int main(int argc, char** argv) {
     std::printf("dnn-rl: wrote %s (%zu parameters, %.0f s in all)\n", out.c_str(), model.parameters.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return 0;
+  } catch (const aos::StopRequested& e) {
+    return aos::cli::stopped_job(e);
   } catch (const aos::InputError& e) {
     return aos::cli::fail_job("aos_train_baseline", e, 2);
   } catch (const std::exception& e) {

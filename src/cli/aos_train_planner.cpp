@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   bool pretrain = false, resume = false;
   long long stop_after = -1, env_steps = -1;
   int limit = -1;
+  double checkpoint_minutes = aos::train::kDefaultCheckpointSeconds / 60.0;
   std::string export_checkpoint;
   std::vector<std::string> compare;
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark");
@@ -58,7 +59,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "Model file to write (default models/planner.bin); checkpoint and curves beside it");
   app.add_flag("--pretrain", pretrain, "Imitation: behaviour cloning of the Ipopt-viewpoint expert, then DAgger");
   app.add_option("--init", init_path, "Start from this planner model's weights");
-  app.add_flag("--resume", resume, "Continue from <out>.ckpt");
+  app.add_flag("--resume", resume, "Continue from <out>.ckpt (an error when it is missing or bad)");
+  app.add_option("--checkpoint-minutes", checkpoint_minutes,
+                 "Write an A2C checkpoint at least this often (default 5; 0: after every update)");
   app.add_option("--threads", threads, "Worker threads (the weights do not depend on it)");
   app.add_option("--benchmark-config", benchmark_config_path,
                  "With --pretrain: the config the benchmark was made with (default configs/benchmark.yaml, "
@@ -112,6 +115,8 @@ int main(int argc, char** argv) {
     if (root) aos::check_output_writable(out);  // before training, not after it
     options.threads = threads;
     options.resume = resume;
+    options.checkpoint_seconds = checkpoint_minutes * 60.0;
+    aos::cli::catch_preemption();
     options.detector_model_hash = aos::plan::file_hash(detector_path);
     options.stop_after_updates = stop_after;
     options.log = [](const std::string& line, bool progress) {
@@ -161,6 +166,9 @@ int main(int argc, char** argv) {
                 model.stage.c_str(), static_cast<long long>(model.env_steps),
                 static_cast<long long>(model.pretrain_steps), aos::train::curves_csv_path(out).string().c_str());
     return 0;
+  } catch (const aos::StopRequested& e) {
+    if (g_progress_line_open) std::cerr << "\n";
+    return aos::cli::stopped_job(e);
   } catch (const aos::InputError& e) {
     if (g_progress_line_open) std::cerr << "\n";
     return aos::cli::fail_job("aos_train_planner", e, 2);

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "src/common/distributed.h"
+#include "src/common/stop_signal.h"
 
 namespace aos::cli {
 
@@ -15,6 +16,19 @@ inline int fail_job(const char* tool, const std::exception& e, int code) {
   std::cerr << aos::dist::rank_prefix() << tool << ": " << e.what() << std::endl;
   aos::dist::abort_job(code);
   return code;
+}
+
+/// A long tool alone in its job catches SIGTERM: it writes a checkpoint and exits 0
+/// (docs/reliability.md, "SIGTERM"). Under mpirun the launcher's SIGTERM keeps its meaning,
+/// that another rank died (src/common/distributed.cpp).
+inline void catch_preemption() {
+  if (aos::dist::ranks() == 1) aos::install_stop_handler();
+}
+
+/// What a tool prints when a SIGTERM stopped it after its checkpoint; main returns 0.
+inline int stopped_job(const aos::StopRequested& e) {
+  std::cout << e.what() << std::endl;
+  return 0;
 }
 
 }  // namespace aos::cli

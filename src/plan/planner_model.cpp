@@ -29,6 +29,32 @@ const std::vector<float>& FloatArrayFile::array(const std::string& name, const s
   throw InputError(source + ": no array '" + name + "'");
 }
 
+std::vector<float> pack_bytes(std::string_view bytes) {
+  std::vector<float> out((bytes.size() + 2) / 3, 0.0f);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    out[i / 3] += static_cast<float>(static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i])) << (8 * (i % 3)));
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t count, const std::string& source,
+                                       const std::string& name) {
+  if (packed.size() != (count + 2) / 3) {
+    throw InputError(source + ": array '" + name + "': " + std::to_string(packed.size()) + " values for " +
+                     std::to_string(count) + " bytes");
+  }
+  std::vector<std::uint8_t> out(count);
+  for (size_t k = 0; k < packed.size(); ++k) {
+    const float v = packed[k];
+    if (!(v >= 0.0f && v < 16777216.0f) || v != std::floor(v)) {
+      throw InputError(source + ": array '" + name + "': value " + std::to_string(k) + " is not three packed bytes");
+    }
+    const auto word = static_cast<std::uint32_t>(v);
+    for (size_t j = 0; j < 3 && 3 * k + j < count; ++j) out[3 * k + j] = static_cast<std::uint8_t>(word >> (8 * j));
+  }
+  return out;
+}
+
 void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f) {
   AOS_DEMAND(magic.size() == 8);
   nlohmann::json header = f.header;

@@ -37,6 +37,18 @@ struct FloatArrayFile {
 /// when the magic is not one of AOS's.
 std::string_view float_array_file_kind(std::string_view magic);
 
+/// Bytes packed three to a float (b0 + 256 b1 + 65536 b2, exact: float32 holds every
+/// integer below 2^24), so that a container's array can carry a byte blob (images, a
+/// trainer's serialised state).
+std::vector<float> pack_bytes(std::string_view bytes);
+inline std::vector<float> pack_bytes(const std::vector<std::uint8_t>& bytes) {
+  return pack_bytes(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+/// The `count` bytes of such a packing. @throws InputError "SOURCE: array 'NAME': problem"
+/// when `packed` is not one.
+std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t count, const std::string& source,
+                                       const std::string& name);
+
 /// @throws InputError naming the path when it cannot be written.
 void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f);
 /// @throws InputError "PATH: problem" for a missing file, a wrong magic, a truncated or

@@ -6,11 +6,14 @@
 #include <filesystem>
 #include <sstream>
 
+#include "src/common/byte_buffer.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/common/stop_signal.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 #include "train/a2c_loss.h"
+#include "train/checkpoint_clock.h"
 #include "train/parallel.h"
 #include "train/search_environment.h"
 
@@ -36,6 +39,8 @@ struct Slot {
   std::optional<sim::Action> last;
   Random rng{0};
   double episode_return = 0.0;
+  EpisodeStart start;
+  std::vector<int> actions;  // this episode's so far (replayed on resume)
 };
 
 // One step of a slot's rollout: the inputs it acted on, the action and what it earned.
@@ -58,22 +63,56 @@ void observe(Slot& s) {
 }
 
 void begin(Slot& s, const EpisodeSampler& sampler) {
-  begin_training_episode(s.env, sampler, s.rng);
+  s.start = begin_training_episode(s.env, sampler, s.rng);
+  s.actions.clear();
   s.inputs.begin();
   s.last.reset();
   s.episode_return = 0.0;
   observe(s);
 }
 
+// The slot's episode rebuilt from its start and actions (all deterministic), as it was
+// when the checkpoint was written.
+void replay(Slot& s) {
+  s.env.reset(s.start);
+  s.inputs.begin();
+  s.last.reset();
+  observe(s);
+  for (const int a : s.actions) {
+    s.env.step(a);
+    s.last = static_cast<sim::Action>(a);
+    observe(s);
+  }
+}
+
+// 2 adds the environments' episodes and streams (an exact resume); 1 (no field) is refused.
+constexpr int kCheckpointFormat = 2;
+
+std::string slots_bytes(const std::vector<std::unique_ptr<Slot>>& slots) {
+  ByteWriter w;
+  w.put(static_cast<int>(slots.size()));
+  for (const auto& p : slots) {
+    const Slot& s = *p;
+    w.put(s.rng.state()), w.put(s.episode_return);
+    w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target), w.put(s.start.start);
+    w.put_vector(s.actions);
+  }
+  return w.take();
+}
+
 void write_checkpoint(const std::string& path, const plan::CmpModel& model, const Optimizer& optimizer,
-                      std::int64_t updates, std::int64_t env_steps) {
+                      std::int64_t updates, std::int64_t env_steps, const std::vector<std::unique_ptr<Slot>>& slots,
+                      const std::string& detector_model_hash) {
+  const std::string blob = slots_bytes(slots);
   plan::FloatArrayFile f;
-  f.header = {{"kind", "cmp a2c"},         {"config_hash", model.config_hash},
+  f.header = {{"kind", "cmp a2c"},         {"checkpoint_format", kCheckpointFormat},
+              {"config_hash", model.config_hash}, {"detector_model_hash", detector_model_hash},
               {"updates", updates},        {"env_steps", env_steps},
-              {"optimizer_steps", optimizer.steps()}};
+              {"optimizer_steps", optimizer.steps()}, {"environment_bytes", blob.size()}};
   f.arrays.emplace_back("parameters", model.parameters);
   f.arrays.emplace_back("optimizer_m", optimizer.first_moment());
   f.arrays.emplace_back("optimizer_v", optimizer.second_moment());
+  f.arrays.emplace_back("environments", plan::pack_bytes(blob));
   plan::write_float_array_file(path, std::string(kCheckpointMagic), f);
 }
 
@@ -94,9 +133,22 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
   AOS_DEMAND(static_cast<int>(model.parameters.size()) == n_params);
   Optimizer optimizer(config.optimizer, n_params);
   std::int64_t updates = 0, env_steps = 0;
+  const int N = config.envs, K = config.rollout, threads = std::max(1, options.threads);
+  const int A = sim::kActionCount;
+  std::vector<std::unique_ptr<Slot>> slots(static_cast<size_t>(N));
+  std::string saved_slots;  // a checkpoint's environments, when resuming
   if (options.resume) {
     const plan::FloatArrayFile f = plan::read_float_array_file(options.checkpoint, std::string(kCheckpointMagic));
     const plan::HeaderFields h(f.header, options.checkpoint);
+    if (!f.header.contains("checkpoint_format")) {
+      throw InputError(options.checkpoint + ": an older CMP A2C checkpoint (no environments), which cannot resume this "
+                                            "run exactly; start afresh without --resume");
+    }
+    h.integer("checkpoint_format", kCheckpointFormat, kCheckpointFormat);
+    if (h.text("detector_model_hash") != options.detector_model_hash) {
+      h.fail("detector_model_hash", "made with another detector (" + h.text("detector_model_hash") + ", not " +
+                                        options.detector_model_hash + ")");
+    }
     if (h.text("config_hash") != model.config_hash) {
       h.fail("config_hash", "the checkpoint was made with another config (" + h.text("config_hash") + ", this one " +
                                 model.config_hash + ")");
@@ -111,19 +163,44 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
         static_cast<int>(optimizer.second_moment().size()) != n_params) {
       h.fail("optimizer_m", "not " + std::to_string(n_params) + " values");
     }
+    const std::vector<std::uint8_t> blob = plan::unpack_bytes(
+        f.array("environments", options.checkpoint),
+        static_cast<size_t>(h.integer("environment_bytes", 0, 1LL << 40)), options.checkpoint, "environments");
+    saved_slots.assign(blob.begin(), blob.end());
     log("cmp a2c: resumed from " + options.checkpoint + " at update " + std::to_string(updates) + " (" +
-        std::to_string(env_steps) + " env steps), with fresh episodes");
+        std::to_string(env_steps) + " env steps)");
   }
-  const int N = config.envs, K = config.rollout, threads = std::max(1, options.threads);
-  const int A = sim::kActionCount;
-  std::vector<std::unique_ptr<Slot>> slots(static_cast<size_t>(N));
-  // Each environment's episodes come from its own stream (a resumed run from a new one).
+  // Each environment's episodes come from its own stream; a resumed run replays each
+  // environment's episode so far and continues its stream.
+  for (int i = 0; i < N; ++i) slots[static_cast<size_t>(i)] = std::make_unique<Slot>(detector, model);
+  if (options.resume) {
+    try {
+      ByteReader r(saved_slots);
+      if (r.get<int>() != N) throw InputError(options.checkpoint + ": holds another number of environments than the config");
+      for (auto& p : slots) {
+        Slot& s = *p;
+        s.rng = Random(r.get<std::uint64_t>()), s.episode_return = r.get<double>();
+        s.start.scene.room = r.get<int>(), s.start.scene.seed = r.get<std::uint64_t>();
+        s.start.scene.target = r.get<sim::Category>(), s.start.scene.world = sampler.world();
+        s.start.start = r.get<sim::AgentPose>();
+        s.actions = r.get_vector<int>();
+      }
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error&) {
+      throw InputError(options.checkpoint + ": array 'environments' is truncated");
+    }
+  }
   parallel_for(N, threads, [&](int i, int) {
-    slots[static_cast<size_t>(i)] = std::make_unique<Slot>(detector, model);
     Slot& s = *slots[static_cast<size_t>(i)];
-    s.rng = Random(mix_seed(options.seed, (static_cast<std::uint64_t>(updates) << 16) + static_cast<std::uint64_t>(i)));
-    begin(s, sampler);
+    if (options.resume) {
+      replay(s);
+    } else {
+      s.rng = Random(mix_seed(options.seed, static_cast<std::uint64_t>(i)));
+      begin(s, sampler);
+    }
   });
+  CheckpointClock clock(options.checkpoint_seconds);
   std::vector<plan::CmpNetwork<float>> nets(static_cast<size_t>(threads), plan::CmpNetwork<float>(model.shape));
   std::vector<std::vector<Stored>> stored(static_cast<size_t>(N), std::vector<Stored>(static_cast<size_t>(K)));
   std::vector<float> values(static_cast<size_t>(N) * static_cast<size_t>(K + 1));
@@ -158,6 +235,7 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
         st.map = s.inputs.map(), st.coarse = s.inputs.coarse_map(), st.extra = s.inputs.extra();
         st.goal = s.inputs.goal(), st.action = a;
         const SearchStep step = s.env.step(a);
+        s.actions.push_back(a);
         st.reward = step.reward, st.done = step.done;
         s.episode_return += step.reward;
         s.last = static_cast<sim::Action>(a);
@@ -230,10 +308,21 @@ plan::CmpModel train_cmp_a2c(const CmpA2cConfig& config, const plan::CmpModel& i
       log(line.str());
       policy_loss = value_loss = entropy_sum = 0.0;
     }
-    if (!options.checkpoint.empty() && config.checkpoint_every > 0 && updates % config.checkpoint_every == 0) {
-      write_checkpoint(options.checkpoint, model, optimizer, updates, env_steps);
+    // A checkpoint every checkpoint_every updates and whenever the clock says (SIGTERM
+    // included); it holds the whole state, so when it is written does not change the run.
+    const bool finished_run = env_steps >= config.env_steps;
+    const bool due = clock.due();
+    if (!options.checkpoint.empty() &&
+        ((config.checkpoint_every > 0 && updates % config.checkpoint_every == 0) || due)) {
+      const auto t_save = Clock::now();
+      write_checkpoint(options.checkpoint, model, optimizer, updates, env_steps, slots, options.detector_model_hash);
+      clock.wrote(std::chrono::duration<double>(Clock::now() - t_save).count());
+    }
+    if (due && clock.stopping() && !finished_run && !options.checkpoint.empty()) {
+      throw StopRequested(stopped_message(options.checkpoint, "at update " + std::to_string(updates)));
     }
   }
+  log("cmp a2c: " + clock.summary());
   model.env_steps = env_steps;
   return model;
 }

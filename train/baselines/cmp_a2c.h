@@ -12,9 +12,10 @@
 // inputs it stored. The first `value_warmup_updates` fit the critic's output alone (the
 // imitation stage never trained it), as CSASR's A2C does.
 //
-// Checkpoints (<out>.ckpt, every checkpoint_every updates) hold the weights, the optimiser
-// and the counters; --resume continues from them with fresh episodes: a valid run, not the
-// uninterrupted one's bytes (as DQN's).
+// Checkpoints (<out>.ckpt, every checkpoint_every updates and at least every
+// checkpoint_seconds) hold the weights, the optimiser, the counters and every environment's
+// episode so far and stream; --resume replays the episodes and gives the uninterrupted
+// run's bytes.
 
 #include <cstdint>
 #include <functional>
@@ -50,6 +51,8 @@ struct CmpA2cOptions {
   std::uint64_t seed = 0;
   std::string checkpoint;  ///< Empty: none.
   bool resume = false;
+  double checkpoint_seconds = 300.0;  ///< Wall time between checkpoints at most.
+  std::string detector_model_hash;    ///< Recorded in the checkpoint, checked on resume.
   std::function<void(const std::string&)> log;
 };
 

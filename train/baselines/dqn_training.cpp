@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -11,8 +12,10 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/common/stop_signal.h"
 #include "src/common/text_file.h"
 #include "src/plan/planner_model.h"
+#include "train/checkpoint_clock.h"
 #include "train/config_reader.h"
 #include "train/parallel.h"
 #include "train/search_environment.h"
@@ -107,9 +110,39 @@ struct Slot {
   Random episode_rng{0}, action_rng{0};
   int target_index = 0;
   bool fresh = true;  // the next step begins an episode
+  EpisodeStart start;
+  std::vector<int> actions;  // this episode's so far (replayed on resume)
 };
 
 constexpr char kCheckpointMagic[] = "AOSDQCK1";
+// 2: the replay buffer, the environments' episodes and streams (an exact resume); 1 (no
+// field) held only the networks and counters, and is refused.
+constexpr int kCheckpointFormat = 2;
+
+// What a checkpoint holds of environment i: its episode so far and its streams.
+void put_slot(ByteWriter& w, const Slot& s) {
+  w.put(s.episode_rng.state()), w.put(s.action_rng.state());
+  w.put(s.fresh);
+  w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target);
+  w.put(s.start.start);
+  w.put_vector(s.actions);
+}
+
+void get_slot(ByteReader& r, Slot& s, const sim::WorldOptions& world) {
+  s.episode_rng = Random(r.get<std::uint64_t>()), s.action_rng = Random(r.get<std::uint64_t>());
+  s.fresh = r.get<bool>();
+  s.start.scene.room = r.get<int>(), s.start.scene.seed = r.get<std::uint64_t>();
+  s.start.scene.target = r.get<sim::Category>(), s.start.scene.world = world;
+  s.start.start = r.get<sim::AgentPose>();
+  s.actions = r.get_vector<int>();
+}
+
+// The frame of features the network sees after each step.
+plan::EncodedObservation dqn_frame(const SearchEnvironment& env) {
+  plan::EncodedObservation f = plan::EncodedObservation::Zero();
+  f.head(plan::kDqnFrameFeatures) = env.features();
+  return f;
+}
 
 // Every rank's fresh transitions (environments [first, last) are this rank's) on every rank.
 void share_transitions(std::vector<std::vector<Transition>>& fresh, int first, int last) {
@@ -162,29 +195,6 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
   }
   std::int64_t env_steps = 0, updates = 0;
   Random sample_rng(mix_seed(config.seed, 0x5A3));
-  if (options.resume) {
-    const plan::FloatArrayFile f = plan::read_float_array_file(options.checkpoint, kCheckpointMagic);
-    const std::string source = options.checkpoint.string();
-    if (f.header.value("config_hash", std::string()) != options.config_hash) {
-      throw InputError(source + ": field 'config_hash': " + f.header.value("config_hash", std::string()) +
-                       ", but the config hashes to " + options.config_hash);
-    }
-    if (f.header.value("detector_model_hash", std::string()) != options.detector_model_hash) {
-      throw InputError(source + ": field 'detector_model_hash': another detector than the one given");
-    }
-    params = f.array("parameters", source), target = f.array("target", source);
-    optimizer.first_moment() = f.array("optimizer_m", source);
-    optimizer.second_moment() = f.array("optimizer_v", source);
-    if (params.size() != static_cast<size_t>(n_params)) throw InputError(source + ": array 'parameters': wrong size");
-    optimizer.set_steps(f.header.at("optimizer_steps").get<std::int64_t>());
-    env_steps = f.header.at("env_steps").get<std::int64_t>();
-    updates = f.header.at("updates").get<std::int64_t>();
-    sample_rng = Random(f.header.at("sample_rng").get<std::uint64_t>());
-  } else {
-    target = params;
-  }
-  // Environments: their streams continue from the step count, so a resumed run draws
-  // episodes of its own.
   // Under mpirun (docs/scaling.md) each rank steps a contiguous block of the environments;
   // every rank gathers every environment's transitions, so all hold the same replay and
   // take the same (redundant, cheap) learning steps. Rank 0 alone logs and checkpoints.
@@ -196,39 +206,162 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
   const std::pair<int, int> env_block = dist::my_block(config.envs);
   const int first_env = env_block.first, last_env = env_block.second;
   std::vector<Slot> slots(static_cast<size_t>(config.envs));
-  for (int i = first_env; i < last_env; ++i) {
+  for (int i = 0; i < config.envs; ++i) {
     Slot& s = slots[static_cast<size_t>(i)];
-    RewardConfig reward;
-    reward.timeout_at = config.timeout_at;
-    s.env = std::make_unique<SearchEnvironment>(detector, reward, false, 1);
+    if (i >= first_env && i < last_env) {
+      RewardConfig reward;
+      reward.timeout_at = config.timeout_at;
+      s.env = std::make_unique<SearchEnvironment>(detector, reward, false, 1);
+    }
     s.frames = plan::FrameStack(config.stack);
-    const std::uint64_t base = mix_seed(config.seed, static_cast<std::uint64_t>(i) + 0xD00 + 7919ULL * static_cast<std::uint64_t>(env_steps));
+    const std::uint64_t base = mix_seed(config.seed, static_cast<std::uint64_t>(i) + 0xD00);
     s.episode_rng = Random(mix_seed(base, 1)), s.action_rng = Random(mix_seed(base, 2));
   }
-  const int chunks = std::min(last_env - first_env, std::max(1, options.threads));
-  std::vector<plan::NbvNetwork<float>> actors;
-  for (int c = 0; c < chunks; ++c) actors.emplace_back(shape, 1);
-  std::vector<std::vector<Transition>> fresh(static_cast<size_t>(config.envs));
   std::vector<Transition> replay;
   replay.reserve(static_cast<size_t>(config.replay));
   size_t replay_next = 0;
   std::vector<double> recent_returns, episode_return(static_cast<size_t>(config.envs), 0.0);
   int recent_success = 0, recent_count = 0;
+  const int in_size = shape.inputs();
+  if (options.resume) {
+    const plan::FloatArrayFile f = plan::read_float_array_file(options.checkpoint, kCheckpointMagic);
+    const std::string source = options.checkpoint.string();
+    const plan::HeaderFields h(f.header, source);
+    if (!f.header.contains("checkpoint_format")) {
+      throw InputError(source + ": an older DQN checkpoint (no replay buffer), which cannot resume this run exactly; "
+                                "start afresh without --resume");
+    }
+    h.integer("checkpoint_format", kCheckpointFormat, kCheckpointFormat);
+    if (h.text("config_hash") != options.config_hash) {
+      h.fail("config_hash", h.text("config_hash") + ", but the config hashes to " + options.config_hash);
+    }
+    if (h.text("detector_model_hash") != options.detector_model_hash) {
+      h.fail("detector_model_hash", "another detector than the one given");
+    }
+    params = plan::checked_parameters(f, source, n_params);
+    target = f.array("target", source);
+    optimizer.first_moment() = f.array("optimizer_m", source);
+    optimizer.second_moment() = f.array("optimizer_v", source);
+    if (target.size() != params.size() || optimizer.first_moment().size() != params.size() ||
+        optimizer.second_moment().size() != params.size()) {
+      throw InputError(source + ": the target network or the optimiser does not match the network's " +
+                       std::to_string(n_params) + " parameters");
+    }
+    optimizer.set_steps(h.integer("optimizer_steps", 0, std::numeric_limits<long long>::max()));
+    env_steps = h.integer("env_steps", 0, config.env_steps);
+    updates = h.integer("updates", 0, std::numeric_limits<long long>::max());
+    sample_rng = Random(f.header.at("sample_rng").get<std::uint64_t>());
+    // The replay buffer, in its slot order, and the slot the next transition overwrites.
+    const std::vector<float>& states = f.array("replay_states", source);
+    const std::vector<float>& nexts = f.array("replay_next_states", source);
+    const std::vector<float>& rest = f.array("replay_action_reward_flags", source);
+    const size_t n = rest.size() / 3;
+    if (rest.size() % 3 != 0 || n > static_cast<size_t>(config.replay) || states.size() != n * in_size ||
+        nexts.size() != n * in_size) {
+      throw InputError(source + ": the replay arrays disagree with each other or with the config's replay size");
+    }
+    replay_next = static_cast<size_t>(h.integer("replay_next", 0, std::max<long long>(0, static_cast<long long>(n) - 1)));
+    replay.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      Transition& t = replay[k];
+      t.state = Eigen::Map<const Eigen::VectorXf>(states.data() + k * in_size, in_size);
+      t.next = Eigen::Map<const Eigen::VectorXf>(nexts.data() + k * in_size, in_size);
+      t.action = static_cast<int>(rest[3 * k]);
+      t.reward = rest[3 * k + 1];
+      const int flags = static_cast<int>(rest[3 * k + 2]);
+      t.terminal = (flags & 1) != 0, t.success = (flags & 2) != 0;
+      if (t.action < 0 || t.action >= shape.actions) throw InputError(source + ": replay transition " + std::to_string(k) + ": bad action");
+    }
+    const std::vector<std::uint8_t> blob =
+        plan::unpack_bytes(f.array("environments", source),
+                           static_cast<size_t>(h.integer("environment_bytes", 0, std::numeric_limits<long long>::max())),
+                           source, "environments");
+    try {
+      const std::string bytes(blob.begin(), blob.end());
+      ByteReader r(bytes);
+      if (r.get<int>() != config.envs) throw InputError(source + ": holds another number of environments than the config");
+      for (int i = 0; i < config.envs; ++i) {
+        get_slot(r, slots[static_cast<size_t>(i)], sampler.world());
+        episode_return[static_cast<size_t>(i)] = r.get<double>();
+      }
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const InputError*>(&e)) throw;
+      throw InputError(source + ": array 'environments' is truncated");
+    }
+    // Rebuild this rank's environments and frame stacks by replaying their episodes.
+    parallel_for(last_env - first_env, options.threads, [&](int k, int) {
+      Slot& s = slots[static_cast<size_t>(first_env + k)];
+      if (s.fresh) return;
+      s.env->reset(s.start);
+      s.frames.clear();
+      s.frames.push(dqn_frame(*s.env));
+      s.target_index = detect::class_index(s.env->target());
+      for (const int a : s.actions) {
+        s.env->step(a);
+        s.frames.push(dqn_frame(*s.env));
+      }
+    });
+    if (options.log && dist::is_root()) {
+      options.log("dqn: resumed from " + source + " at " + std::to_string(env_steps) + " env steps (" +
+                  std::to_string(replay.size()) + " transitions in the replay buffer)");
+    }
+  } else {
+    target = params;
+  }
+  const int chunks = std::min(last_env - first_env, std::max(1, options.threads));
+  std::vector<plan::NbvNetwork<float>> actors;
+  for (int c = 0; c < chunks; ++c) actors.emplace_back(shape, 1);
+  std::vector<std::vector<Transition>> fresh(static_cast<size_t>(config.envs));
   Eigen::MatrixXf x(in, config.batch), xn(in, config.batch), dq(A, config.batch), next_q(A, config.batch);
   std::vector<int> batch_action(static_cast<size_t>(config.batch));
   std::vector<float> batch_reward(static_cast<size_t>(config.batch)), batch_continues(static_cast<size_t>(config.batch));
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t start_steps = env_steps;
   std::int64_t next_checkpoint = (env_steps / config.checkpoint_every + 1) * config.checkpoint_every;
+  CheckpointClock clock(options.checkpoint_seconds);
+  // The whole state: the networks, the optimiser, the replay buffer and every environment's
+  // episode and streams (gathered from the other ranks), so that a resumed run is the
+  // uninterrupted run's bytes.
   auto save_checkpoint = [&] {
-    if (options.checkpoint.empty() || !dist::is_root()) return;
+    if (options.checkpoint.empty()) return;
+    ByteWriter mine;
+    for (int i = first_env; i < last_env; ++i) put_slot(mine, slots[static_cast<size_t>(i)]);
+    const std::vector<std::string> all =
+        dist::ranks() == 1 ? std::vector<std::string>{mine.take()} : dist::gather_to_root(mine.take());
+    if (!dist::is_root()) return;
+    const auto t_save = std::chrono::steady_clock::now();
+    ByteWriter w;
+    w.put(config.envs);
+    for (int r = 0; r < static_cast<int>(all.size()); ++r) {
+      ByteReader reader(all[static_cast<size_t>(r)]);
+      const auto [f, l] = dist::block(config.envs, r, dist::ranks());
+      for (int i = f; i < l; ++i) {
+        Slot s;
+        get_slot(reader, s, sampler.world());
+        put_slot(w, s);
+        w.put(episode_return[static_cast<size_t>(i)]);
+      }
+    }
+    const std::string blob = w.take();
+    std::vector<float> states(replay.size() * in_size), nexts(replay.size() * in_size), rest(replay.size() * 3);
+    for (size_t k = 0; k < replay.size(); ++k) {
+      const Transition& t = replay[k];
+      std::copy(t.state.data(), t.state.data() + in_size, states.begin() + static_cast<long>(k * in_size));
+      std::copy(t.next.data(), t.next.data() + in_size, nexts.begin() + static_cast<long>(k * in_size));
+      rest[3 * k] = static_cast<float>(t.action), rest[3 * k + 1] = t.reward;
+      rest[3 * k + 2] = static_cast<float>((t.terminal ? 1 : 0) | (t.success ? 2 : 0));
+    }
     plan::FloatArrayFile f;
-    f.header = {{"kind", "dqn"}, {"config_hash", options.config_hash}, {"detector_model_hash", options.detector_model_hash},
-                {"env_steps", env_steps}, {"updates", updates}, {"optimizer_steps", optimizer.steps()},
-                {"sample_rng", sample_rng.state()}};
+    f.header = {{"kind", "dqn"}, {"checkpoint_format", kCheckpointFormat}, {"config_hash", options.config_hash},
+                {"detector_model_hash", options.detector_model_hash}, {"env_steps", env_steps}, {"updates", updates},
+                {"optimizer_steps", optimizer.steps()}, {"sample_rng", sample_rng.state()},
+                {"replay_next", replay_next}, {"environment_bytes", blob.size()}};
     f.arrays = {{"parameters", params}, {"target", target}, {"optimizer_m", optimizer.first_moment()},
-                {"optimizer_v", optimizer.second_moment()}};
+                {"optimizer_v", optimizer.second_moment()}, {"replay_states", std::move(states)},
+                {"replay_next_states", std::move(nexts)}, {"replay_action_reward_flags", std::move(rest)},
+                {"environments", plan::pack_bytes(blob)}};
     plan::write_float_array_file(options.checkpoint, kCheckpointMagic, f);
+    clock.wrote(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_save).count());
   };
   while (env_steps < config.env_steps) {
     const double progress = static_cast<double>(env_steps) / static_cast<double>(config.env_steps);
@@ -245,11 +378,10 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
         out.clear();
         for (int k = 0; k < config.steps_per_iteration; ++k) {
           if (s.fresh) {
-            begin_training_episode(*s.env, sampler, s.episode_rng);
+            s.start = begin_training_episode(*s.env, sampler, s.episode_rng);
+            s.actions.clear();
             s.frames.clear();
-            plan::EncodedObservation f = plan::EncodedObservation::Zero();
-            f.head(plan::kDqnFrameFeatures) = s.env->features();
-            s.frames.push(f);
+            s.frames.push(dqn_frame(*s.env));
             s.target_index = detect::class_index(s.env->target());
             s.fresh = false;
           }
@@ -266,13 +398,12 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
           tr.action = u < epsilon ? random : best;
           const double before = s.env->current_iou();
           const SearchStep st = s.env->step(tr.action);
+          s.actions.push_back(tr.action);
           const bool timed_out = st.done && !st.success;
           tr.reward = dqn_reward(config, before, s.env->current_iou(), st.success, timed_out);
           tr.terminal = st.done;
           tr.success = st.success;
-          plan::EncodedObservation f = plan::EncodedObservation::Zero();
-          f.head(plan::kDqnFrameFeatures) = s.env->features();
-          s.frames.push(f);
+          s.frames.push(dqn_frame(*s.env));
           s.frames.input(s.target_index, in_col, 0);
           tr.next = in_col.col(0);
           out.push_back(std::move(tr));
@@ -327,8 +458,14 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
         if (++updates % config.target_every == 0) target = params;
       }
     }
-    if (env_steps >= next_checkpoint || env_steps >= config.env_steps) {
-      save_checkpoint();
+    // A checkpoint at each progress point and whenever the clock says (SIGTERM included).
+    const bool finished = env_steps >= config.env_steps, progress_point = env_steps >= next_checkpoint || finished;
+    const bool due = clock.due();
+    if (progress_point || due) save_checkpoint();
+    if (due && clock.stopping() && !finished) {
+      throw StopRequested(stopped_message(options.checkpoint.string(), "at " + std::to_string(env_steps) + " env steps"));
+    }
+    if (progress_point) {
       next_checkpoint += config.checkpoint_every;
       if (options.log && dist::is_root()) {
         double mean = 0.0;
@@ -347,6 +484,7 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
       recent_returns.clear(), recent_success = 0, recent_count = 0;
     }
   }
+  if (options.log && dist::is_root()) options.log("dqn: " + clock.summary());
   plan::DqnModel model;
   model.stack = config.stack;
   model.shape = shape;

@@ -10,10 +10,10 @@
 // stream), adds their transitions to the replay buffer in environment order, then makes
 // `updates_per_iteration` minibatch updates (Huber loss on the Bellman target of the
 // target network, Adam). The result does not depend on the thread count.
-// Checkpoints (`<out>.ckpt`, every `checkpoint_every` env steps) hold the networks, the
-// optimiser and the counters; `--resume` continues from one with fresh episodes and an
-// empty replay buffer (refilled before learning resumes), so a resumed run is a valid
-// DQN run but not the uninterrupted run's bytes.
+// Checkpoints (`<out>.ckpt`, every `checkpoint_every` env steps and at least every
+// checkpoint_seconds) hold the whole state: the networks, the optimiser, the counters, the
+// replay buffer and every environment's episode so far and random streams, so that
+// `--resume` gives the uninterrupted run's bytes.
 
 #include <cstdint>
 #include <filesystem>
@@ -62,6 +62,8 @@ struct DqnTrainingOptions {
   int threads = 2;
   std::filesystem::path checkpoint;  ///< Empty: none.
   bool resume = false;
+  /// Wall time between checkpoints at most (besides those every checkpoint_every steps).
+  double checkpoint_seconds = 300.0;
   std::string config_hash, detector_model_hash;
   std::function<void(const std::string&)> log;  ///< Progress lines.
 };
