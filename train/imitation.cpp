@@ -17,6 +17,10 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "train/optimizer.h"
+#include "src/common/fnv1a.h"
+#include "src/common/item_journal.h"
+#include "src/common/stop_signal.h"
+#include "train/journaled_items.h"
 #include "train/parallel.h"
 #include "src/plan/image_observation.h"
 #include "src/plan/planner_policy.h"
@@ -91,21 +95,6 @@ Sequence sequence_from_bytes(const std::string& bytes, bool* success = nullptr) 
   return q;
 }
 
-/// Runs make(i) for the items i < n of this rank's strided share on `threads` threads,
-/// and returns every rank's results, in item order, on every rank.
-std::vector<std::string> shared_items(int n, int threads, const std::function<std::string(int, int)>& make,
-                                      const std::function<void(int, int)>& progress) {
-  std::vector<int> mine;
-  for (int i = 0; i < n; ++i) {
-    if (dist::is_mine_strided(i)) mine.push_back(i);
-  }
-  std::vector<std::string> out(mine.size());
-  parallel_for(
-      static_cast<int>(mine.size()), threads, [&](int k, int w) { out[static_cast<size_t>(k)] = make(mine[static_cast<size_t>(k)], w); },
-      progress);
-  return dist::ranks() == 1 ? out : dist::all_gather_strided(out, n);
-}
-
 /// Fits the policy head (and everything under it) to the labels by cross-entropy, through
 /// the LSTM over whole sequences.
 class SequenceFitter {
@@ -159,6 +148,11 @@ class SequenceFitter {
           for (const int l : data[static_cast<size_t>(order[i])].labels) labels += l >= 0 ? 1.0 : 0.0;
         }
         if (labels == 0.0) continue;
+        // A stop ends the fit (the caller's checkpoint and journal hold the round's data).
+        if (stop_requested()) {
+          throw StopRequested("stopped by a signal during a fit; the run's checkpoint and journal (beside the model) "
+                              "hold what was done: continue with --resume");
+        }
         parallel_for(last - first, threads, [&](int k, int) {
           const int c = first + k;
           loss[c] = correct[c] = 0.0;
@@ -365,7 +359,29 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
   const Clock::time_point start = Clock::now();
   double elapsed_before = 0.0;
 
-  if (options.resume) {
+  // The checkpoint after each stage holds the data and the weights; the journal holds the
+  // expert's sequences and the roll-outs of the stage in progress, each as it is done.
+  std::unique_ptr<ItemJournal> journal;
+  if (dist::is_root()) {
+    std::error_code ignored;
+    const bool have_checkpoint = std::filesystem::exists(checkpoint_path(options.out), ignored);
+    const bool have_journal = std::filesystem::exists(journal_path(options.out), ignored);
+    if (options.resume && !have_checkpoint && !have_journal) {
+      throw InputError(checkpoint_path(options.out).string() +
+                       ": no checkpoint to resume from (run without --resume to start afresh)");
+    }
+    Fnv1a64 init_hash;
+    init_hash.bytes(model.parameters.data(), model.parameters.size() * sizeof(float));
+    char init_hex[17];
+    std::snprintf(init_hex, sizeof init_hex, "%016llx", static_cast<unsigned long long>(init_hash.digest()));
+    journal = std::make_unique<ItemJournal>(
+        journal_path(options.out),
+        "planner imitation: config " + model.config_hash + ", detector " + model.detector_model_hash + ", start " + init_hex,
+        options.resume && have_journal);
+  }
+  const bool resume_checkpoint =
+      options.resume && (dist::ranks() > 1 || std::filesystem::exists(checkpoint_path(options.out)));
+  if (resume_checkpoint) {
     const std::filesystem::path path = checkpoint_path(options.out);
     const plan::FloatArrayFile f = plan::read_float_array_file(path, "AOSPCKP1");
     const std::string source = path.string();
@@ -446,7 +462,9 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     p.val_recall = val_subset.empty() ? -1.0 : validation_recall(model, detector, val_subset, options.threads);
     curves.push_back(p);
     save_pretrain_checkpoint(options.out, model, optimizer, rounds, data, curves);
-    plan::save_planner_model(options.out, model);
+    // The model only when the last stage is done: a file under its final name is a finished
+    // run's (the stages between are the checkpoint's; --export-checkpoint writes one).
+    if (rounds == pc.dagger_rounds) plan::save_planner_model(options.out, model);
     write_curves(options.out, curves);
     char line[240];
     std::snprintf(line, sizeof line, "%s: %zu sequences, loss %.4f, accuracy %.1f%%, val R@30 %.2f%% (%.0f s)",
@@ -458,8 +476,8 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     // Behaviour cloning on the expert's own trajectories.
     log("expert trajectories from " + std::to_string(train.size()) + " train starts", false);
     std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
-    const std::vector<std::string> expert = shared_items(
-        static_cast<int>(train.size()), options.threads,
+    const std::vector<std::string> expert = journaled_items(
+        static_cast<int>(train.size()), options.threads, journal.get(), 0,
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
           if (!env) {
@@ -493,8 +511,8 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     const benchmark::BenchmarkConfig& bench = benchmark;
     std::vector<std::unique_ptr<SearchEnvironment>> envs(static_cast<size_t>(std::max(1, options.threads)));
     const plan::PlannerModel snapshot = model;
-    const std::vector<std::string> rollouts = shared_items(
-        static_cast<int>(picks.size()), options.threads,
+    const std::vector<std::string> rollouts = journaled_items(
+        static_cast<int>(picks.size()), options.threads, journal.get(), static_cast<std::uint32_t>(round),
         [&](int i, int w) {
           auto& env = envs[static_cast<size_t>(w)];
           if (!env) {
@@ -525,6 +543,10 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
                               mix_seed(config.seed, 0xDA60 + static_cast<std::uint64_t>(round)), options.threads, log);
     model.pretrain_steps += r.steps;
     checkpoint("dagger", round, success_rate, r.loss, r.accuracy);
+  }
+  if (journal) {  // the run is complete: its checkpoint holds everything
+    journal.reset();
+    std::filesystem::remove(journal_path(options.out));
   }
   return model;
 }

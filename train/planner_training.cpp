@@ -22,6 +22,10 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& out) {
   return std::filesystem::path(out.string() + ".ckpt");
 }
 
+std::filesystem::path journal_path(const std::filesystem::path& out) {
+  return std::filesystem::path(out.string() + ".journal");
+}
+
 namespace {
 std::filesystem::path beside(const std::filesystem::path& out, const std::string& suffix) {
   std::filesystem::path p = out;

@@ -5,6 +5,8 @@
 // Both write atomically, next to the model file `out`:
 //   <out>               the model (docs/formats.md, "Planner model")
 //   <out>.ckpt          the checkpoint --resume continues from
+//   <out>.journal       imitation: the expert's sequences and roll-outs of the stage in
+//                       progress, each as it is done (removed when the run is done)
 //   <stem>_curves.csv   learning curve points (one per checkpoint), and <stem>_curves.png
 // Determinism: the same config, seed, inputs and `chunks` give the same bytes whatever the
 // thread count (work is split into the config's fixed chunks; their gradients are summed in
@@ -40,6 +42,8 @@ struct PlannerTrainingOptions {
 };
 
 std::filesystem::path checkpoint_path(const std::filesystem::path& out);
+/// <out>.journal: the imitation stage's items in progress (removed when the run is done).
+std::filesystem::path journal_path(const std::filesystem::path& out);
 std::filesystem::path curves_csv_path(const std::filesystem::path& out);
 std::filesystem::path curves_png_path(const std::filesystem::path& out);
 

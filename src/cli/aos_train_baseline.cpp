@@ -17,6 +17,7 @@
 #include "src/common/error.h"
 #include "src/detect/detector_model.h"
 #include "src/plan/planner_model.h"
+#include "src/common/item_journal.h"
 #include "train/baselines/cmp_training.h"
 #include "train/checkpoint_clock.h"
 #include "train/baselines/dnn_rl_training.h"
@@ -32,9 +33,9 @@ int main(int argc, char** argv) {
   std::string init_path;
   double checkpoint_minutes = aos::train::kDefaultCheckpointSeconds / 60.0;
   app.add_option("--method", method, "The baseline: dnn-rl, dqn or cmp")->required();
-  app.add_flag("--resume", resume, "dqn, cmp's A2C: continue from <out>.ckpt (an error when it is missing or bad)");
+  app.add_flag("--resume", resume, "Continue from <out>.ckpt (an error when it is missing or bad)");
   app.add_option("--checkpoint-minutes", checkpoint_minutes,
-                 "dqn, cmp's A2C: write a checkpoint at least this often (default 5; 0: at every opportunity)")
+                 "dqn, cmp's A2C: write a checkpoint at least this often (default 5; 0: at every opportunity); the roll-outs and walks are journaled as each is done")
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--pretrain", pretrain, "cmp: the imitation stage (DAgger on the A* expert)");
   app.add_option("--init", init_path, "cmp: the A2C stage, from this DAgger model (made with --pretrain)");
@@ -58,12 +59,10 @@ int main(int argc, char** argv) {
       throw aos::InputError("--method: unknown baseline '" + method + "' (dnn-rl, dqn, cmp)");
     }
     if (!labels_path.empty() && method != "dnn-rl") throw aos::InputError("--labels: applies to --method dnn-rl only");
-    if (resume && method == "dnn-rl") throw aos::InputError("--resume: applies to --method dqn and cmp (dnn-rl's labels: --labels)");
     if ((pretrain || !init_path.empty()) && method != "cmp") throw aos::InputError("--pretrain, --init: apply to --method cmp only");
     if (method == "cmp" && pretrain == !init_path.empty()) {
       throw aos::InputError("--method cmp: give --pretrain (DAgger) or --init DAGGER_MODEL (A2C from it)");
     }
-    if (method == "cmp" && resume && pretrain) throw aos::InputError("--resume: applies to cmp's A2C stage (--init)");
     const std::string stem = method == "dnn-rl" ? "dnn_rl" : method;
     if (config_path.empty()) config_path = "configs/baselines/" + stem + ".yaml";
     if (out.empty()) out = "models/baselines/" + stem + ".bin";
@@ -122,7 +121,10 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       const auto t0 = std::chrono::steady_clock::now();
       aos::plan::CmpModel model;
+      std::unique_ptr<aos::ItemJournal> journal;  // DAgger's checkpoint: roll-outs and rounds
       if (pretrain) {
+        if (root) journal = std::make_unique<aos::ItemJournal>(out + ".ckpt", aos::train::cmp_journal_key(options), resume);
+        options.journal = journal.get();
         model = aos::train::train_cmp(config, bench, detector, train, options);
       } else {
         if (aos::dist::ranks() > 1) throw aos::InputError("--method cmp --init: the A2C stage runs on one process");
@@ -152,7 +154,8 @@ int main(int argc, char** argv) {
                   model.parameters.size(), static_cast<long long>(model.states),
                   static_cast<long long>(model.env_steps),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      if (!pretrain) std::filesystem::remove(out + ".ckpt");
+      journal.reset();
+      std::filesystem::remove(out + ".ckpt");  // the run is complete
       return 0;
     }
     const aos::train::DnnRlConfig config = aos::train::load_dnn_rl_config(config_path);
@@ -169,10 +172,16 @@ int main(int argc, char** argv) {
       if (!root) return 0;
       std::printf("dnn-rl labels: %zu states read from %s\n", samples.size(), labels_path.c_str());
     } else {
+      // The walks' journal is the labelling's checkpoint: --resume walks only the others.
+      std::unique_ptr<aos::ItemJournal> journal;
+      if (root) journal = std::make_unique<aos::ItemJournal>(out + ".ckpt", aos::train::nbv_journal_key(config, detector_hash), resume);
+      if (journal && journal->resumed() > 0) {
+        std::printf("dnn-rl labels: resumed from %s (%zu walks)\n", journal->path().c_str(), journal->resumed());
+      }
       samples = aos::train::label_next_best_views(config, detector, train, threads, [&](const std::string& line) {
         if (root) std::printf("%s\n", line.c_str());
         std::fflush(stdout);
-      });
+      }, journal.get());
       const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!root) return 0;  // the fit is rank 0's
       std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s, %lld env steps)\n", samples.size(),
@@ -191,6 +200,7 @@ int main(int argc, char** argv) {
     model.config_hash = config_hash;
     model.detector_model_hash = detector_hash;
     aos::plan::save_nbv_model(out, model);
+    std::filesystem::remove(out + ".ckpt");  // the run is complete (its labels: --labels)
     std::printf("dnn-rl: wrote %s (%zu parameters, %.0f s in all)\n", out.c_str(), model.parameters.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return 0;

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    aos::cli::catch_preemption();
     if (!compare.empty()) {
       std::vector<std::pair<std::string, std::vector<aos::train::CurvePoint>>> runs;
       for (const std::string& item : compare) {
@@ -116,7 +117,6 @@ int main(int argc, char** argv) {
     options.threads = threads;
     options.resume = resume;
     options.checkpoint_seconds = checkpoint_minutes * 60.0;
-    aos::cli::catch_preemption();
     options.detector_model_hash = aos::plan::file_hash(detector_path);
     options.stop_after_updates = stop_after;
     options.log = [](const std::string& line, bool progress) {

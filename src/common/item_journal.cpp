@@ -61,6 +61,9 @@ ItemJournal::ItemJournal(std::filesystem::path path, std::string key, bool resum
     if (bytes.size() < kMagic.size() || bytes.compare(0, kMagic.size(), kMagic) != 0) {
       throw InputError(source + ": not an item journal (it does not start with '" + std::string(kMagic) + "')");
     }
+    if (bytes.size() < header.size() && header.compare(0, bytes.size(), bytes) == 0) {
+      throw InputError(source + ": truncated inside its header (" + std::to_string(bytes.size()) + " bytes)");
+    }
     if (bytes.size() < header.size() || bytes.compare(0, header.size(), header) != 0) {
       throw InputError(source + ": made for other work (its key is not '" + key_ + "'): start afresh without --resume");
     }

@@ -81,6 +81,7 @@ std::string_view float_array_file_kind(std::string_view magic) {
       {"AOSDQCK1", "DQN checkpoint"},
       {"AOSNBL01", "DNN-RL label file"},
       {"AOSCMP01", "CMP model"},
+      {"AOSCMCK1", "CMP A2C checkpoint"},
   };
   for (const auto& [m, kind] : kKinds) {
     if (m == magic) return kind;

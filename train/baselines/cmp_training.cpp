@@ -15,6 +15,9 @@
 #include "src/detect/detector.h"
 #include "src/plan/planner_policy.h"
 #include "train/config_reader.h"
+#include "src/common/stop_signal.h"
+#include "train/checkpoint_clock.h"
+#include "train/journaled_items.h"
 #include "train/parallel.h"
 
 namespace aos::train {
@@ -174,6 +177,45 @@ Rollout rollout_of(const std::string& bytes) {
 
 }  // namespace
 
+namespace {
+
+// The journal's phase for the fitted state after each round (its index), beside the
+// roll-outs' phases (the round numbers).
+constexpr std::uint32_t kRoundStatePhase = 0xFFFFu;
+
+std::string round_state(const plan::CmpModel& model, const Optimizer& optimizer) {
+  ByteWriter w;
+  w.put_vector(model.parameters);
+  w.put_vector(optimizer.first_moment()), w.put_vector(optimizer.second_moment());
+  w.put<std::int64_t>(optimizer.steps());
+  return w.take();
+}
+
+void read_round_state(const std::string& bytes, plan::CmpModel& model, Optimizer& optimizer, const std::string& source) {
+  ByteReader r(bytes);
+  try {
+    std::vector<float> p = r.get_vector<float>(), m = r.get_vector<float>(), v = r.get_vector<float>();
+    const std::int64_t steps = r.get<std::int64_t>();
+    if (p.size() != model.parameters.size() || m.size() != p.size() || v.size() != p.size() || !r.done()) {
+      throw InputError(source + ": a round's state does not match the network's " + std::to_string(model.parameters.size()) +
+                       " parameters");
+    }
+    model.parameters = std::move(p);
+    optimizer.first_moment() = std::move(m), optimizer.second_moment() = std::move(v);
+    optimizer.set_steps(steps);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error&) {
+    throw InputError(source + ": a round's state is truncated");
+  }
+}
+
+}  // namespace
+
+std::string cmp_journal_key(const CmpTrainingOptions& options) {
+  return "cmp dagger: config " + options.config_hash + ", detector " + options.detector_model_hash;
+}
+
 plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConfig& benchmark,
                          std::shared_ptr<const detect::DetectorModel> detector,
                          const std::vector<benchmark::Sample>& train, const CmpTrainingOptions& options) {
@@ -205,7 +247,30 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
   std::vector<Step> data;
   const int threads = std::max(1, options.threads);
   std::vector<std::unique_ptr<Worker>> workers(static_cast<size_t>(threads));
+  // A resumed run starts after the last round whose fitted state the journal holds (the
+  // roll-outs of that round and those before it are the journal's too).
+  int first_round = 0;
+  if (options.journal != nullptr) {
+    for (int round = config.rounds; round >= 0; --round) {
+      if (const std::string* state = options.journal->find(kRoundStatePhase, static_cast<std::uint32_t>(round))) {
+        read_round_state(*state, model, optimizer, options.journal->path().string());
+        first_round = round + 1;
+        break;
+      }
+    }
+  }
+  if (dist::ranks() > 1) {  // rank 0's journal decides
+    ByteWriter w;
+    w.put(first_round);
+    w.put_string(round_state(model, optimizer));
+    const std::string known = dist::broadcast(w.take());
+    ByteReader r(known);
+    first_round = r.get<int>();
+    read_round_state(r.get_string(), model, optimizer, "rank 0's journal");
+  }
+  if (first_round > 0) log("cmp: resumed after round " + std::to_string(first_round - 1));
   for (int round = 0; round <= config.rounds; ++round) {
+    const bool replayed = round < first_round;  // its roll-outs come from the journal, its fit is done
     // Category-balanced starts, each round its own.
     Random pick_rng(mix_seed(config.seed, 0xC0 + static_cast<std::uint64_t>(round)));
     std::vector<int> picks(static_cast<size_t>(config.episodes));
@@ -215,27 +280,18 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
     }
     const plan::CmpModel snapshot = model;
     std::vector<Rollout> rollouts(picks.size());
-    // Under mpirun the roll-outs are dealt out to the ranks in turn (their costs vary).
-    std::vector<int> mine;
-    for (int i = 0; i < static_cast<int>(picks.size()); ++i) {
-      if (dist::is_mine_strided(i)) mine.push_back(i);
-    }
-    parallel_for(static_cast<int>(mine.size()), threads, [&](int j, int wi) {
-      const int i = mine[static_cast<size_t>(j)];
-      auto& w = workers[static_cast<size_t>(wi)];
-      if (!w) w = std::make_unique<Worker>(detector, model);
-      const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
-      const benchmark::OracleTeacher teacher(benchmark, s, 60);
-      rollouts[static_cast<size_t>(i)] =
-          roll_out(config, teacher, s, round == 0 ? nullptr : &snapshot, *w,
-                   mix_seed(config.seed, (static_cast<std::uint64_t>(round) << 32) + static_cast<std::uint64_t>(i)));
-    });
-    if (dist::ranks() > 1) {
-      std::vector<std::string> bytes;
-      for (const int i : mine) bytes.push_back(rollout_bytes(rollouts[static_cast<size_t>(i)]));
-      const std::vector<std::string> all = dist::all_gather_strided(bytes, static_cast<int>(picks.size()));
-      for (size_t i = 0; i < picks.size(); ++i) rollouts[i] = rollout_of(all[i]);
-    }
+    // Journaled as each is done; under mpirun dealt out to the ranks in turn (their costs vary).
+    const std::vector<std::string> bytes = journaled_items(
+        static_cast<int>(picks.size()), threads, options.journal, static_cast<std::uint32_t>(round), [&](int i, int wi) {
+          auto& w = workers[static_cast<size_t>(wi)];
+          if (!w) w = std::make_unique<Worker>(detector, model);
+          const benchmark::Sample& s = train[static_cast<size_t>(picks[static_cast<size_t>(i)])];
+          const benchmark::OracleTeacher teacher(benchmark, s, 60);
+          return rollout_bytes(roll_out(config, teacher, s, round == 0 ? nullptr : &snapshot, *w,
+                                        mix_seed(config.seed, (static_cast<std::uint64_t>(round) << 32) +
+                                                                  static_cast<std::uint64_t>(i))));
+        });
+    for (size_t i = 0; i < picks.size(); ++i) rollouts[i] = rollout_of(bytes[i]);
     int reached = 0;
     for (Rollout& r : rollouts) {
       reached += r.reached;
@@ -250,6 +306,7 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
       log(line.str());
     }
     if (data.empty()) throw InputError("cmp: no labelled state (every start was already at a goal view)");
+    if (replayed) continue;
     // Fit on everything so far: cross-entropy with the teacher's actions.
     std::vector<int> order(data.size());
     Random shuffle(mix_seed(config.seed, 0x5F + static_cast<std::uint64_t>(round)));
@@ -287,6 +344,13 @@ plan::CmpModel train_cmp(const CmpConfig& config, const benchmark::BenchmarkConf
            << loss / static_cast<double>(data.size()) << ", accuracy " << 100.0 * correct / static_cast<double>(data.size())
            << " %";
       log(line.str());
+      if (stop_requested()) {  // the round's roll-outs are journaled; its fit starts again
+        throw StopRequested(stopped_message(options.journal ? options.journal->path().string() : "(none)",
+                                            "in round " + std::to_string(round) + "'s fit"));
+      }
+    }
+    if (options.journal != nullptr && dist::is_root()) {
+      options.journal->add(kRoundStatePhase, static_cast<std::uint32_t>(round), round_state(model, optimizer));
     }
   }
   model.states = static_cast<std::int64_t>(data.size());

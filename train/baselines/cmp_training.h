@@ -17,6 +17,7 @@
 
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
+#include "src/common/item_journal.h"
 #include "src/detect/detector_model.h"
 #include "src/plan/cmp_policy.h"
 #include "train/baselines/cmp_a2c.h"
@@ -51,7 +52,13 @@ struct CmpTrainingOptions {
   std::string config_hash, detector_model_hash;
   /// One line per round and epoch.
   std::function<void(const std::string&)> log;
+  /// The run's checkpoint (rank 0's; nullptr: none), keyed by cmp_journal_key: every
+  /// roll-out as it is done and the fitted state after each round. A journal that holds
+  /// some of them resumes the run to the uninterrupted run's bytes.
+  ItemJournal* journal = nullptr;
 };
+
+std::string cmp_journal_key(const CmpTrainingOptions& options);
 
 /// Trains on `train` (train-split samples; the teacher needs the benchmark's config).
 /// Deterministic in the config whatever the threads.

@@ -14,10 +14,13 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/common/stop_signal.h"
 #include "src/common/text_file.h"
 #include "src/plan/planner_model.h"
 #include "src/sim/renderer.h"
+#include "train/checkpoint_clock.h"
 #include "train/config_reader.h"
+#include "train/journaled_items.h"
 #include "train/search_environment.h"
 
 namespace aos::train {
@@ -157,80 +160,85 @@ std::vector<NbvSample> label_walk(const DnnRlConfig& config, SearchEnvironment& 
 
 }  // namespace
 
+namespace {
+
+std::string walk_bytes(const std::vector<NbvSample>& walk) {
+  ByteWriter out;
+  out.put<std::uint64_t>(walk.size());
+  for (const NbvSample& s : walk) {
+    out.put_vector(std::vector<float>(s.input.data(), s.input.data() + s.input.size()));
+    out.put_plain(s.gains);
+    out.put_vector(std::vector<float>(s.next.data(), s.next.data() + s.next.size()));
+    out.put_plain(s.goes_on);
+  }
+  return out.take();
+}
+
+void append_walk(const std::string& bytes, std::vector<NbvSample>& all) {
+  ByteReader in(bytes);
+  const auto n = in.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    NbvSample s;
+    const auto input = in.get_vector<float>();
+    s.input = Eigen::Map<const Eigen::VectorXf>(input.data(), static_cast<Eigen::Index>(input.size()));
+    in.get_plain(s.gains);
+    const auto next = in.get_vector<float>();
+    s.next = Eigen::Map<const Eigen::MatrixXf>(next.data(), s.input.size(), sim::kActionCount);
+    in.get_plain(s.goes_on);
+    all.push_back(std::move(s));
+  }
+}
+
+}  // namespace
+
+std::string nbv_journal_key(const DnnRlConfig& config, const std::string& detector_hash) {
+  return "dnn-rl walks: labels " + benchmark::hash_hex(config.labels_canonical()) + ", detector " + detector_hash;
+}
+
 std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
                                              std::shared_ptr<const detect::DetectorModel> detector,
                                              const std::vector<benchmark::Sample>& train, int threads,
-                                             const std::function<void(const std::string&)>& log) {
+                                             const std::function<void(const std::string&)>& log,
+                                             ItemJournal* journal) {
   const EpisodeSampler sampler(train);
-  std::vector<std::vector<NbvSample>> walks(static_cast<size_t>(config.episodes));
-  // Under mpirun (docs/scaling.md) the walks are dealt out to the ranks in turn and every
-  // rank gathers all of them (aos_train_baseline fits on rank 0).
-  std::vector<int> mine;
-  for (int w = 0; w < config.episodes; ++w) {
-    if (dist::is_mine_strided(w)) mine.push_back(w);
-  }
-  std::atomic<int> next{0}, done{0};
-  std::atomic<long long> states{0};
-  std::mutex log_mutex;
-  const auto t0 = std::chrono::steady_clock::now();
-  const int total = static_cast<int>(mine.size()), every = std::max(1, total / 50);
-  auto worker = [&] {
+  // Each walk is a pure function of its index (its seed), so the walks a journal holds
+  // are not walked again. Under mpirun (docs/scaling.md) the walks are dealt out to the
+  // ranks in turn and every rank gathers all of them (aos_train_baseline fits on rank 0).
+  struct Worker {
     // The search's default reward: a walk ends where the detector's box is found.
-    SearchEnvironment env(detector, RewardConfig{}, false, 1);
-    NbvLookAhead ahead(detector);
-    for (int k; (k = next++) < total;) {
-      const int w = mine[static_cast<size_t>(k)];
-      walks[static_cast<size_t>(w)] = label_walk(config, env, ahead, sampler, w);
-      states += static_cast<long long>(walks[static_cast<size_t>(w)].size());
-      const int finished = ++done;
-      if (log && (finished % every == 0 || finished == total)) {
+    Worker(const std::shared_ptr<const detect::DetectorModel>& d) : env(d, RewardConfig{}, false, 1), ahead(d) {}
+    SearchEnvironment env;
+    NbvLookAhead ahead;
+  };
+  std::vector<std::unique_ptr<Worker>> workers(static_cast<size_t>(std::max(1, threads)));
+  std::atomic<long long> states{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  int last_logged = -1;
+  const int every = std::max(1, config.episodes / 50);
+  const std::vector<std::string> walks = journaled_items(
+      config.episodes, threads, journal, 0,
+      [&](int w, int wi) {
+        auto& worker = workers[static_cast<size_t>(wi)];
+        if (!worker) worker = std::make_unique<Worker>(detector);
+        std::vector<NbvSample> walk = label_walk(config, worker->env, worker->ahead, sampler, w);
+        states += static_cast<long long>(walk.size());
+        return walk_bytes(walk);
+      },
+      [&](int done, int total) {
+        if (!log || (done / every == last_logged / every && done != total) || done == last_logged) return;
+        last_logged = done;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const int fresh = done - (journal ? static_cast<int>(journal->resumed()) : 0);
         std::ostringstream line;
         line.precision(3);
-        line << "dnn-rl labels: " << finished << "/" << total << " walks, " << states.load() << " states, "
-             << states.load() / std::max(1e-9, s) << " states/s, ETA " << static_cast<long long>(s / finished * (total - finished))
-             << " s";
-        std::lock_guard<std::mutex> lock(log_mutex);
+        line << "dnn-rl labels: " << done << "/" << total << " walks";
+        if (journal && journal->resumed() > 0) line << " (" << journal->resumed() << " from " << journal->path().string() << ")";
+        line << ", " << states.load() / std::max(1e-9, s) << " states/s, ETA "
+             << static_cast<long long>(fresh > 0 ? s / fresh * (total - done) : 0.0) << " s";
         log(line.str());
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (dist::ranks() > 1) {
-    std::vector<std::string> bytes;
-    for (const int w : mine) {
-      ByteWriter out;
-      out.put<std::uint64_t>(walks[static_cast<size_t>(w)].size());
-      for (const NbvSample& s : walks[static_cast<size_t>(w)]) {
-        out.put_vector(std::vector<float>(s.input.data(), s.input.data() + s.input.size()));
-        out.put_plain(s.gains);
-        out.put_vector(std::vector<float>(s.next.data(), s.next.data() + s.next.size()));
-        out.put_plain(s.goes_on);
-      }
-      bytes.push_back(out.take());
-    }
-    const std::vector<std::string> all = dist::all_gather_strided(bytes, config.episodes);
-    for (int w = 0; w < config.episodes; ++w) {
-      ByteReader in(all[static_cast<size_t>(w)]);
-      auto& walk = walks[static_cast<size_t>(w)];
-      walk.resize(in.get<std::uint64_t>());
-      for (NbvSample& s : walk) {
-        const auto input = in.get_vector<float>();
-        s.input = Eigen::Map<const Eigen::VectorXf>(input.data(), static_cast<Eigen::Index>(input.size()));
-        in.get_plain(s.gains);
-        const auto next = in.get_vector<float>();
-        s.next = Eigen::Map<const Eigen::MatrixXf>(next.data(), s.input.size(), sim::kActionCount);
-        in.get_plain(s.goes_on);
-      }
-    }
-  }
+      });
   std::vector<NbvSample> all;
-  for (auto& w : walks) {
-    for (auto& s : w) all.push_back(std::move(s));
-  }
+  for (const std::string& w : walks) append_walk(w, all);
   return all;
 }
 
@@ -373,6 +381,9 @@ plan::NbvModel fit_next_best_view(const DnnRlConfig& config, const std::vector<N
              << 2.0 * loss / static_cast<double>(samples.size()) / a << " per action";
         log(line.str());
       }
+      // The fit takes seconds to a minute: a stop ends it, and --resume fits again from the
+      // labels (the walks' journal).
+      if (stop_requested()) throw StopRequested(stopped_message("the walks' journal", "during the fit"));
     }
   }
   return model;

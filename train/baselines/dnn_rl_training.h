@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "src/benchmark/sample.h"
+#include "src/common/item_journal.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
 #include "src/sim/env.h"
@@ -115,11 +116,18 @@ std::vector<NbvSample> load_nbv_labels(const std::filesystem::path& path, const 
                                        const std::string& detector_hash);
 
 /// Step 1 on train samples; deterministic in config.seed, in walk order. `log` gets a
-/// progress line (walks, states, rate, ETA) every 2 % of this process's walks.
+/// progress line (walks, rate, ETA) every 2 % of the walks. With a journal (rank 0's), each
+/// walk is journaled as it is done and the walks it holds are not walked again (the run's
+/// checkpoint, `<out>.ckpt`, keyed by nbv_journal_key); SIGTERM ends the labelling with
+/// StopRequested once the walks in progress are journaled.
 std::vector<NbvSample> label_next_best_views(const DnnRlConfig& config,
                                              std::shared_ptr<const detect::DetectorModel> detector,
                                              const std::vector<benchmark::Sample>& train, int threads,
-                                             const std::function<void(const std::string&)>& log = {});
+                                             const std::function<void(const std::string&)>& log = {},
+                                             ItemJournal* journal = nullptr);
+
+/// What the walks' journal is made with: the labelling settings and the detector.
+std::string nbv_journal_key(const DnnRlConfig& config, const std::string& detector_hash);
 
 /// Step 2; `log` gets one line per epoch (mean squared error against that iteration's
 /// targets).
