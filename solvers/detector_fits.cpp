@@ -8,6 +8,7 @@
 #include <ceres/gradient_checker.h>
 
 #include "src/common/random.h"
+#include "src/common/stop_signal.h"
 
 namespace aos::solvers {
 
@@ -106,6 +107,22 @@ class ObjectiveFunction final : public ceres::FirstOrderFunction {
   int n_;
 };
 
+// A stop request (SIGTERM) ends a fit at its next iteration; the caller's checkpoint is
+// the stage before it (docs/reliability.md), so the fit itself is not kept.
+class StopCallback : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return aos::stop_requested() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+};
+
+void throw_if_stopped() {
+  if (aos::stop_requested()) {
+    throw aos::StopRequested("stopped by a signal during a fit; the fit's checkpoint (the stages before it) holds the run: "
+                             "continue with --resume");
+  }
+}
+
 FitSummary minimise(const Objective& f, Eigen::VectorXd& x, int max_iterations) {
   ceres::GradientProblem problem(new ObjectiveFunction(f, static_cast<int>(x.size())));
   ceres::GradientProblemSolver::Options options;
@@ -115,8 +132,11 @@ FitSummary minimise(const Objective& f, Eigen::VectorXd& x, int max_iterations) 
   options.gradient_tolerance = 1e-8;
   options.parameter_tolerance = 1e-10;
   options.logging_type = ceres::SILENT;
+  StopCallback stop;
+  options.callbacks.push_back(&stop);
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, x.data(), &summary);
+  throw_if_stopped();
   FitSummary out;
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
   out.initial_cost = summary.initial_cost;
@@ -322,8 +342,11 @@ FitSummary fit_huber_linear(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, 
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
+  StopCallback stop;
+  solver.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
+  throw_if_stopped();
   *W = w;
   FitSummary out;
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;

@@ -17,11 +17,13 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/random.h"
+#include "src/common/stop_signal.h"
 #include "src/common/text_file.h"
 #include "src/detect/detector.h"
 #include "src/sim/env.h"
 #include "src/sim/target_view.h"
 #include "train/fit_common.h"
+#include "train/journaled_items.h"
 #include "train/parallel.h"
 
 namespace aos::train {
@@ -336,6 +338,76 @@ std::vector<T> collect_shared(int n, int threads, const std::function<T(int, int
   return out;
 }
 
+// --- The journal's items (docs/reliability.md, "Checkpoints") ------------------------
+// Phases: 1 stage 1's sample data, 2 the classifier fits (0 before the hard negatives,
+// 1 after), 3 the box heads (by class), 4 stage 4's detections. Each fit is a pure
+// function of the data before it, so a fit read back is the fit a resumed run would make.
+enum JournalPhase : std::uint32_t { kViewsPhase = 1, kClassifierPhase = 2, kBoxHeadPhase = 3, kDetectionsPhase = 4 };
+
+template <class M>
+void put_matrix(ByteWriter& w, const M& m) {
+  w.put<std::int64_t>(m.rows()), w.put<std::int64_t>(m.cols());
+  w.put_vector(std::vector<typename M::Scalar>(m.data(), m.data() + m.size()));
+}
+
+template <class M>
+M get_matrix(ByteReader& r) {
+  const auto rows = r.get<std::int64_t>(), cols = r.get<std::int64_t>();
+  const auto values = r.get_vector<typename M::Scalar>();
+  if (rows < 0 || cols < 0 || static_cast<std::int64_t>(values.size()) != rows * cols) {
+    throw std::runtime_error("a matrix of the wrong size");
+  }
+  return Eigen::Map<const M>(values.data(), rows, cols);
+}
+
+void put_summary(ByteWriter& w, const solvers::FitSummary& f) {
+  w.put(f.iterations), w.put(f.initial_cost), w.put(f.final_cost), w.put(f.usable);
+  w.put_string(f.termination), w.put_string(f.message);
+}
+
+solvers::FitSummary get_summary(ByteReader& r) {
+  solvers::FitSummary f;
+  f.iterations = r.get<int>(), f.initial_cost = r.get<double>(), f.final_cost = r.get<double>(), f.usable = r.get<bool>();
+  f.termination = r.get_string(), f.message = r.get_string();
+  return f;
+}
+
+// The journal's item, or make() journaled; `read` decodes an item (a bad one is the
+// journal's fault: InputError naming it).
+template <class T>
+T journaled(ItemJournal* journal, std::uint32_t phase, std::uint32_t index, const std::function<T()>& make,
+            const std::function<std::string(const T&)>& to_bytes, const std::function<T(const std::string&)>& read) {
+  if (journal != nullptr) {
+    if (const std::string* item = journal->find(phase, index)) {
+      try {
+        return read(*item);
+      } catch (const std::runtime_error& e) {
+        throw InputError(journal->path().string() + ": item " + std::to_string(phase) + "/" + std::to_string(index) +
+                         " cannot be read: " + e.what());
+      }
+    }
+  }
+  T value = make();
+  if (journal != nullptr && dist::is_root()) journal->add(phase, index, to_bytes(value));
+  return value;
+}
+
+// Stage 1's or 4's items through the journal: made (and journaled) unless it holds them.
+template <class T>
+std::vector<T> journaled_collection(ItemJournal* journal, std::uint32_t phase, int n, int threads,
+                                    const std::function<T(int, int)>& collect,
+                                    const std::function<std::string(const T&)>& to_bytes,
+                                    const std::function<T(const std::string&)>& from_bytes,
+                                    const std::function<void(int, int)>& progress) {
+  if (journal == nullptr && dist::ranks() == 1) return collect_shared<T>(n, threads, collect, to_bytes, from_bytes, progress);
+  const std::vector<std::string> bytes =
+      journaled_items(n, threads, journal, phase, [&](int i, int w) { return to_bytes(collect(i, w)); }, progress);
+  std::vector<T> out;
+  out.reserve(bytes.size());
+  for (const std::string& b : bytes) out.push_back(from_bytes(b));
+  return out;
+}
+
 // --- Stage 4 data ----------------------------------------------------------------------
 
 struct ControllerSample {
@@ -400,6 +472,12 @@ std::vector<int> label_proposals(const detect::ProposalGenerator& gen, std::span
   return out;
 }
 
+std::string detector_journal_key(const std::vector<benchmark::Sample>& train, const DetectorFitConfig& config) {
+  std::string ids;
+  for (const auto& s : train) ids += benchmark::sample_json_line(s) + "\n";
+  return "detector fit: config " + benchmark::hash_hex(config.canonical()) + ", train samples " + benchmark::hash_hex(ids);
+}
+
 detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, const DetectorFitConfig& config,
                                    const DetectorFitOptions& options) {
   for (const auto& s : train) {
@@ -421,8 +499,9 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   {
     std::vector<sim::Env> envs(threads);
     std::vector<detect::ProposalGenerator> gens(threads, detect::ProposalGenerator(config.proposals));
-    data = collect_shared<SampleData>(
-        n, threads, [&](int i, int w) { return collect_proposals(train[i], i, config, envs[w], gens[w]); },
+    data = journaled_collection<SampleData>(
+        options.journal, kViewsPhase, n, threads,
+        [&](int i, int w) { return collect_proposals(train[i], i, config, envs[w], gens[w]); },
         sample_data_bytes, sample_data_from_bytes, [&](int done, int total) {
           if (options.progress) options.progress("render + label views", done, total);
         });
@@ -468,10 +547,33 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
   }
 
   // Stage 2: the classifier, every class with the same total weight.
-  auto fit_classifier = [&](const std::string& what) {
-    Eigen::VectorXd weights(rows);
-    for (size_t i = 0; i < rows; ++i) weights(static_cast<Eigen::Index>(i)) = static_cast<double>(rows) / (kClassCount * class_counts[labels[i]]);
-    const solvers::FitSummary summary = solvers::fit_softmax_mlp(X, labels, weights, kClassCount, config.classifier, &model.classifier);
+  auto fit_classifier = [&](const std::string& what, std::uint32_t index) {
+    using Fit = std::pair<Mlp, solvers::FitSummary>;
+    const Fit fit = journaled<Fit>(
+        options.journal, kClassifierPhase, index,
+        [&] {
+          Eigen::VectorXd weights(rows);
+          for (size_t i = 0; i < rows; ++i) weights(static_cast<Eigen::Index>(i)) = static_cast<double>(rows) / (kClassCount * class_counts[labels[i]]);
+          Fit f;
+          f.second = solvers::fit_softmax_mlp(X, labels, weights, kClassCount, config.classifier, &f.first);
+          return f;
+        },
+        [](const Fit& f) {
+          ByteWriter w;
+          put_matrix(w, f.first.w1), put_matrix(w, f.first.b1), put_matrix(w, f.first.w2), put_matrix(w, f.first.b2);
+          put_summary(w, f.second);
+          return w.take();
+        },
+        [](const std::string& bytes) {
+          ByteReader r(bytes);
+          Fit f;
+          f.first.w1 = get_matrix<Eigen::MatrixXf>(r), f.first.b1 = get_matrix<Eigen::VectorXf>(r);
+          f.first.w2 = get_matrix<Eigen::MatrixXf>(r), f.first.b2 = get_matrix<Eigen::VectorXf>(r);
+          f.second = get_summary(r);
+          return f;
+        });
+    model.classifier = fit.first;
+    const solvers::FitSummary summary = fit.second;
     log(summary_line(what, summary));
     if (!summary.usable) throw std::runtime_error("classifier fit failed: " + summary.message);
     // Training accuracy (balanced).
@@ -491,14 +593,14 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     log(buf);
     return summary;
   };
-  solvers::FitSummary cls_summary = fit_classifier("classifier (softmax cross-entropy, L-BFGS)");
+  solvers::FitSummary cls_summary = fit_classifier("classifier (softmax cross-entropy, L-BFGS)", 0);
   size_t hard_negatives = 0;
   if (config.labels.hard_negatives_per_view > 0) {
     hard_negatives = add_hard_negatives(data, model, config.labels.hard_negatives_per_view, X, labels);
     rows = labels.size();
     class_counts[kOtherClass] += static_cast<int>(hard_negatives);
     log("hard negatives " + std::to_string(hard_negatives) + " (the pooled \"other\" proposals most taken for a target)");
-    cls_summary = fit_classifier("classifier with hard negatives (softmax cross-entropy, L-BFGS)");
+    cls_summary = fit_classifier("classifier with hard negatives (softmax cross-entropy, L-BFGS)", 1);
   }
 
   // Stage 3: the box heads.
@@ -523,8 +625,29 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
       BY.row(static_cast<Eigen::Index>(i)) =
           detect::box_targets(mine[i]->frame, mine[i]->truth, head.mean_log_size).cast<double>().transpose();
     }
-    Eigen::MatrixXd W;
-    const solvers::FitSummary s = solvers::fit_huber_linear(BX, BY, config.box_head, &W);
+    using Fit = std::pair<Eigen::MatrixXd, solvers::FitSummary>;
+    const Fit fit = journaled<Fit>(
+        options.journal, kBoxHeadPhase, static_cast<std::uint32_t>(c),
+        [&] {
+          Fit f;
+          f.second = solvers::fit_huber_linear(BX, BY, config.box_head, &f.first);
+          return f;
+        },
+        [](const Fit& f) {
+          ByteWriter w;
+          put_matrix(w, f.first);
+          put_summary(w, f.second);
+          return w.take();
+        },
+        [](const std::string& bytes) {
+          ByteReader r(bytes);
+          Fit f;
+          f.first = get_matrix<Eigen::MatrixXd>(r);
+          f.second = get_summary(r);
+          return f;
+        });
+    const Eigen::MatrixXd& W = fit.first;
+    const solvers::FitSummary& s = fit.second;
     head.weights = W.leftCols(detect::kBoxInputCount).cast<float>();
     if (logs > 0) head.log_weights = W.rightCols(logs).cast<float>();
     log(summary_line("box head " + std::string(sim::category_name(sim::target_categories()[c])) + " (" +
@@ -546,8 +669,8 @@ detect::DetectorModel fit_detector(const std::vector<benchmark::Sample>& train, 
     std::vector<sim::Env> envs(threads);
     std::vector<detect::ObjectDetector> detectors(threads, detect::ObjectDetector(shared));
     using Detections = std::vector<ControllerSample>;
-    detections = collect_shared<Detections>(
-        n, threads,
+    detections = journaled_collection<Detections>(
+        options.journal, kDetectionsPhase, n, threads,
         [&](int i, int w) {
           const auto& rollout = rollouts[static_cast<size_t>(i)];
           return collect_detections(train[i], i, config, rollout ? &*rollout : nullptr, envs[w], detectors[w]);
@@ -641,6 +764,7 @@ std::vector<ViewResult> evaluate_at_oracle_views(const detect::DetectorModel& mo
   parallel_for(
       static_cast<int>(samples.size()), threads,
       [&](int i, int w) {
+        if (stop_requested()) return;  // a SIGTERM: the rest is skipped, then StopRequested
         const benchmark::Sample& s = samples[i];
         sim::Env& env = envs[w];
         sim::Observation o = env.reset(s.scene_spec(), s.start);
@@ -681,6 +805,10 @@ std::vector<ViewResult> evaluate_at_oracle_views(const detect::DetectorModel& mo
         r.true_class = best == 0 ? kOtherClass : detect::class_index(sim::EnvGroundTruth::scene(env).object(best).category);
       },
       progress);
+  if (stop_requested()) {
+    throw StopRequested("stopped by a signal during an evaluation; what was fitted is in the checkpoint: continue with "
+                        "--resume");
+  }
   return results;
 }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "src/benchmark/sample.h"
+#include "src/common/item_journal.h"
 #include "src/detect/detector_model.h"
 #include "train/detector_config.h"
 
@@ -28,7 +29,15 @@ struct DetectorFitOptions {
   std::function<void(const std::string&, int, int)> progress;
   /// One line of text per finished stage (fit summaries, counts).
   std::function<void(const std::string&)> log;
+  /// The fit's checkpoint (rank 0's; nullptr: none), keyed by detector_journal_key: every
+  /// sample's views and detections as each is done, and each fit's result. The fits it
+  /// holds are not run again, so a resumed fit gives the uninterrupted fit's bytes.
+  ItemJournal* journal = nullptr;
 };
+
+/// What a fit's journal is made with: the config, the train samples and the searches
+/// whose views the controller also sees.
+std::string detector_journal_key(const std::vector<benchmark::Sample>& train, const DetectorFitConfig& config);
 
 /// Fits every part. `train` must hold train-split samples only (checked).
 /// @throws InputError if a sample is not from the train split or nothing could be fitted.

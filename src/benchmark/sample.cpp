@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -14,6 +15,8 @@
 #include "src/benchmark/oracle.h"
 #include "src/benchmark/viewpoints.h"
 #include "src/common/error.h"
+#include "src/common/item_journal.h"
+#include "src/common/stop_signal.h"
 #include "src/common/text_file.h"
 #include "src/common/random.h"
 #include "src/sim/env.h"
@@ -226,27 +229,41 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
     throw InputError("generate_samples: shard " + std::to_string(options.shard) + " of " +
                      std::to_string(options.shards) + " is not a valid share");
   }
+  if (options.journal != nullptr && options.shards > 1) {
+    throw InputError("generate_samples: a journal belongs to a run of one process");
+  }
   std::vector<Job> jobs;
+  std::vector<int> positions;
   int position = 0;
   for (const SplitConfig& sp : config.splits) {
     const int n = options.limit_per_split >= 0 ? std::min(options.limit_per_split, sp.samples) : sp.samples;
     for (int i = 0; i < n; ++i, ++position) {
-      if (position % options.shards == options.shard) jobs.push_back({&sp, i});
+      if (position % options.shards == options.shard) jobs.push_back({&sp, i}), positions.push_back(position);
     }
   }
   std::vector<Sample> samples(jobs.size());
   std::atomic<int> next{0}, done{0};
-  std::string error;
+  std::atomic<bool> stopped{false};
+  std::exception_ptr error;  // the first, rethrown as it was (an InputError stays one)
   std::mutex error_mutex;
+  ItemJournal* journal = options.journal;
   // Workers take the next job; the calling thread works too and reports progress.
   auto worker = [&](bool report) {
     auto last = std::chrono::steady_clock::now();
-    for (int j; (j = next++) < static_cast<int>(jobs.size());) {
+    for (int j; !(stopped = stopped || stop_requested()) && (j = next++) < static_cast<int>(jobs.size());) {
       try {
-        samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
+        const auto key = static_cast<std::uint32_t>(positions[static_cast<size_t>(j)]);
+        if (const std::string* line = journal ? journal->find(0, key) : nullptr) {
+          std::vector<Sample> one = parse_samples(*line + "\n", journal->path().string() + " (sample " + std::to_string(key) + ")");
+          if (one.size() != 1) throw InputError(journal->path().string() + ": sample " + std::to_string(key) + " is not one line");
+          samples[j] = std::move(one.front());
+        } else {
+          samples[j] = make_sample(config, *jobs[j].split, jobs[j].index);
+          if (journal) journal->add(0, key, sample_json_line(samples[j]));
+        }
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = e.what();
+        if (!error) error = std::current_exception();
       }
       ++done;
       if (report && options.progress && std::chrono::steady_clock::now() - last > std::chrono::milliseconds(500)) {
@@ -259,9 +276,18 @@ std::vector<Sample> generate_samples(const BenchmarkConfig& config, const Genera
   for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker, false);
   worker(true);
   for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  if (stopped && done < static_cast<int>(jobs.size())) {
+    throw StopRequested("stopped by a signal with " + std::to_string(done.load()) + " of " + std::to_string(jobs.size()) +
+                        " samples made; the checkpoint " + (journal ? journal->path().string() : std::string("(none)")) +
+                        " holds them: continue with --resume");
+  }
   if (options.progress) options.progress(done.load(), static_cast<int>(jobs.size()));
-  if (!error.empty()) throw std::runtime_error(error);
   return samples;
+}
+
+std::string benchmark_journal_key(const BenchmarkConfig& config, const GenerationOptions& options) {
+  return "benchmark samples: config " + hash_hex(config.canonical()) + ", limit " + std::to_string(options.limit_per_split);
 }
 
 int generated_sample_count(const BenchmarkConfig& config, const GenerationOptions& options) {

@@ -13,6 +13,10 @@
 #include "src/sim/scene.h"
 #include "src/sim/target_view.h"
 
+namespace aos {
+class ItemJournal;  // src/common/item_journal.h
+}  // namespace aos
+
 namespace aos::benchmark {
 
 struct Sample {
@@ -73,7 +77,15 @@ struct GenerationOptions {
   int shard = 0, shards = 1;
   /// Called from the calling thread about twice a second: (done, total) of this share.
   std::function<void(int, int)> progress;
+  /// The run's checkpoint (one process only; nullptr: none): each sample's JSON line as it
+  /// is made, under its position in the full list; the samples it holds are read, not made
+  /// again (each is a pure function of its index), and a SIGTERM ends the run with
+  /// StopRequested once the samples in progress are journaled.
+  ItemJournal* journal = nullptr;
 };
+
+/// What a benchmark's journal is made with: the config and the limit.
+std::string benchmark_journal_key(const BenchmarkConfig& config, const GenerationOptions& options);
 
 /// All samples, split by split in index order (with shards > 1: this shard's, in order).
 std::vector<Sample> generate_samples(const BenchmarkConfig& config, const GenerationOptions& options);

@@ -14,6 +14,7 @@
 #include "src/cli/job.h"
 #include "src/common/distributed.h"
 #include "src/common/error.h"
+#include "src/common/item_journal.h"
 #include "src/detect/detector_model.h"
 #include "src/detect/track_model.h"
 #include "src/plan/planner_model.h"
@@ -37,10 +38,17 @@ class ProgressBar {
     if (rate > 0) std::snprintf(eta, sizeof eta, "%.0f s", (total - done) / rate);
     std::fprintf(stderr, "\r%s [%s%s] %d/%d samples  %.1f/s  ETA %s   ", stage.c_str(), std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), done, total, rate, eta);
+    open_ = done != total;
     if (done == total) std::fprintf(stderr, "\n");
+  }
+  /// Ends an unfinished bar's line (before an error message).
+  static void close() {
+    if (open_) std::fprintf(stderr, "\n");
+    open_ = false;
   }
 
  private:
+  static inline bool open_ = false;
   std::string stage_;
   std::chrono::steady_clock::time_point start_;
   int start_done_ = 0;
@@ -77,7 +85,7 @@ int main(int argc, char** argv) {
   std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
   std::string model_path = "models/detector.json", split = "val", report, plot, views = "oracle";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), limit = -1;
-  bool evaluate = false, track = false;
+  bool evaluate = false, track = false, resume = false;
   app.add_option("--benchmark", benchmark_dir, "Folder made by aos_make_benchmark")->required();
   app.add_option("--config", config_path, "Fitting config (default configs/detector.yaml)");
   app.add_option("--out", out, "Model file to write (default models/detector.json)");
@@ -86,6 +94,9 @@ int main(int argc, char** argv) {
   app.add_option("--noise-multiplier", g_noise_multiplier,
                  "World 2 only: fit or evaluate at this sensor noise scale instead of the benchmark's (a sweep)")
       ->check(CLI::Range(0.0, 10.0));
+  app.add_flag("--resume", resume,
+               "Continue a fit from <out>.ckpt, its journal of finished views and fits (an error when it is missing "
+               "or bad)");
   app.add_flag("--evaluate", evaluate, "Evaluate --model on --split instead of fitting");
   app.add_flag("--track", track,
                "Fit the tracked stop (a track model, docs/detector.md) on --model and the searches its --config names "
@@ -105,6 +116,7 @@ int main(int argc, char** argv) {
   }
   try {
     ProgressBar bar;
+    if (resume && (evaluate || track)) throw aos::InputError("--resume: applies to a detector fit (not --evaluate or --track)");
     const bool root = aos::dist::is_root();
     // --evaluate is one process's work; under mpirun rank 0 does it and the others leave.
     if (evaluate && !root) return 0;
@@ -170,6 +182,7 @@ int main(int argc, char** argv) {
       if (!plot.empty()) aos::train::write_calibration_plot(evaluation, plot);
       return 0;
     }
+    aos::cli::catch_preemption();  // a fit: SIGTERM writes what is done and exits 0
     const aos::train::DetectorFitConfig config = aos::train::load_detector_fit_config(config_path);
     const auto train = split_samples(benchmark_dir, "train", limit);
     aos::train::DetectorFitOptions options;
@@ -180,8 +193,22 @@ int main(int argc, char** argv) {
       aos::check_output_writable(out);  // before the fit, not after it
       options.log = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
     }
+    // The fit's journal is its checkpoint: the views, the detections and the fits done so
+    // far, and the fitted model (phase 5) before its val metrics.
+    std::unique_ptr<aos::ItemJournal> journal;
+    if (root) {
+      journal = std::make_unique<aos::ItemJournal>(out + ".ckpt", aos::train::detector_journal_key(train, config), resume);
+      if (journal->resumed() > 0) std::printf("resumed from %s (%zu items)\n", journal->path().c_str(), journal->resumed());
+    }
+    options.journal = journal.get();
     const auto t0 = std::chrono::steady_clock::now();
-    aos::detect::DetectorModel model = aos::train::fit_detector(train, config, options);
+    aos::detect::DetectorModel model;
+    if (const std::string* fitted = journal ? journal->find(5, 0) : nullptr) {
+      model = aos::detect::parse_detector_model(*fitted, journal->path().string() + " (its fitted model)");
+    } else {
+      model = aos::train::fit_detector(train, config, options);
+      if (journal) journal->add(5, 0, aos::detect::detector_model_json(model));
+    }
     const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!root) return 0;
     std::printf("fitted on %zu train samples in %.1f s%s\n", train.size(), fit_seconds,
@@ -192,11 +219,18 @@ int main(int argc, char** argv) {
     model.metadata_json = aos::train::with_val_metrics(model.metadata_json, evaluation);
     std::printf("\nval (%zu oracle final views):\n%s", val.size(), aos::train::evaluation_table(evaluation).c_str());
     aos::write_file_atomically(out, aos::detect::detector_model_json(model));
+    journal.reset();
+    std::filesystem::remove(out + ".ckpt");  // the fit is complete
     std::printf("wrote %s\n", out.c_str());
     return 0;
+  } catch (const aos::StopRequested& e) {
+    ProgressBar::close();
+    return aos::cli::stopped_job(e);
   } catch (const aos::InputError& e) {
+    ProgressBar::close();
     return aos::cli::fail_job("aos_fit_detector", e, 2);
   } catch (const std::exception& e) {
+    ProgressBar::close();
     return aos::cli::fail_job("aos_fit_detector", e, 1);
   }
 }

@@ -9,9 +9,14 @@
 
 #include "src/benchmark/sample.h"
 #include "src/cli/job.h"
+#include "src/common/item_journal.h"
 #include "src/common/distributed.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+
+namespace {
+bool g_progress_open = false;  // a "\r" progress line is on stderr and needs a newline
+}  // namespace
 
 int main(int argc, char** argv) {
   aos::dist::Session session(&argc, &argv);
@@ -23,6 +28,10 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "Output folder for samples.jsonl and manifest.json")->required();
   app.add_option("--limit", limit, "At most N samples per split (a quick subset)");
   app.add_option("--threads", threads, "Worker threads (the output does not depend on it)");
+  bool resume = false;
+  app.add_flag("--resume", resume,
+               "Continue from OUT/samples.jsonl.ckpt, the journal of the samples made so far (an error when it is "
+               "missing or bad)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -45,9 +54,22 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\r[%s%s] %d/%d samples  %.1f/s  ETA %.0f s   ", std::string(filled, '#').c_str(),
                    std::string(width - filled, '.').c_str(), done, total, rate,
                    rate > 0 ? (total - done) / rate : 0.0);
+      g_progress_open = done != total;
       if (done == total) std::fprintf(stderr, "\n");
     };
     if (root) aos::create_output_folder(out);  // before the long run: a bad --out fails at once
+    // One process: every sample is journaled as it is made (the run's checkpoint), and
+    // SIGTERM ends the run with what is made kept.
+    const std::filesystem::path journal_path = std::filesystem::path(out) / "samples.jsonl.ckpt";
+    std::unique_ptr<aos::ItemJournal> journal;
+    if (aos::dist::ranks() == 1) {
+      aos::cli::catch_preemption();
+      journal = std::make_unique<aos::ItemJournal>(journal_path, aos::benchmark::benchmark_journal_key(config, options), resume);
+      if (journal->resumed() > 0) std::printf("resumed from %s (%zu samples)\n", journal_path.c_str(), journal->resumed());
+      options.journal = journal.get();
+    } else if (resume) {
+      throw aos::InputError("--resume: applies to a run of one process (under mpirun each rank's share is not journaled)");
+    }
     std::vector<std::string> mine;
     for (const auto& s : aos::benchmark::generate_samples(config, options)) {
       mine.push_back(aos::benchmark::sample_json_line(s));
@@ -62,11 +84,19 @@ int main(int argc, char** argv) {
     aos::write_file_atomically(std::filesystem::path(out) / "samples.jsonl", lines);
     const std::string manifest = aos::benchmark::manifest_json(config, samples);
     aos::write_file_atomically(std::filesystem::path(out) / "manifest.json", manifest);
+    if (journal) {  // the run is complete
+      journal.reset();
+      std::filesystem::remove(journal_path);
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%zu samples in %.1f s (%d threads x %d ranks): %s/samples.jsonl, %s/manifest.json\n%s",
                 samples.size(), seconds, threads, aos::dist::ranks(), out.c_str(), out.c_str(), manifest.c_str());
     return 0;
+  } catch (const aos::StopRequested& e) {
+    if (g_progress_open) std::fprintf(stderr, "\n");
+    return aos::cli::stopped_job(e);
   } catch (const aos::InputError& e) {
+    if (g_progress_open) std::fprintf(stderr, "\n");
     return aos::cli::fail_job("aos_make_benchmark", e, 2);
   } catch (const std::exception& e) {
     return aos::cli::fail_job("aos_make_benchmark", e, 1);
