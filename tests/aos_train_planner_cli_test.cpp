@@ -10,10 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "src/common/fnv1a.h"
 #include "tests/cli_test_support.h"
 
 namespace aos::testing_support {
 namespace {
+
+using aos::fnv1a_64;
 
 const std::string kDetector = std::string(AOS_SOURCE_DIR) + "/models/detector.json";
 
@@ -365,6 +368,37 @@ TEST_F(TrainPlannerCli, ShippedDnnRlAndCmpSearchEndToEnd) {
     EXPECT_EQ(episodes, 4) << method;
     EXPECT_GE(moves, 1) << method << " never moved";
   }
+}
+
+// aos_eval --verify-model: each shipped kind read whole and named; a cut file, a checkpoint
+// and a file of no AOS kind are refused with one line (what reproduce --resume trusts).
+TEST_F(TrainPlannerCli, VerifyModelNamesEveryKindAndRefusesBadFiles) {
+  const std::string m = std::string(AOS_SOURCE_DIR) + "/models/";
+  Outcome o = eval("--verify-model " + m + "detector.json " + m + "track.json " + m + "planner.bin " + m +
+                   "baselines/dqn.bin " + m + "baselines/dnn_rl.bin " + m + "baselines/cmp.bin");
+  ASSERT_EQ(o.code, 0) << o.err;
+  for (const std::string what : {"detector.json: detector model (world 1), config hash ", "track.json: track model, config hash ",
+                                 "planner.bin: planner model (stage a2c, ", "dqn.bin: DQN model (", "dnn_rl.bin: DNN-RL model (",
+                                 "cmp.bin: CMP model ("}) {
+    EXPECT_NE(o.out.find(what), std::string::npos) << what << "\n" << o.out;
+  }
+  const std::string planner = slurp(m + "planner.bin");
+  write("cut.bin", planner.substr(0, planner.size() / 2));
+  o = eval("--verify-model " + path("cut.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("cut.bin") + ": checksum mismatch: the file is truncated or corrupted\n");
+  // A checkpoint is not a model: its magic, with a valid checksum over the bytes.
+  std::string ckpt = "AOSPCKP1" + planner.substr(8, planner.size() - 16);
+  const std::uint64_t sum = fnv1a_64(ckpt);
+  ckpt.append(reinterpret_cast<const char*>(&sum), 8);
+  write("x.ckpt", ckpt);
+  o = eval("--verify-model " + path("x.ckpt"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("x.ckpt") + ": a planner checkpoint, not a model\n");
+  write("junk.bin", "not a model at all");
+  o = eval("--verify-model " + path("junk.bin"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_eval: " + path("junk.bin") + ": not an AOS model file (unknown first bytes)\n");
 }
 
 TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {

@@ -78,6 +78,27 @@ expect "$bin/aos_train_baseline --method cmp --init $m/baselines/cmp_bc.bin --be
 expect "$bin/aos_train_planner --benchmark $work/benchmark --config configs/planner.yaml --detector-model $m/detector.json --out $m/planner_a2c_only.bin --threads 2"
 [ "$(wc -l < "$work/train.txt")" = 21 ] || { cat "$work/train.txt"; fail "expected 21 trainings"; }
 
+# --train --resume: a finished training's output is kept once it verifies, the one that was
+# running resumes its checkpoint (or journal), and an output that does not verify stops it.
+r="$work/r/models"
+mkdir -p "$r"
+cp models/detector.json "$r/detector.json"
+: > "$r/planner_bc.bin.journal"  # the imitation was running when the pipeline stopped
+scripts/reproduce --train --resume --dry-run --bin "$bin" --benchmark "$work/benchmark" --work "$work/r" --threads 2 \
+  > "$work/resume.txt" 2> "$work/resume.err" || { cat "$work/resume.err"; fail "--train --resume --dry-run"; }
+grep -qF "reproduce: $r/detector.json: done before, kept (detector model (world 1), config hash" "$work/resume.err" \
+  || { cat "$work/resume.err"; fail "--resume: the finished detector was not kept"; }
+[ "$(wc -l < "$work/resume.txt")" = 20 ] || { cat "$work/resume.txt"; fail "--resume: expected 20 trainings left"; }
+grep -qxF -- "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/planner_paper.yaml --detector-model $r/detector.json --out $r/planner_bc.bin --threads 2 --resume" \
+  "$work/resume.txt" || { cat "$work/resume.txt"; fail "--resume: the running imitation does not resume"; }
+head -c 200 models/planner.bin > "$r/planner.bin"  # a cut output (not made by the tools)
+set +e
+scripts/reproduce --train --resume --dry-run --bin "$bin" --benchmark "$work/benchmark" --work "$work/r" --threads 2 \
+  > /dev/null 2> "$work/resume.err"; code=$?
+set -e
+[ $code = 2 ] && grep -qF "reproduce: $r/planner.bin: a finished training's output that does not verify ($r/planner.bin: checksum mismatch: the file is truncated or corrupted): remove it to train it again" "$work/resume.err" \
+  || { cat "$work/resume.err"; fail "--resume: a cut output was not refused: $code"; }
+
 # --help prints the whole header: every option, the last one too.
 scripts/reproduce --help | grep -q -- '--threads N' || fail "--help does not list --threads"
 

@@ -21,6 +21,7 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/plan/methods.h"
+#include "src/plan/model_files.h"
 #include "src/plan/occlusion_map.h"
 #include "src/plan/planner_model.h"
 
@@ -150,6 +151,10 @@ int main(int argc, char** argv) {
                  "A row of the paper's tables by name (nd, ra, csasr, asr, nc-csasr, gt-csasr, oracle, lambda-1e-4, "
                  "...; --list-methods): sets policy, detector, stop and models");
   app.add_flag("--list-methods", list_methods, "Print every --method name, what it is and its model file, and stop");
+  std::vector<std::string> verify;
+  app.add_option("--verify-model", verify,
+                 "FILE...: read each model file whole (kind, format, checksum, shape), print what it is, and stop "
+                 "(exit 2 at the first bad one)");
   app.add_flag("--json", list_json, "--list-methods: as JSON (for scripts)");
   app.add_option("--models", models_dir, "--method: the folder of the shipped models (default models)");
   // Setting the parts by hand (exclusive with --method).
@@ -209,6 +214,13 @@ int main(int argc, char** argv) {
   }
   try {
     if (list_json && !list_methods) throw aos::InputError("--json: applies to --list-methods only");
+    if (!verify.empty()) {
+      for (const std::string& file : verify) {
+        const std::string what = aos::plan::verify_model_file(file);
+        std::cout << file << ": " << what << "\n";
+      }
+      return 0;
+    }
     if (list_methods) {
       std::cout << (list_json ? aos::plan::method_listing_json(models_dir) : aos::plan::method_listing(models_dir));
       return 0;

@@ -10,6 +10,7 @@ add_library(aos_plan STATIC
   egocentric_map.cpp
   frontier_policy.cpp
   methods.cpp
+  model_files.cpp
   conv_encoder.cpp
   image_observation.cpp
   occlusion_map.cpp
