@@ -1,6 +1,7 @@
 #include "src/common/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -26,6 +27,25 @@ void sync_folder(const std::filesystem::path& folder) {
 // NAME.tmp.PID beside the output (docs/formats.md).
 std::filesystem::path temporary_path(const std::filesystem::path& path) {
   return path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+}
+
+// A kill between a temporary's write and its rename leaves NAME.tmp.PID behind. The next
+// write of NAME removes those of processes that are gone, so that no temporary outlives a
+// completed run (docs/reliability.md).
+void remove_stale_temporaries(const std::filesystem::path& path) {
+  const std::string prefix = path.filename().string() + ".tmp.";
+  const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+  std::error_code error;
+  for (std::filesystem::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM) continue;  // ours, or alive
+    std::error_code ignored;
+    std::filesystem::remove(it->path(), ignored);
+  }
 }
 
 }  // namespace
@@ -54,6 +74,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
     throw InputError(path.string() + ": cannot rename temporary file: " + error.message());
   }
   sync_folder(path.parent_path());
+  remove_stale_temporaries(path);
 }
 
 void check_output_writable(const std::filesystem::path& path) {
