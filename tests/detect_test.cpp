@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "src/common/error.h"
 #include "src/common/fnv1a.h"
@@ -503,6 +504,14 @@ TEST(DetectorModel, RoundTripsThroughItsFileBitForBit) {
   EXPECT_EQ(detector_model_json(v2_back), v2_text);
 }
 
+// A model file's text without its checksum line (as files written before checksums are):
+// the field checks below edit such text, which is read without a checksum to match.
+std::string without_checksum(const std::string& text) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
+  j.erase("checksum");
+  return j.dump(1) + "\n";
+}
+
 std::string error_of(const std::string& text) {
   try {
     parse_detector_model(text, "m.json");
@@ -538,13 +547,30 @@ TEST(DetectorModel, TheWorldAndTheDepthSmoothingRoundTripAndAMismatchIsRefused) 
     EXPECT_EQ(std::string(e.what()).rfind("w2.json: field 'world': fitted on world 2, but bench1 is world 1", 0), 0u)
         << e.what();
   }
-  std::string bad = w2_text;
+  std::string bad = without_checksum(w2_text);
   bad.replace(bad.find("\"world\": 2"), 10, "\"world\": 7");
   EXPECT_NE(error_of(bad).find("field 'world': must be 1 or 2, got 7"), std::string::npos) << error_of(bad);
 }
 
+TEST(DetectorModel, AChecksumCatchesAnyEditAndAFileWithoutOneIsReadAsItIs) {
+  const DetectorModel m = random_model(7);
+  const std::string text = detector_model_json(m);
+  ASSERT_NE(text.find("\"checksum\": \""), std::string::npos);
+  EXPECT_EQ(detector_model_json(parse_detector_model(text, "m.json")), text);
+  // One digit of one weight, and a key renamed: refused, naming the file and the field.
+  const size_t digit = text.find_first_of("123456789", text.find("\"w1\""));
+  std::string flipped = text;
+  flipped[digit] = flipped[digit] == '9' ? '8' : static_cast<char>(flipped[digit] + 1);
+  EXPECT_EQ(error_of(flipped), "m.json: field 'checksum': does not match the file's body (the file was changed or corrupted)");
+  std::string renamed = text;
+  renamed.replace(renamed.find("\"presence_threshold\""), 20, "\"presence_threshold_\"");
+  EXPECT_EQ(error_of(renamed), "m.json: field 'checksum': does not match the file's body (the file was changed or corrupted)");
+  // Written before checksums: read as it is, and written back with one.
+  EXPECT_EQ(detector_model_json(parse_detector_model(without_checksum(text), "m.json")), text);
+}
+
 TEST(DetectorModel, BadFilesNameTheFileAndTheProblem) {
-  const std::string good = detector_model_json(random_model(7));
+  const std::string good = without_checksum(detector_model_json(random_model(7)));
   EXPECT_EQ(error_of(good.substr(0, good.size() / 2)), "m.json: not valid JSON (truncated or corrupt model file?)");
   EXPECT_EQ(error_of("[1, 2]"), "m.json: not a detector model (expected a JSON object)");
   EXPECT_EQ(error_of("{\"format\": \"aos-planner\"}"), "m.json: not a detector model (field 'format' is not \"aos-detector\")");

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "geometry/box_iou.h"
 #include "src/common/error.h"
@@ -332,7 +333,12 @@ TEST(TrackModel, RoundTripsThroughItsFileToTheSameBits) {
 }
 
 TEST(TrackModel, BadFilesAreRefusedNamingTheField) {
-  const std::string good = track_model_json(small_model());
+  const std::string signed_text = track_model_json(small_model());
+  // The field checks edit the text without its checksum (a file written before checksums);
+  // with it, any edit is refused by the checksum first.
+  nlohmann::ordered_json unsigned_json = nlohmann::ordered_json::parse(signed_text);
+  unsigned_json.erase("checksum");
+  const std::string good = unsigned_json.dump(1) + "\n";
   auto error_of = [](const std::string& text) {
     try {
       parse_track_model(text, "m.json");
@@ -348,6 +354,9 @@ TEST(TrackModel, BadFilesAreRefusedNamingTheField) {
     return t.replace(at, from.size(), to);
   };
   EXPECT_EQ(error_of("{"), "m.json: not valid JSON (truncated or corrupt model file?)");
+  std::string edited = signed_text;
+  edited.replace(edited.find("\"stop_threshold\": 0.45"), 22, "\"stop_threshold\": 0.46");
+  EXPECT_EQ(error_of(edited), "m.json: field 'checksum': does not match the file's body (the file was changed or corrupted)");
   EXPECT_EQ(error_of(replaced("\"aos-track\"", "\"aos-detector\"")),
             "m.json: not a track model (field 'format' is not \"aos-track\")");
   EXPECT_NE(error_of(replaced("\"feature_count\": 26", "\"feature_count\": 25")).find("field 'feature_count'"),

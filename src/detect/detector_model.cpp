@@ -78,7 +78,7 @@ std::string detector_model_json(const DetectorModel& model) {
   j["controller_mean"] = vector(model.controller_mean);
   j["controller_scale"] = vector(model.controller_scale);
   j["controller"] = mlp(model.controller);
-  return j.dump(1) + "\n";
+  return model_json::with_checksum(std::move(j));
 }
 
 DetectorModel parse_detector_model(const std::string& text, const std::string& source) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
 #include "src/common/mlp.h"
 
 namespace aos::detect::model_json {
@@ -114,6 +115,34 @@ class Reader {
 /// The JSON object of a model file's text, checked to be of `format` ("aos-track"): else
 /// "SOURCE: not valid JSON (truncated or corrupt model file?)" or "SOURCE: not a WHAT
 /// (field 'format' is not \"FORMAT\")".
+/// The body checksum of a JSON model (docs/formats.md, "Checksums"): FNV-1a 64 of the
+/// compact dump of the object without its "checksum" key, as 16 hex digits. A value read
+/// back dumps the same (floats are written to parse back to the same double), so any
+/// change to a value, a key or the order changes it; whitespace does not.
+inline std::string body_checksum(const Json& j) {
+  Json body = j;
+  body.erase("checksum");
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a_64(body.dump())));
+  return hex;
+}
+
+/// The file's text: the object with its checksum as the last key.
+inline std::string with_checksum(Json j) {
+  j.erase("checksum");
+  j["checksum"] = body_checksum(j);
+  return j.dump(1) + "\n";
+}
+
+/// A model with a checksum must match it; one without (written before checksums) is read
+/// as it is. @throws InputError "SOURCE: field 'checksum': ...".
+inline void check_checksum(const Json& j, const std::string& source) {
+  if (!j.contains("checksum")) return;
+  if (!j["checksum"].is_string() || j["checksum"].get<std::string>() != body_checksum(j)) {
+    throw InputError(source + ": field 'checksum': does not match the file's body (the file was changed or corrupted)");
+  }
+}
+
 inline Json parse_model_object(const std::string& text, const std::string& source, const std::string& format,
                                const std::string& what) {
   Json j;
@@ -126,6 +155,7 @@ inline Json parse_model_object(const std::string& text, const std::string& sourc
   if (!j.contains("format") || j["format"] != format) {
     throw InputError(source + ": not a " + what + " (field 'format' is not \"" + format + "\")");
   }
+  check_checksum(j, source);
   return j;
 }
 

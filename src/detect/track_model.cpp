@@ -36,7 +36,7 @@ std::string track_model_json(const TrackModel& model) {
   j["controller_mean"] = model_json::vector(model.controller_mean);
   j["controller_scale"] = model_json::vector(model.controller_scale);
   j["controller"] = model_json::mlp(model.controller);
-  return j.dump(1) + "\n";
+  return model_json::with_checksum(std::move(j));
 }
 
 TrackModel parse_track_model(const std::string& text, const std::string& source) {
