@@ -15,6 +15,7 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/item_journal.h"
+#include "src/common/stop_signal.h"
 #include "src/detect/detector_model.h"
 #include "src/detect/track_model.h"
 #include "src/plan/planner_model.h"
@@ -80,7 +81,9 @@ std::vector<aos::benchmark::Sample> split_samples(const std::string& dir, const 
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::cli::catch_preemption();  // SIGTERM from here on: a checkpoint and exit 0
   aos::dist::Session session(&argc, &argv);
+  aos::cli::preemption_under_mpi();
   CLI::App app{"aos_fit_detector: fit the learned detector and stop controller (Ceres), or evaluate one."};
   std::string benchmark_dir, config_path = "configs/detector.yaml", out = "models/detector.json";
   std::string model_path = "models/detector.json", split = "val", report, plot, views = "oracle";
@@ -117,6 +120,8 @@ int main(int argc, char** argv) {
   try {
     ProgressBar bar;
     if (resume && (evaluate || track)) throw aos::InputError("--resume: applies to a detector fit (not --evaluate or --track)");
+    // --evaluate and --track keep no checkpoint: SIGTERM ends them as it ends any process.
+    if (evaluate || track) aos::restore_default_stop_handler();
     const bool root = aos::dist::is_root();
     // --evaluate is one process's work; under mpirun rank 0 does it and the others leave.
     if (evaluate && !root) return 0;
@@ -182,7 +187,6 @@ int main(int argc, char** argv) {
       if (!plot.empty()) aos::train::write_calibration_plot(evaluation, plot);
       return 0;
     }
-    aos::cli::catch_preemption();  // a fit: SIGTERM writes what is done and exits 0
     const aos::train::DetectorFitConfig config = aos::train::load_detector_fit_config(config_path);
     const auto train = split_samples(benchmark_dir, "train", limit);
     aos::train::DetectorFitOptions options;

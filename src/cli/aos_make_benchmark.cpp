@@ -19,7 +19,9 @@ bool g_progress_open = false;  // a "\r" progress line is on stderr and needs a 
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::cli::catch_preemption();  // SIGTERM from here on: a checkpoint and exit 0
   aos::dist::Session session(&argc, &argv);
+  aos::cli::preemption_under_mpi();
   CLI::App app{"aos_make_benchmark: generate the AOS samples (splits, start poses, oracle, difficulty)."};
   std::string config_path = "configs/benchmark.yaml", out;
   int limit = -1;
@@ -63,8 +65,7 @@ int main(int argc, char** argv) {
     const std::filesystem::path journal_path = std::filesystem::path(out) / "samples.jsonl.ckpt";
     std::unique_ptr<aos::ItemJournal> journal;
     if (aos::dist::ranks() == 1) {
-      aos::cli::catch_preemption();
-      journal = std::make_unique<aos::ItemJournal>(journal_path, aos::benchmark::benchmark_journal_key(config, options), resume);
+        journal = std::make_unique<aos::ItemJournal>(journal_path, aos::benchmark::benchmark_journal_key(config, options), resume);
       if (journal->resumed() > 0) std::printf("resumed from %s (%zu samples)\n", journal_path.c_str(), journal->resumed());
       options.journal = journal.get();
     } else if (resume) {

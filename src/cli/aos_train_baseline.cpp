@@ -24,7 +24,9 @@
 #include "train/baselines/dqn_training.h"
 
 int main(int argc, char** argv) {
+  aos::cli::catch_preemption();  // SIGTERM from here on: a checkpoint and exit 0
   aos::dist::Session session(&argc, &argv);
+  aos::cli::preemption_under_mpi();
   CLI::App app{"aos_train_baseline: train a competitor of the paper's Table 2 (docs/baselines.md)."};
   std::string method, benchmark_dir, config_path, detector_path = "models/detector.json", out;
   std::string benchmark_config_path = "configs/benchmark.yaml", labels_path;
@@ -51,7 +53,6 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
   try {
-    aos::cli::catch_preemption();
     // Under mpirun (docs/scaling.md) the environments (dqn) or walks (dnn-rl) are split
     // over the ranks; rank 0 alone prints and writes.
     const bool root = aos::dist::is_root();

@@ -38,7 +38,9 @@ std::vector<aos::benchmark::Sample> split_of(const std::vector<aos::benchmark::S
 }  // namespace
 
 int main(int argc, char** argv) {
+  aos::cli::catch_preemption();  // SIGTERM from here on: a checkpoint and exit 0
   aos::dist::Session session(&argc, &argv);
+  aos::cli::preemption_under_mpi();
   CLI::App app{"aos_train_planner: train the planner by imitation (--pretrain) or A2C."};
   std::string benchmark_dir, config_path = "configs/planner.yaml", detector_path = "models/detector.json";
   std::string out = "models/planner.bin", init_path, benchmark_config_path = "configs/benchmark.yaml";
@@ -75,7 +77,6 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    aos::cli::catch_preemption();
     if (!compare.empty()) {
       std::vector<std::pair<std::string, std::vector<aos::train::CurvePoint>>> runs;
       for (const std::string& item : compare) {

@@ -18,11 +18,15 @@ inline int fail_job(const char* tool, const std::exception& e, int code) {
   return code;
 }
 
-/// A long tool alone in its job catches SIGTERM: it writes a checkpoint and exits 0
-/// (docs/reliability.md, "SIGTERM"). Under mpirun the launcher's SIGTERM keeps its meaning,
-/// that another rank died (src/common/distributed.cpp).
-inline void catch_preemption() {
-  if (aos::dist::ranks() == 1) aos::install_stop_handler();
+/// A long tool catches SIGTERM from the first line of main (MPI's start alone takes a few
+/// tenths of a second): it writes a checkpoint and exits 0 (docs/reliability.md, "SIGTERM").
+inline void catch_preemption() { aos::install_stop_handler(); }
+
+/// After dist::Session: under mpirun the launcher's SIGTERM keeps its meaning, that another
+/// rank died (rank 0's handler in src/common/distributed.cpp); the other ranks get the
+/// default action back.
+inline void preemption_under_mpi() {
+  if (aos::dist::ranks() > 1 && !aos::dist::is_root()) aos::restore_default_stop_handler();
 }
 
 /// What a tool prints when a SIGTERM stopped it after its checkpoint; main returns 0.

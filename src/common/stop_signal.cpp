@@ -23,6 +23,12 @@ void install_stop_handler() {
   std::signal(SIGINT, on_stop_signal);
 }
 
+void restore_default_stop_handler() {
+  std::signal(SIGTERM, SIG_DFL);
+  std::signal(SIGINT, SIG_DFL);
+  if (g_stop.exchange(false)) std::raise(SIGTERM);
+}
+
 bool stop_requested() { return g_stop.load(); }
 
 void set_stop_requested(bool requested) { g_stop.store(requested); }

@@ -14,6 +14,11 @@ namespace aos {
 /// another rank died, src/common/distributed.cpp).
 void install_stop_handler();
 
+/// Gives SIGTERM and SIGINT their default action back (a mode of a tool that keeps no
+/// checkpoint); one that already arrived is raised again, so the process ends as it would
+/// have.
+void restore_default_stop_handler();
+
 /// Whether SIGTERM or SIGINT arrived since install_stop_handler().
 bool stop_requested();
 
