@@ -545,6 +545,7 @@ plan::PlannerModel pretrain_planner(const PlannerConfig& config, const benchmark
     checkpoint("dagger", round, success_rate, r.loss, r.accuracy);
   }
   if (journal) {  // the run is complete: its checkpoint holds everything
+    log(journal->summary(), false);
     journal.reset();
     std::filesystem::remove(journal_path(options.out));
   }

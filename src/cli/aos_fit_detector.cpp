@@ -223,6 +223,7 @@ int main(int argc, char** argv) {
     model.metadata_json = aos::train::with_val_metrics(model.metadata_json, evaluation);
     std::printf("\nval (%zu oracle final views):\n%s", val.size(), aos::train::evaluation_table(evaluation).c_str());
     aos::write_file_atomically(out, aos::detect::detector_model_json(model));
+    std::printf("%s\n", journal->summary().c_str());
     journal.reset();
     std::filesystem::remove(out + ".ckpt");  // the fit is complete
     std::printf("wrote %s\n", out.c_str());

@@ -85,13 +85,16 @@ int main(int argc, char** argv) {
     aos::write_file_atomically(std::filesystem::path(out) / "samples.jsonl", lines);
     const std::string manifest = aos::benchmark::manifest_json(config, samples);
     aos::write_file_atomically(std::filesystem::path(out) / "manifest.json", manifest);
+    std::string journal_line;
     if (journal) {  // the run is complete
+      journal_line = journal->summary() + "\n";
       journal.reset();
       std::filesystem::remove(journal_path);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%zu samples in %.1f s (%d threads x %d ranks): %s/samples.jsonl, %s/manifest.json\n%s",
                 samples.size(), seconds, threads, aos::dist::ranks(), out.c_str(), out.c_str(), manifest.c_str());
+    std::printf("%s", journal_line.c_str());
     return 0;
   } catch (const aos::StopRequested& e) {
     if (g_progress_open) std::fprintf(stderr, "\n");

@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
                   model.parameters.size(), static_cast<long long>(model.states),
                   static_cast<long long>(model.env_steps),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (journal) std::printf("%s\n", journal->summary().c_str());
       journal.reset();
       std::filesystem::remove(out + ".ckpt");  // the run is complete
       return 0;
@@ -183,6 +184,7 @@ int main(int argc, char** argv) {
         if (root) std::printf("%s\n", line.c_str());
         std::fflush(stdout);
       }, journal.get());
+      if (journal) std::printf("%s\n", journal->summary().c_str());
       const double label_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!root) return 0;  // the fit is rank 0's
       std::printf("dnn-rl labels: %zu states from %d walks in %.0f s (%.1f states/s, %lld env steps)\n", samples.size(),

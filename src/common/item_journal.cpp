@@ -6,6 +6,7 @@
 #include <bit>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 
 #include "src/common/error.h"
@@ -150,6 +151,13 @@ std::size_t ItemJournal::size() const {
 double ItemJournal::write_seconds() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return write_seconds_;
+}
+
+std::string ItemJournal::summary() const {
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.2f", write_seconds());
+  return "journal " + path_.string() + ": " + std::to_string(size()) + " items (" + std::to_string(resumed_) +
+         " read back), " + seconds + " s of writes";
 }
 
 }  // namespace aos

@@ -45,6 +45,8 @@ class ItemJournal {
   const std::filesystem::path& path() const { return path_; }
   /// Seconds spent writing records.
   double write_seconds() const;
+  /// "journal PATH: N items (R read back), X s of writes".
+  std::string summary() const;
 
  private:
   std::filesystem::path path_;
