@@ -3,7 +3,8 @@
 # is then compiled with coverage instrumentation, ASan and UBSan, and `cmake --build
 # --target fuzzers` builds the harnesses and only the libraries they need.
 set(AOS_FUZZ_HARNESSES
-  box_pairs_csv box_spec samples manifest episode_log budgets configs agent_text detector_model planner_model)
+  box_pairs_csv box_spec samples manifest episode_log budgets configs agent_text detector_model planner_model
+  item_journal)
 add_custom_target(fuzzers)
 foreach(name IN LISTS AOS_FUZZ_HARNESSES)
   add_executable(fuzz_${name} fuzz_${name}.cpp)

@@ -105,3 +105,20 @@ model_header = {"config_hash": "3c42e9983dcc7be8", "detector_model_hash": "54ed9
 put("planner_model", "model", b"\2" + planner_file(b"AOSPLNR1", model_header))
 put("planner_model", "model_raw", b"\0" + planner_file(b"AOSPLNR1", model_header))
 put("planner_model", "checkpoint", b"\3" + planner_file(b"AOSPCKP1", {"kind": "a2c", "model": model_header}))
+
+# Item journals (src/common/item_journal.h): the mode byte's bit 0 adds the harness's own
+# header, bit 1 recomputes the records' checksums.
+def journal_record(phase, index, body):
+    rec = struct.pack("<IIQ", phase, index, len(body)) + body
+    h = 14695981039346656037
+    for byte in rec:
+        h = ((h ^ byte) * 1099511628211) % (1 << 64)
+    return rec + struct.pack("<Q", h)
+
+
+journal_key = b"fuzz: config 0123456789abcdef"
+records = journal_record(0, 0, b"first item") + journal_record(0, 1, b"second") + journal_record(2, 3, b"")
+put("item_journal", "whole", b"\0" + b"AOSJRNL1" + struct.pack("<Q", len(journal_key)) + journal_key + records)
+put("item_journal", "records", b"\3" + records)
+put("item_journal", "torn", b"\1" + records[:-5])
+put("item_journal", "other_key", b"\0" + b"AOSJRNL1" + struct.pack("<Q", 5) + b"other" + records)
