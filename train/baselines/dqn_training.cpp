@@ -266,11 +266,14 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
       Transition& t = replay[k];
       t.state = Eigen::Map<const Eigen::VectorXf>(states.data() + k * in_size, in_size);
       t.next = Eigen::Map<const Eigen::VectorXf>(nexts.data() + k * in_size, in_size);
-      t.action = static_cast<int>(rest[3 * k]);
+      const float action = rest[3 * k], flags = rest[3 * k + 2];
+      if (!(action >= 0.0f && action < static_cast<float>(shape.actions)) || action != std::floor(action) ||
+          !(flags >= 0.0f && flags <= 3.0f) || flags != std::floor(flags)) {
+        throw InputError(source + ": replay transition " + std::to_string(k) + ": not an action and flags");
+      }
+      t.action = static_cast<int>(action);
       t.reward = rest[3 * k + 1];
-      const int flags = static_cast<int>(rest[3 * k + 2]);
-      t.terminal = (flags & 1) != 0, t.success = (flags & 2) != 0;
-      if (t.action < 0 || t.action >= shape.actions) throw InputError(source + ": replay transition " + std::to_string(k) + ": bad action");
+      t.terminal = (static_cast<int>(flags) & 1) != 0, t.success = (static_cast<int>(flags) & 2) != 0;
     }
     const std::vector<std::uint8_t> blob =
         plan::unpack_bytes(f.array("environments", source),
