@@ -154,13 +154,16 @@ if(Python3_EXECUTABLE)
   add_test(NAME Scripts.tuning_choices
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_tuning.py)
   set_tests_properties(Scripts.tuning_choices PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
-  # The crash campaign, short (docs/reliability.md): per long tool 2 SIGKILLs at uniform
-  # moments with resumes, 1 SIGTERM, a full tmpfs during a checkpoint (as root), and the
-  # refused checkpoints; every resume must give the reference bytes.
-  add_test(NAME CrashCampaign.Short
-           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/run-crash-campaign --kills 2 --sigterms 1
-                   --bin ${PROJECT_BINARY_DIR}/bin)
-  set_tests_properties(CrashCampaign.Short PROPERTIES TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # The crash campaign, short (docs/reliability.md), one test a long tool so that ctest runs
+  # them side by side: 2 SIGKILLs at uniform moments with resumes, 1 SIGTERM, a full tmpfs
+  # during a checkpoint (as root) and the refused checkpoints; every resume must give the
+  # reference bytes (about 20 s a tool on an idle 2-core machine).
+  foreach(tool detector benchmark a2c imitation dqn dnn-rl cmp-dagger cmp-a2c)
+    add_test(NAME CrashCampaign.${tool}
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/run-crash-campaign --kills 2 --sigterms 1
+                     --tools ${tool} --bin ${PROJECT_BINARY_DIR}/bin)
+    set_tests_properties(CrashCampaign.${tool} PROPERTIES TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
 endif()
 
 # The Python package's pytest suites (docs/python.md), one ctest entry per file.
