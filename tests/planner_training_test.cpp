@@ -12,6 +12,7 @@
 #include "src/benchmark/oracle_teacher.h"
 #include "src/benchmark/sample.h"
 #include "src/common/error.h"
+#include "src/common/fnv1a.h"
 #include "src/common/text_file.h"
 #include "train/planner_config.h"
 #include "src/plan/image_observation.h"
@@ -54,6 +55,41 @@ TEST(PlannerModelFile, RoundTripsBitForBit) {
   EXPECT_EQ(back.stage, "init");
   plan::save_planner_model(scratch("m2.bin"), back);
   EXPECT_EQ(read_text_file(path), read_text_file(scratch("m2.bin")));
+}
+
+// The streamed writer (arrays handed over in pieces, as the DQN replay buffer is) writes
+// the format's bytes as docs/formats.md lays them out, the same as the whole-file overload.
+TEST(PlannerModelFile, AStreamedWriteIsTheFormatsBytesAndReadsBack) {
+  const std::vector<float> a = {1.0f, -2.5f, 3.25f}, b = {0.5f, 7.0f, 8.0f, 9.0f, -1.0f};
+  const nlohmann::json header = {{"kind", "test"}, {"n", 2}};
+  plan::FloatArraySource pieces{"b", b.size(), [&](const plan::FloatArraySource::Put& put) {
+                                  put({b.data(), 2});
+                                  put({b.data() + 2, 0});
+                                  put({b.data() + 2, 3});
+                                }};
+  plan::write_float_array_file(scratch("streamed.bin"), "AOSPCKP1", header, {plan::float_array_view("a", a), pieces});
+  plan::FloatArrayFile whole;
+  whole.header = header;
+  whole.arrays = {{"a", a}, {"b", b}};
+  plan::write_float_array_file(scratch("whole.bin"), "AOSPCKP1", whole);
+  const std::string bytes = read_text_file(scratch("streamed.bin"));
+  EXPECT_EQ(bytes, read_text_file(scratch("whole.bin")));
+
+  const std::string text = R"({"arrays":[{"count":3,"name":"a"},{"count":5,"name":"b"}],"kind":"test","n":2})";
+  std::string expected = "AOSPCKP1";
+  const std::uint64_t length = text.size();
+  expected.append(reinterpret_cast<const char*>(&length), 8);
+  expected += text;
+  expected.append(reinterpret_cast<const char*>(a.data()), 12);
+  expected.append(reinterpret_cast<const char*>(b.data()), 20);
+  const std::uint64_t checksum = fnv1a_64(expected);
+  expected.append(reinterpret_cast<const char*>(&checksum), 8);
+  EXPECT_EQ(bytes, expected);
+
+  const plan::FloatArrayFile back = plan::read_float_array_file(scratch("streamed.bin"), "AOSPCKP1");
+  EXPECT_EQ(back.array("a", "t"), a);
+  EXPECT_EQ(back.array("b", "t"), b);
+  EXPECT_EQ(back.header, header);
 }
 
 TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {

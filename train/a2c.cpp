@@ -496,15 +496,16 @@ class A2c {
     for (const EpisodeStat& e : recent_) recent.push_back({e.ret, e.success, e.length});
     f.header["recent_episodes"] = recent;
     f.header["curves"] = curves_json(curves_);
-    f.arrays.emplace_back("parameters", model_.parameters);
-    f.arrays.emplace_back("optimizer_m", optimizer_.first_moment());
-    f.arrays.emplace_back("optimizer_v", optimizer_.second_moment());
+    // Streamed from where they live: the write copies nothing whole (the soak's RSS).
+    std::vector<plan::FloatArraySource> arrays = {plan::float_array_view("parameters", model_.parameters),
+                                                  plan::float_array_view("optimizer_m", optimizer_.first_moment()),
+                                                  plan::float_array_view("optimizer_v", optimizer_.second_moment())};
     for (size_t ci = 0; ci < chunks_.size(); ++ci) {
       const Chunk& c = chunks_[ci];
-      f.arrays.emplace_back("h" + std::to_string(ci), std::vector<float>(c.h.data(), c.h.data() + c.h.size()));
-      f.arrays.emplace_back("c" + std::to_string(ci), std::vector<float>(c.c.data(), c.c.data() + c.c.size()));
+      arrays.push_back(plan::float_array_view("h" + std::to_string(ci), {c.h.data(), static_cast<size_t>(c.h.size())}));
+      arrays.push_back(plan::float_array_view("c" + std::to_string(ci), {c.c.data(), static_cast<size_t>(c.c.size())}));
     }
-    plan::write_float_array_file(checkpoint_path(options_.out), "AOSPCKP1", f);
+    plan::write_float_array_file(checkpoint_path(options_.out), "AOSPCKP1", f.header, arrays);
   }
 
   void load_checkpoint() {

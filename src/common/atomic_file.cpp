@@ -50,31 +50,58 @@ void remove_stale_temporaries(const std::filesystem::path& path) {
 
 }  // namespace
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
-  const std::filesystem::path temp = temporary_path(path);
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (file == nullptr) {
-    throw InputError(path.string() + ": cannot write: " + std::strerror(errno));
-  }
-  errno = 0;
-  const size_t written = std::fwrite(contents.data(), 1, contents.size(), file);
-  bool ok = written == contents.size() && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
-  int saved_errno = errno;
-  if (std::fclose(file) != 0 && ok) ok = false, saved_errno = errno;
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path path) : path_(std::move(path)), temp_(temporary_path(path_)) {
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (file_ == nullptr) throw InputError(path_.string() + ": cannot write: " + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
   std::error_code ignored;
-  if (!ok) {
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path.string() + ": cannot write: " +
-                     (saved_errno != 0 ? std::strerror(saved_errno) : "short write"));
+  std::filesystem::remove(temp_, ignored);
+}
+
+void AtomicFileWriter::fail(int error_number) {
+  if (file_ != nullptr) std::fclose(file_), file_ = nullptr;
+  std::error_code ignored;
+  std::filesystem::remove(temp_, ignored);
+  throw InputError(path_.string() + ": cannot write: " + (error_number != 0 ? std::strerror(error_number) : "short write"));
+}
+
+void AtomicFileWriter::write(const void* data, std::size_t size) {
+  AOS_DEMAND(file_ != nullptr);
+  errno = 0;
+  if (size > 0 && std::fwrite(data, 1, size, file_) != size) fail(errno);
+}
+
+void AtomicFileWriter::commit() {
+  AOS_DEMAND(file_ != nullptr);
+  errno = 0;
+  if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) fail(errno);
+  std::FILE* file = file_;
+  file_ = nullptr;
+  if (std::fclose(file) != 0) {
+    const int saved_errno = errno;
+    std::error_code ignored;
+    std::filesystem::remove(temp_, ignored);
+    throw InputError(path_.string() + ": cannot write: " + std::strerror(saved_errno));
   }
   std::error_code error;
-  std::filesystem::rename(temp, path, error);
+  std::filesystem::rename(temp_, path_, error);
   if (error) {
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path.string() + ": cannot rename temporary file: " + error.message());
+    std::error_code ignored;
+    std::filesystem::remove(temp_, ignored);
+    throw InputError(path_.string() + ": cannot rename temporary file: " + error.message());
   }
-  sync_folder(path.parent_path());
-  remove_stale_temporaries(path);
+  sync_folder(path_.parent_path());
+  remove_stale_temporaries(path_);
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
+  AtomicFileWriter writer(path);
+  writer.write(contents);
+  writer.commit();
 }
 
 void check_output_writable(const std::filesystem::path& path) {

@@ -1,10 +1,37 @@
 #pragma once
 // Atomic output: a result file either appears complete or not at all.
 
+#include <cstddef>
+#include <cstdio>
 #include <filesystem>
 #include <string_view>
 
 namespace aos {
+
+/// Streams a file to `path.tmp.<pid>` and renames it over `path` on commit(), so that a large
+/// checkpoint is never copied whole into memory to be written. Destroyed uncommitted (an
+/// exception, a stop), it removes its temporary and leaves `path` as it was.
+class AtomicFileWriter {
+ public:
+  /// @throws InputError "PATH: cannot write: reason".
+  explicit AtomicFileWriter(std::filesystem::path path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  /// @throws InputError "PATH: cannot write: reason" (a full disk, a quota).
+  void write(const void* data, std::size_t size);
+  void write(std::string_view text) { write(text.data(), text.size()); }
+  /// Flushes, syncs and renames. @throws InputError naming the path.
+  void commit();
+
+ private:
+  [[noreturn]] void fail(int error_number);
+
+  std::filesystem::path path_;
+  std::filesystem::path temp_;
+  std::FILE* file_ = nullptr;
+};
 
 /// Writes `contents` to `path` by writing `path.tmp.<pid>` in the same folder, flushing it
 /// and renaming it over `path`. An interrupted run leaves no half-written `path`.

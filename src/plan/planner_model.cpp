@@ -16,12 +16,6 @@ namespace aos::plan {
 
 static_assert(std::endian::native == std::endian::little, "the planner files are little-endian");
 
-namespace {
-
-void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
-
-}  // namespace
-
 const std::vector<float>& FloatArrayFile::array(const std::string& name, const std::string& source) const {
   for (const auto& [n, values] : arrays) {
     if (n == name) return values;
@@ -55,20 +49,45 @@ std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t 
   return out;
 }
 
-void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f) {
+FloatArraySource float_array_view(std::string name, std::span<const float> values) {
+  return {std::move(name), values.size(), [values](const FloatArraySource::Put& put) { put(values); }};
+}
+
+void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const nlohmann::json& header,
+                            const std::vector<FloatArraySource>& arrays) {
   AOS_DEMAND(magic.size() == 8);
-  nlohmann::json header = f.header;
-  header["arrays"] = nlohmann::json::array();
-  for (const auto& [name, values] : f.arrays) header["arrays"].push_back({{"name", name}, {"count", values.size()}});
-  const std::string text = header.dump();
-  std::string out = magic;
-  put_u64(out, text.size());
-  out += text;
-  for (const auto& [name, values] : f.arrays) {
-    out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+  nlohmann::json full = header;
+  full["arrays"] = nlohmann::json::array();
+  for (const FloatArraySource& a : arrays) full["arrays"].push_back({{"name", a.name}, {"count", a.count}});
+  const std::string text = full.dump();
+  AtomicFileWriter writer(path);
+  Fnv1a64 checksum;
+  auto put = [&](const void* data, size_t size) {
+    checksum.bytes(data, size);
+    writer.write(data, size);
+  };
+  const std::uint64_t length = text.size();
+  put(magic.data(), magic.size());
+  put(&length, sizeof length);
+  put(text.data(), text.size());
+  for (const FloatArraySource& a : arrays) {
+    size_t written = 0;
+    a.values([&](std::span<const float> piece) {
+      put(piece.data(), piece.size_bytes());
+      written += piece.size();
+    });
+    AOS_DEMAND(written == a.count);
   }
-  put_u64(out, fnv1a_64(out));
-  write_file_atomically(path, out);
+  const std::uint64_t digest = checksum.digest();
+  writer.write(&digest, sizeof digest);
+  writer.commit();
+}
+
+void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f) {
+  std::vector<FloatArraySource> arrays;
+  arrays.reserve(f.arrays.size());
+  for (const auto& [name, values] : f.arrays) arrays.push_back(float_array_view(name, values));
+  write_float_array_file(path, magic, f.header, arrays);
 }
 
 std::string_view float_array_file_kind(std::string_view magic) {

@@ -11,6 +11,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,6 +53,22 @@ std::vector<std::uint8_t> unpack_bytes(const std::vector<float>& packed, size_t 
 
 /// @throws InputError naming the path when it cannot be written.
 void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const FloatArrayFile& f);
+
+/// One array of a float-array file as it is written: its name, its length, and a function
+/// that hands its values to `put` in pieces, so that a checkpoint's arrays (a replay buffer,
+/// the optimiser's moments) are streamed to the file, never copied whole.
+struct FloatArraySource {
+  using Put = std::function<void(std::span<const float>)>;
+  std::string name;
+  std::size_t count = 0;
+  std::function<void(const Put& put)> values;
+};
+/// An array that is already in memory, by reference: it must outlive the write.
+FloatArraySource float_array_view(std::string name, std::span<const float> values);
+/// The same bytes as the FloatArrayFile overload, streamed. A source that puts other than
+/// `count` values is a bug (aborts). @throws InputError naming the path.
+void write_float_array_file(const std::filesystem::path& path, const std::string& magic, const nlohmann::json& header,
+                            const std::vector<FloatArraySource>& arrays);
 /// @throws InputError "PATH: problem" for a missing file, a wrong magic, a truncated or
 /// corrupted file (checksum), or a malformed header.
 FloatArrayFile read_float_array_file(const std::filesystem::path& path, const std::string& magic);

@@ -346,24 +346,37 @@ plan::DqnModel train_dqn(const DqnConfig& config, std::shared_ptr<const detect::
       }
     }
     const std::string blob = w.take();
-    std::vector<float> states(replay.size() * in_size), nexts(replay.size() * in_size), rest(replay.size() * 3);
+    std::vector<float> rest(replay.size() * 3);
     for (size_t k = 0; k < replay.size(); ++k) {
       const Transition& t = replay[k];
-      std::copy(t.state.data(), t.state.data() + in_size, states.begin() + static_cast<long>(k * in_size));
-      std::copy(t.next.data(), t.next.data() + in_size, nexts.begin() + static_cast<long>(k * in_size));
       rest[3 * k] = static_cast<float>(t.action), rest[3 * k + 1] = t.reward;
       rest[3 * k + 2] = static_cast<float>((t.terminal ? 1 : 0) | (t.success ? 2 : 0));
     }
-    plan::FloatArrayFile f;
-    f.header = {{"kind", "dqn"}, {"checkpoint_format", kCheckpointFormat}, {"config_hash", options.config_hash},
-                {"detector_model_hash", options.detector_model_hash}, {"env_steps", env_steps}, {"updates", updates},
-                {"optimizer_steps", optimizer.steps()}, {"sample_rng", sample_rng.state()},
-                {"replay_next", replay_next}, {"environment_bytes", blob.size()}};
-    f.arrays = {{"parameters", params}, {"target", target}, {"optimizer_m", optimizer.first_moment()},
-                {"optimizer_v", optimizer.second_moment()}, {"replay_states", std::move(states)},
-                {"replay_next_states", std::move(nexts)}, {"replay_action_reward_flags", std::move(rest)},
-                {"environments", plan::pack_bytes(blob)}};
-    plan::write_float_array_file(options.checkpoint, kCheckpointMagic, f);
+    // The replay buffer's states are streamed transition by transition: a full buffer is
+    // about 90 MB, which a copy would add to the run's peak memory at every checkpoint.
+    auto replay_column = [&](std::string name, Eigen::VectorXf Transition::*column) {
+      return plan::FloatArraySource{std::move(name), replay.size() * static_cast<size_t>(in_size),
+                                    [&replay, column](const plan::FloatArraySource::Put& put) {
+                                      for (const Transition& t : replay) {
+                                        const Eigen::VectorXf& v = t.*column;
+                                        put({v.data(), static_cast<size_t>(v.size())});
+                                      }
+                                    }};
+    };
+    const nlohmann::json header = {
+        {"kind", "dqn"}, {"checkpoint_format", kCheckpointFormat}, {"config_hash", options.config_hash},
+        {"detector_model_hash", options.detector_model_hash}, {"env_steps", env_steps}, {"updates", updates},
+        {"optimizer_steps", optimizer.steps()}, {"sample_rng", sample_rng.state()},
+        {"replay_next", replay_next}, {"environment_bytes", blob.size()}};
+    const std::vector<float> environments = plan::pack_bytes(blob);
+    plan::write_float_array_file(options.checkpoint, kCheckpointMagic, header,
+                                 {plan::float_array_view("parameters", params), plan::float_array_view("target", target),
+                                  plan::float_array_view("optimizer_m", optimizer.first_moment()),
+                                  plan::float_array_view("optimizer_v", optimizer.second_moment()),
+                                  replay_column("replay_states", &Transition::state),
+                                  replay_column("replay_next_states", &Transition::next),
+                                  plan::float_array_view("replay_action_reward_flags", rest),
+                                  plan::float_array_view("environments", environments)});
     clock.wrote(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_save).count());
   };
   while (env_steps < config.env_steps) {
