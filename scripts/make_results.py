@@ -3,7 +3,7 @@
 
     scripts/make_results.py --reports DIR --episodes LOGS --methods METHODS.json --out docs/results.md
         [--paper docs/paper_tables.json] [--timings TIMINGS.json] [--command TEXT]
-        [--commit HASH] [--figures-dir docs/figures] [--benchmark-note TEXT]
+        [--commit HASH] [--figures-dir docs/figures] [--benchmark-note TEXT] [--claims-json FILE]
 
 DIR holds one `aos_eval --out` report per method, DIR/<method>.json, all of one split, and
 LOGS its episode log, LOGS/<method>.jsonl (`aos_eval --episodes`: the paired differences
@@ -12,9 +12,11 @@ Everything in the tables comes from those reports and logs; the timings (a JSON 
 so that two runs give the same file apart from that section. Written atomically.
 """
 import argparse
+import json
 import os
 import tempfile
 
+import claims
 import paired
 from results_io import fail, load_json
 
@@ -291,6 +293,7 @@ def main():
     parser.add_argument("--commit", default="unknown")
     parser.add_argument("--figures-dir")
     parser.add_argument("--benchmark-note", default="")
+    parser.add_argument("--claims-json", help="also write the claims table's lines as JSON (scripts/claims.py)")
     args = parser.parse_args()
 
     methods = load_json(args.methods, "method list (aos_eval --list-methods --json)")
@@ -309,6 +312,10 @@ def main():
         "not as targets. Every learned row uses the learned detector and stop controller (`models/detector.json`); "
         "rows marked as reading ground truth are diagnostics.")
     out.append("")
+    verdicts = claims.evaluate(reports, paper)
+    out += claims.markdown(verdicts, reports.episodes, reports.split)
+    if args.claims_json:
+        write_atomically(args.claims_json, json.dumps(verdicts, indent=1) + "\n")
     table1(out, reports, paper)
     out.append("## Table 2: R, MIoU and MEL at T = 10, 20, 30\n")
     budget_table(out, reports, paper, "table2", TABLE2, TABLE2_BEYOND)
@@ -329,12 +336,14 @@ def main():
             out.append(f"| {stage} | {seconds:.0f} |")
         out.append("")
 
-    text = "\n".join(out)
-    folder = os.path.dirname(os.path.abspath(args.out))
-    fd, tmp = tempfile.mkstemp(suffix=".md", dir=folder)
+    write_atomically(args.out, "\n".join(out))
+
+
+def write_atomically(path, text):
+    fd, tmp = tempfile.mkstemp(suffix=".tmp", dir=os.path.dirname(os.path.abspath(path)))
     with os.fdopen(fd, "w") as f:
         f.write(text)
-    os.replace(tmp, args.out)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -53,14 +53,45 @@ def success(record, T):
     return step.get("box") is not None and step["iou"] > SUCCESS_IOU
 
 
-def difference(a, b, T, names=("a", "b")):
-    """R@T of a minus R@T of b in points, and its 95 % paired bootstrap interval (low, high)."""
+def episode_length(record, T):
+    """MEL's length of an episode at budget T (src/benchmark/metrics.cpp, evaluate): the stop
+    step when it came within T and succeeded, else T."""
+    steps = record["steps"]
+    if not steps:
+        return T
+    stop = record.get("stop_step")
+    stopped = stop is not None and stop <= T
+    return (stop if stopped else T) if success(record, T) else T
+
+
+def mean_difference(d, scale=1.0):
+    """The mean of per-episode differences `d` (times `scale`) and its 95 % paired bootstrap
+    interval (low, high), over RESAMPLES draws of the episodes with replacement (SEED)."""
+    d = np.asarray(d, dtype=float)
+    n = len(d)
+    if n == 0:
+        fail("no episodes to compare")
+    rng = np.random.default_rng(SEED)
+    means = np.empty(RESAMPLES)
+    for start in range(0, RESAMPLES, 1000):  # in blocks: 1000 x n indices at a time
+        idx = rng.integers(0, n, size=(min(1000, RESAMPLES - start), n))
+        means[start:start + idx.shape[0]] = d[idx].mean(axis=1)
+    low, high = np.quantile(scale * means, [0.025, 0.975])
+    return scale * float(d.mean()), float(low), float(high)
+
+
+def paired_ids(a, b, names):
     if a.keys() != b.keys():
         only = sorted(a.keys() ^ b.keys())
         fail(f"{names[0]} and {names[1]}: the episode logs cover different samples (e.g. '{only[0]}')")
     if not a:
         fail(f"{names[0]} and {names[1]}: empty episode logs")
-    ids = sorted(a)
+    return sorted(a)
+
+
+def difference(a, b, T, names=("a", "b")):
+    """R@T of a minus R@T of b in points, and its 95 % paired bootstrap interval (low, high)."""
+    ids = paired_ids(a, b, names)
     d = np.array([int(success(a[i], T)) - int(success(b[i], T)) for i in ids])
     n = len(d)
     # d takes the values -1, 0, +1: a resample is a draw of their counts.

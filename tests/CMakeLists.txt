@@ -150,6 +150,10 @@ if(Python3_EXECUTABLE)
   add_test(NAME Scripts.paired_differences
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_paired.py)
   set_tests_properties(Scripts.paired_differences PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # scripts/claims.py: the claims table's verdicts, computed from the paired intervals.
+  add_test(NAME Scripts.claims_verdicts
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_claims.py)
+  set_tests_properties(Scripts.claims_verdicts PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   # scripts/tuning.py: the val numbers behind the competitors' tuning choices (docs/baselines.md).
   add_test(NAME Scripts.tuning_choices
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_tuning.py)
