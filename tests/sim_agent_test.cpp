@@ -1,6 +1,8 @@
 // The eight actions: exact geometry, horizon limits, collisions, and 10,000 seeded random
 // steps in every room that never leave the free space.
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
@@ -136,6 +138,22 @@ TEST(FlagText, PosesAndActionListsParseOrGiveOneLine) {
   EXPECT_EQ(message, "--actions: unknown action 'Move\\nAhead\\x01' (MoveAhead, MoveBack, MoveLeft, MoveRight, "
                      "RotateLeft, RotateRight, LookUp, LookDown)");
   EXPECT_EQ(one_line(std::string(5000, 'a')).size(), 4096u + 3u);
+}
+
+// A pose's byte copy (the checkpoints' environments) is a function of its fields alone.
+TEST(AgentPoseBytes, ThePaddingIsZeroedSoThatEqualPosesHaveEqualBytes) {
+  static_assert(sizeof(AgentPose) == 32, "3 doubles, an int and 4 bytes of padding");
+  AgentPose dirty;
+  std::memset(static_cast<void*>(&dirty), 0xAB, sizeof dirty);
+  dirty.x = 1.25, dirty.z = -2.5, dirty.yaw_deg = 90.0, dirty.horizon_deg = 30;
+  const AgentPose clean = with_zero_padding(dirty);
+  unsigned char bytes[sizeof(AgentPose)];
+  std::memcpy(bytes, &clean, sizeof bytes);
+  for (size_t k = offsetof(AgentPose, horizon_deg) + sizeof(int); k < sizeof bytes; ++k) EXPECT_EQ(bytes[k], 0) << k;
+  EXPECT_EQ(clean.x, 1.25);
+  EXPECT_EQ(clean.z, -2.5);
+  EXPECT_EQ(clean.yaw_deg, 90.0);
+  EXPECT_EQ(clean.horizon_deg, 30);
 }
 
 }  // namespace

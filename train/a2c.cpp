@@ -229,7 +229,7 @@ class A2c {
     w.put_vector(c.reset);
     for (const EnvSlot& s : c.slots) {
       w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target);
-      w.put(s.start.start);
+      w.put(sim::with_zero_padding(s.start.start));
       w.put_vector(s.actions);
       w.put(s.episode_return);
       w.put(s.episode_rng.state()), w.put(s.action_rng.state());
@@ -447,20 +447,29 @@ class A2c {
   // validation and checkpoints, and how busy the threads were during the updates (the
   // rest is the wait for the slower chunk at the end of each update).
   std::string profile_line(std::int64_t steps) const {
-    double env = 0, starts = 0, forward = 0, backward = 0;
+    double env = 0, starts = 0, forward = 0, backward = 0, render = 0, detect = 0, features = 0;
     for (const Chunk& c : chunks_) {  // this rank's chunks (the others' stay 0)
-      for (const EnvSlot& s : c.slots) env += s.env_seconds, starts += s.episode_start_seconds;
+      for (const EnvSlot& s : c.slots) {
+        env += s.env_seconds, starts += s.episode_start_seconds;
+        const SearchEnvironment::Profile& p = s.env->profile();
+        render += p.render_seconds, detect += p.detect_seconds, features += p.features_seconds;
+      }
       forward += c.forward_seconds, backward += c.backward_seconds;
     }
     const double total = std::max(1e-9, env + forward + backward + optimizer_seconds_);
     const int threads = std::min(options_.threads, (last_chunk_ - first_chunk_) * a_.envs / a_.chunks);
     const double busy = (env + forward + backward) / std::max(1e-9, update_seconds_ * threads);
-    char line[640];
+    // The environments' parts since the run (or its resume) began, validation's excluded:
+    // validation episodes run in their own environments.
+    const double other = std::max(0.0, env - render - detect - features);
+    char line[768];
     std::snprintf(line, sizeof line,
-                  "a2c profile (thread-seconds this run): environments (render + detect + features) %.0f%% "
-                  "(new episodes %.0f%%), forward %.0f%%, returns + backward %.0f%%, optimiser %.0f%%; wall time: "
-                  "updates %.0f s (%.0f env steps/s, threads busy %.0f%%), validation and checkpoints %.0f s",
-                  100 * env / total, 100 * starts / total, 100 * forward / total, 100 * backward / total,
+                  "a2c profile (thread-seconds this run): environments %.0f%% (render %.0f%%, detect %.0f%%, "
+                  "features %.0f%%, the rest %.0f%%; new episodes %.0f%% of the total), forward %.0f%%, "
+                  "returns + backward %.0f%%, optimiser %.0f%%; wall time: updates %.0f s (%.0f env steps/s, "
+                  "threads busy %.0f%%), validation and checkpoints %.0f s",
+                  100 * env / total, 100 * render / total, 100 * detect / total, 100 * features / total,
+                  100 * other / total, 100 * starts / total, 100 * forward / total, 100 * backward / total,
                   100 * optimizer_seconds_ / total, update_seconds_,
                   static_cast<double>(steps) / std::max(update_seconds_, 1e-9), 100 * busy, validation_seconds_);
     return line;

@@ -10,6 +10,13 @@
 
 namespace aos::train {
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
 SearchEnvironment::SearchEnvironment(std::shared_ptr<const detect::DetectorModel> detector, RewardConfig reward,
                                      bool stop_action, int encoder_version)
     : reward_(reward),
@@ -24,6 +31,7 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
   // A refused action leaves the frame as it was: its analysis and detection stand, only
   // the agent's memory (last action, refused) changes the features.
   observation_ = o;
+  const Clock::time_point t0 = Clock::now();
   if (!same_frame) {
     detector_.analyse(o);
     detection_ = detector_.detect_in_analysed(target_);
@@ -31,12 +39,15 @@ void SearchEnvironment::observe(const sim::Observation& o, bool same_frame) {
     iou_ = detection_ ? geometry::box_iou_fast(detection_->box, target_box_).iou : 0.0;
     if (reward_.goal != RewardGoal::kSearch) reached_ = view_reaches_target(o);
   }
+  const Clock::time_point t1 = Clock::now();
+  profile_.detect_seconds += std::chrono::duration<double>(t1 - t0).count();
   if (!image_.empty()) {
     if (!same_frame) plan::encode_image(o, plan::image_encoder_channels(encoder_version_), image_.data());
-    return;
+  } else {
+    if (encoder_version_ == 2) memory_.record(o, detection_);  // only version 2 reads the map
+    plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
   }
-  if (encoder_version_ == 2) memory_.record(o, detection_);  // only version 2 reads the map
-  plan::encode_observation(o, detector_, detection_, target_, memory_, encoder_version_, features_);
+  profile_.features_seconds += seconds_since(t1);
 }
 
 bool SearchEnvironment::view_reaches_target(const sim::Observation& o) const {
@@ -71,7 +82,9 @@ void SearchEnvironment::reset(const EpisodeStart& start, std::shared_ptr<const s
   if (scene == nullptr) scene = std::make_shared<const sim::Scene>(sim::generate_scene(start.scene));
   AOS_DEMAND(scene->spec.room == start.scene.room && scene->spec.seed == start.scene.seed &&
              scene->spec.target == start.scene.target);
+  const Clock::time_point t0 = Clock::now();
   const sim::Observation o = env_.reset(std::move(scene), start.start);
+  profile_.render_seconds += seconds_since(t0);
   target_ = start.scene.target;
   target_input_ = target_images_ == nullptr
                       ? detect::class_index(target_)
@@ -96,7 +109,9 @@ SearchStep SearchEnvironment::step(int action) {
     out.reward += static_cast<float>(out.success ? found_reward() : reward_.wrong_stop);
     return out;
   }
+  const Clock::time_point t0 = Clock::now();
   const sim::StepResult r = env_.step(static_cast<sim::Action>(action));
+  profile_.render_seconds += seconds_since(t0);
   memory_.last_action = action;
   memory_.last_refused = !r.success;
   out.refused = !r.success;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 // One training environment of the planner (docs/planner.md, "Training environment"): the
 // simulator, the learned detector run on every frame, the observation features and the
 // paper's reward (Eq. 1-2). The reward reads ground truth (the target's box) as the paper's
@@ -80,6 +81,14 @@ class SearchEnvironment {
   /// The current frame (valid until the next reset or step), the detector that analysed
   /// it and the target's detection there: what a policy with its own inputs reads (CMP).
   const sim::Observation& observation() const { return observation_; }
+
+  /// Thread-seconds this environment has spent, by part, for the A2C profile line: the
+  /// simulator's step or reset (move, collide, render), the detector (analysis, detection,
+  /// the reward's IoU) and the planner's features or image.
+  struct Profile {
+    double render_seconds = 0.0, detect_seconds = 0.0, features_seconds = 0.0;
+  };
+  const Profile& profile() const { return profile_; }
   const detect::ObjectDetector& detector() const { return detector_; }
   const std::optional<detect::Detection>& detection() const { return detection_; }
   bool stop_action() const { return stop_action_; }
@@ -111,6 +120,7 @@ class SearchEnvironment {
   double iou_ = 0.0;
   bool reached_ = false;
   int t_ = 0;
+  Profile profile_;
 };
 
 /// The key that picks an episode's target image (plan::pick_target_image): its scene and

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include "geometry/camera.h"
 #include "src/common/error.h"
@@ -58,6 +59,13 @@ std::optional<double> finite_number(std::string_view text) {
 }
 
 }  // namespace
+
+AgentPose with_zero_padding(const AgentPose& pose) {
+  AgentPose out;
+  std::memset(static_cast<void*>(&out), 0, sizeof out);
+  out.x = pose.x, out.z = pose.z, out.yaw_deg = pose.yaw_deg, out.horizon_deg = pose.horizon_deg;
+  return out;
+}
 
 AgentPose parse_pose_text(std::string_view text, const std::string& flag) {
   const auto parts = split_commas(text);

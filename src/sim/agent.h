@@ -32,6 +32,11 @@ struct AgentPose {
   int horizon_deg = 0;      ///< -30, 0, 30 or 60.
 };
 
+/// The pose with its 4 padding bytes (after horizon_deg) zeroed, for byte encodings of it
+/// (the checkpoints' environments): copied as they are, those bytes carry whatever the
+/// stack held, and two identical runs would write different checkpoint bytes.
+AgentPose with_zero_padding(const AgentPose& pose);
+
 /// The text forms of aos_sim's flags (docs/formats.md): a pose "x,z,yaw_deg,horizon_deg"
 /// (finite numbers, an integer horizon) and a comma-separated action list (may be empty).
 /// `flag` names the source in the message. @throws InputError "FLAG: problem".

@@ -94,7 +94,7 @@ std::string slots_bytes(const std::vector<std::unique_ptr<Slot>>& slots) {
   for (const auto& p : slots) {
     const Slot& s = *p;
     w.put(s.rng.state()), w.put(s.episode_return);
-    w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target), w.put(s.start.start);
+    w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target), w.put(sim::with_zero_padding(s.start.start));
     w.put_vector(s.actions);
   }
   return w.take();

@@ -124,7 +124,7 @@ void put_slot(ByteWriter& w, const Slot& s) {
   w.put(s.episode_rng.state()), w.put(s.action_rng.state());
   w.put(s.fresh);
   w.put(s.start.scene.room), w.put(s.start.scene.seed), w.put(s.start.scene.target);
-  w.put(s.start.start);
+  w.put(sim::with_zero_padding(s.start.start));
   w.put_vector(s.actions);
 }
 
