@@ -11,7 +11,7 @@ cd "$source_dir"
 
 scripts/reproduce --quick --bin "$bin" --work "$work/a" --threads 2 2> "$work/a.err" || { cat "$work/a.err"; fail "first run"; }
 md="$work/a/results.md"
-for heading in "## Table 1:" "## Table 2:" "## Table 3:" "## Table 4:" "## Figures" "## How long each stage took"; do
+for heading in "# Results on world 1:" "## The paper.s claims" "## Table 1:" "## Table 2:" "## Table 3:" "## Table 4:" "## Figures" "## How long each stage took"; do
   grep -q "^$heading" "$md" || fail "results.md has no '$heading'"
 done
 # Our CSASR row has numbers (R@10 with its interval), the paper's row beside it.
@@ -112,6 +112,12 @@ out=$(scripts/reproduce --resume --bin "$bin" 2>&1); code=$?
 [ $code = 2 ] && [ "$out" = "reproduce: --resume: applies with --train only" ] || fail "--resume: $code '$out'"
 out=$(scripts/reproduce --dry-run --bin "$bin" 2>&1); code=$?
 [ $code = 2 ] && [ "$out" = "reproduce: --dry-run: applies with --train only" ] || fail "--dry-run: $code '$out'"
+out=$(scripts/reproduce --world 3 --bin "$bin" 2>&1); code=$?
+[ $code = 2 ] && [ "$out" = "reproduce: --world: expected 1 or 2, got '3'" ] || fail "--world 3: $code '$out'"
+# A benchmark of the other world is refused before anything is evaluated.
+out=$(scripts/reproduce --world 2 --quick --bin "$bin" --benchmark "$work/benchmark" --work "$work/w2" 2>&1); code=$?
+[ $code = 2 ] && [ "$out" = "reproduce: $work/benchmark: a world-1 benchmark, but --world is 2" ] \
+  || fail "--world 2 on a world-1 benchmark: $code '$out'"
 # A diagnostic run (aos_eval --allow-detector-mismatch) is never a table's row.
 cp -r "$work/b" "$work/d"
 python3 -c 'import json, sys; p = sys.argv[1]; r = json.load(open(p)); r["diagnostic"] = "detector mismatch allowed: x"; json.dump(r, open(p, "w"))' \
