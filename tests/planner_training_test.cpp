@@ -92,6 +92,27 @@ TEST(PlannerModelFile, AStreamedWriteIsTheFormatsBytesAndReadsBack) {
   EXPECT_EQ(back.header, header);
 }
 
+// A2C's validation keeps its workers and its model copy between curve points: the same
+// R@30 as a fresh evaluation, with the same objects the second time (nothing allocated
+// anew), and the weights given at each call (updated in place).
+TEST(ValidationCache, KeptWorkersGiveTheFreshEvaluationsRecall) {
+  const auto& val = testing_support::every_category_train_samples();
+  const plan::PlannerModel csasr = plan::load_planner_model(fs::path(AOS_SOURCE_DIR) / "models" / "planner.bin");
+  const plan::PlannerModel asr = plan::load_planner_model(fs::path(AOS_SOURCE_DIR) / "models" / "asr.bin");
+  ASSERT_TRUE(asr.shape == csasr.shape);
+  const double fresh_csasr = validation_recall(csasr, shipped_detector(), val, 2);
+  const double fresh_asr = validation_recall(asr, shipped_detector(), val, 2);
+  ValidationCache cache;
+  EXPECT_EQ(validation_recall(csasr, shipped_detector(), val, 2, &cache), fresh_csasr);
+  ASSERT_EQ(cache.workers.size(), 2u);
+  const void* worker = cache.workers[0].get();
+  const float* weights = cache.model->parameters.data();
+  EXPECT_EQ(validation_recall(asr, shipped_detector(), val, 2, &cache), fresh_asr);
+  EXPECT_EQ(validation_recall(csasr, shipped_detector(), val, 2, &cache), fresh_csasr);
+  EXPECT_EQ(cache.workers[0].get(), worker);
+  EXPECT_EQ(cache.model->parameters.data(), weights);
+}
+
 TEST(PlannerModelFile, EveryCorruptionIsOneClearError) {
   const plan::PlannerModel m = initial_planner_model(small_config(), "00112233aabbccdd");
   const fs::path path = scratch("c.bin");

@@ -165,7 +165,8 @@ class A2c {
           if (curve_point) {
             CurvePoint p = training_point(elapsed_before_ + seconds_since(start));
             p.val_recall = val_subset.empty() ? -1.0
-                                              : validation_recall(model_, detector_, val_subset, options_.threads);
+                                              : validation_recall(model_, detector_, val_subset, options_.threads,
+                                                                  &validation_cache_);
             curves_.push_back(p);
             write_curves(options_.out, curves_);
             log(summary_line(p), false);
@@ -605,6 +606,7 @@ class A2c {
   std::vector<CurvePoint> curves_;
   double elapsed_before_ = 0.0, optimizer_seconds_ = 0.0;
   double update_seconds_ = 0.0, validation_seconds_ = 0.0;  // wall time, this process
+  ValidationCache validation_cache_;  // the validation's workers, kept between curve points
 };
 
 }  // namespace

@@ -102,12 +102,26 @@ std::vector<benchmark::Sample> validation_subset(const std::vector<benchmark::Sa
 
 double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
                          const std::vector<benchmark::Sample>& val, int threads) {
+  return validation_recall(model, std::move(detector), val, threads, nullptr);
+}
+
+double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+                         const std::vector<benchmark::Sample>& val, int threads, ValidationCache* cache) {
   benchmark::EvaluationOptions options;
   options.policy = "learned";
   options.detector = "learned";
   options.stop = model.stop_action ? "policy" : "learned";
   options.threads = threads;
-  auto planner = std::make_shared<const plan::PlannerModel>(model);
+  std::shared_ptr<plan::PlannerModel> copy;
+  if (cache != nullptr && cache->model != nullptr) {
+    AOS_DEMAND(cache->model->shape == model.shape && cache->model->stop_action == model.stop_action);
+    *cache->model = model;  // in place: the kept policies read it (the same size, no allocation)
+    copy = cache->model;
+  } else {
+    copy = std::make_shared<plan::PlannerModel>(model);
+    if (cache != nullptr) cache->model = copy;
+  }
+  std::shared_ptr<const plan::PlannerModel> planner = copy;
   options.make_learned = [detector, planner] {
     auto shared = std::make_shared<detect::ObjectDetector>(detector);
     detect::LearnedAgentParts parts = detect::make_learned_detector_and_stop(detector, shared);
@@ -115,7 +129,8 @@ double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const 
                                  std::make_unique<plan::PlannerPolicy>(planner, shared)};
   };
   options.make_policy = [planner, detector] { return std::make_unique<plan::PlannerPolicy>(planner, detector); };
-  const std::vector<benchmark::EpisodeRecord> records = benchmark::run_samples(val, options);
+  const std::vector<benchmark::EpisodeRecord> records =
+      benchmark::run_samples(val, options, cache != nullptr ? &cache->workers : nullptr);
   return benchmark::compute_metrics(records, 30, "", {0, 1}).recall.value;
 }
 

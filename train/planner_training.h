@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "src/benchmark/benchmark_config.h"
+#include "src/benchmark/evaluation.h"
 #include "src/benchmark/sample.h"
 #include "src/detect/detector_model.h"
 #include "train/checkpoint_clock.h"
@@ -82,6 +83,16 @@ plan::PlannerModel initial_planner_model(const PlannerConfig& config, const std:
 /// (or the policy's stop action), 2 threads by default.
 double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
                          const std::vector<benchmark::Sample>& val, int threads);
+
+/// What validation_recall keeps between calls when given one (A2C's curve points): the
+/// evaluation's workers and the copy of the model their planner reads, updated in place,
+/// so that a validation allocates nothing once the first has run (the same R@30).
+struct ValidationCache {
+  std::shared_ptr<plan::PlannerModel> model;
+  benchmark::EvaluationWorkers workers;
+};
+double validation_recall(const plan::PlannerModel& model, std::shared_ptr<const detect::DetectorModel> detector,
+                         const std::vector<benchmark::Sample>& val, int threads, ValidationCache* cache);
 
 /// Every k-th val sample, `count` in all (spread over rooms and categories).
 std::vector<benchmark::Sample> validation_subset(const std::vector<benchmark::Sample>& val, int count);

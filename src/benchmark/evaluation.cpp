@@ -107,32 +107,53 @@ void check_evaluation_options(const EvaluationOptions& options) {
 }
 
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options) {
+  return run_samples(samples, options, nullptr);
+}
+
+std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options,
+                                       EvaluationWorkers* keep) {
   check_evaluation_options(options);
   const bool learned = options.detector == "learned" || options.stop == "learned" || options.stop == "tracked";
   if (learned && !options.make_learned) throw InputError("the learned detector is not available in this tool");
   const bool made_policy = options.policy == "learned" || options.policy == "frontier" || options.policy == "dnn-rl" ||
                            options.policy == "dqn" || options.policy == "cmp";
   if (made_policy && !options.make_policy) throw InputError("the " + options.policy + " policy is not available in this tool");
+  AOS_DEMAND(keep == nullptr || options.policy != "oracle");
   RunnerOptions runner = options.runner;
   if (options.policy == "none") runner.max_steps = 1;
   std::vector<EpisodeRecord> records(samples.size());
   std::atomic<size_t> next{0};
   std::string error;
   std::mutex error_mutex;
-  auto worker = [&] {
-    sim::Env env;
+  const int thread_count = std::max(1, options.threads);
+  if (keep != nullptr && static_cast<int>(keep->size()) < thread_count) keep->resize(static_cast<size_t>(thread_count));
+  auto make_worker = [&] {
+    auto w = std::make_unique<EvaluationWorker>();
     AgentParts parts;
     if (learned) parts = options.make_learned();
-    std::unique_ptr<Detector> detector = options.detector == "learned" ? std::move(parts.detector) : make_gt_detector(env);
-    std::unique_ptr<StopController> stop = options.stop == "learned" || options.stop == "tracked" ? std::move(parts.stop)
-                                           : options.stop == "policy" ? make_never_stop()
-                                                                      : make_gt_stop(env);
-    std::unique_ptr<Policy> policy = options.policy == "oracle"    ? std::unique_ptr<Policy>(new OraclePolicy(samples))
-                                     : made_policy ? (parts.policy ? std::move(parts.policy) : options.make_policy())
-                                                                   : make_random_policy();
+    w->detector = options.detector == "learned" ? std::move(parts.detector) : make_gt_detector(w->env);
+    w->stop = options.stop == "learned" || options.stop == "tracked" ? std::move(parts.stop)
+              : options.stop == "policy"                            ? make_never_stop()
+                                                                    : make_gt_stop(w->env);
+    w->policy = options.policy == "oracle" ? std::unique_ptr<Policy>(new OraclePolicy(samples))
+                : made_policy              ? (parts.policy ? std::move(parts.policy) : options.make_policy())
+                                           : make_random_policy();
+    return w;
+  };
+  auto worker = [&](int t) {
+    std::unique_ptr<EvaluationWorker> own;
+    EvaluationWorker* w = nullptr;
+    if (keep != nullptr) {
+      std::unique_ptr<EvaluationWorker>& kept = (*keep)[static_cast<size_t>(t)];
+      if (kept == nullptr) kept = make_worker();
+      w = kept.get();
+    } else {
+      own = make_worker();
+      w = own.get();
+    }
     for (size_t i; (i = next++) < samples.size();) {
       try {
-        records[i] = run_episode(env, episode_spec(samples[i]), *detector, *stop, *policy, runner);
+        records[i] = run_episode(w->env, episode_spec(samples[i]), *w->detector, *w->stop, *w->policy, runner);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (error.empty()) error = samples[i].id + ": " + e.what();
@@ -140,8 +161,8 @@ std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 1; t < std::max(1, options.threads); ++t) threads.emplace_back(worker);
-  worker();
+  for (int t = 1; t < thread_count; ++t) threads.emplace_back(worker, t);
+  worker(0);
   for (auto& t : threads) t.join();
   if (!error.empty()) throw std::runtime_error(error);
   return records;

@@ -78,6 +78,23 @@ void check_evaluation_options(const EvaluationOptions& options);
 /// the gt detector, or "learned" without make_learned.
 std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options);
 
+/// One worker of run_samples: its simulator, detector, stop controller and policy.
+struct EvaluationWorker {
+  sim::Env env;
+  std::unique_ptr<Detector> detector;
+  std::unique_ptr<StopController> stop;
+  std::unique_ptr<Policy> policy;
+};
+/// Workers kept between calls by a caller that evaluates the same way again and again
+/// (A2C's validation at each curve point): they are made at the first call, so that their
+/// buffers (the frame analysis alone is several MB) are allocated once, not at every call
+/// (docs/reliability.md, "Soak"). Each call must have the same options; what the parts read
+/// that changes (a planner's weights) the caller updates in place. Not for the oracle
+/// policy, which holds the samples.
+using EvaluationWorkers = std::vector<std::unique_ptr<EvaluationWorker>>;
+std::vector<EpisodeRecord> run_samples(const std::vector<Sample>& samples, const EvaluationOptions& options,
+                                       EvaluationWorkers* keep);
+
 /// The JSON report (docs/formats.md, "Evaluation report"): {["method"], "split", "policy",
 /// "detector", "stop", "stop_threshold", ["planner_actions", "planner_temperature"], ["test_epsilon"],
 /// "oracle_diagnostic", ["diagnostic"], "episodes", "metrics": {"<T>": {"all"|"easy"|"moderate"|"hard"|
