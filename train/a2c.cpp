@@ -452,6 +452,7 @@ class A2c {
     for (const Chunk& c : chunks_) {  // this rank's chunks (the others' stay 0)
       for (const EnvSlot& s : c.slots) {
         env += s.env_seconds, starts += s.episode_start_seconds;
+        if (s.env == nullptr) continue;  // another rank's chunk: no environments here
         const SearchEnvironment::Profile& p = s.env->profile();
         render += p.render_seconds, detect += p.detect_seconds, features += p.features_seconds;
       }
