@@ -29,6 +29,7 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/stop_signal.h"
+#include "src/common/stopwatch.h"
 #include "train/a2c_loss.h"
 #include "train/checkpoint_clock.h"
 #include "train/optimizer.h"
@@ -43,7 +44,6 @@ namespace aos::train {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct EpisodeStat {
   float ret = 0.0f;

@@ -20,6 +20,7 @@
 #include "src/common/fnv1a.h"
 #include "src/common/item_journal.h"
 #include "src/common/stop_signal.h"
+#include "src/common/stopwatch.h"
 #include "train/journaled_items.h"
 #include "train/parallel.h"
 #include "src/plan/image_observation.h"
@@ -32,7 +33,6 @@ namespace aos::train {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// One labelled trajectory: the features the student saw and the expert's action at each
 /// step (-1: no label, e.g. at a goal).

@@ -7,13 +7,13 @@
 
 #include "geometry/box_iou.h"
 #include "src/common/error.h"
+#include "src/common/stopwatch.h"
 
 namespace aos::train {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 }  // namespace
 

@@ -80,13 +80,8 @@ void AtomicFileWriter::commit() {
   errno = 0;
   if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) fail(errno);
   std::FILE* file = file_;
-  file_ = nullptr;
-  if (std::fclose(file) != 0) {
-    const int saved_errno = errno;
-    std::error_code ignored;
-    std::filesystem::remove(temp_, ignored);
-    throw InputError(path_.string() + ": cannot write: " + std::strerror(saved_errno));
-  }
+  file_ = nullptr;  // closed below whatever happens; fail() then only removes the temporary
+  if (std::fclose(file) != 0) fail(errno);
   std::error_code error;
   std::filesystem::rename(temp_, path_, error);
   if (error) {
