@@ -59,10 +59,10 @@ TEST(FramePoints, FloorPointsBackProjectOntoThePlaneWithUpNormals) {
   for (size_t i = 0; i < instance.size(); ++i) {
     if (instance[i] == 0 || scene.object(instance[i]).category != sim::Category::kFloor) continue;
     ++floor_pixels;
-    EXPECT_NEAR(fp.p_W[i].y(), 0.0, 2e-4);
+    EXPECT_NEAR(fp.p_W(i).y(), 0.0, 2e-4);
     if (fp.valid[i] != 2) continue;
     ++reliable;
-    off += fp.n_W[i].y() < 0.999f;
+    off += fp.n_W(i).y() < 0.999f;
   }
   EXPECT_GT(floor_pixels, 1000);
   // Reliable normals are exact on the plane; a pixel where two walls meet the floor can
@@ -259,7 +259,7 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
     for (const sim::Observation& o : {env.reset(spec), env.reset(spec, best->pose)}) {
       detector.analyse(o);
       const FramePoints& fp = detector.proposals().points();
-      for (size_t i = 0; i < fp.p_W.size(); ++i) hash.value(fp.p_W[i]), hash.value(fp.n_W[i]), hash.value(fp.valid[i]);
+      for (size_t i = 0; i < fp.size(); ++i) hash.value(fp.p_W(i)), hash.value(fp.n_W(i)), hash.value(fp.valid[i]);
       for (const int s : detector.proposals().segment_image()) hash.value(s);
       const auto& proposals = detector.proposals().proposals();
       for (size_t p = 0; p < proposals.size(); ++p) {

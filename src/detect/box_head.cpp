@@ -79,7 +79,7 @@ RegionFrame proposal_frame(const ProposalGenerator& gen, int k, std::vector<int>
   gen.proposal_pixels(k, pixels);
   points.clear();
   const size_t stride = std::max<size_t>(1, pixels.size() / 2000);
-  for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W[pixels[i]]);
+  for (size_t i = 0; i < pixels.size(); i += stride) points.push_back(gen.points().p_W(pixels[i]));
   return region_frame(points, gen.points().camera_W, base_trim);
 }
 

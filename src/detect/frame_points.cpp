@@ -88,16 +88,14 @@ AOS_HOT_LOOPS void interior_normals_row(const float* __restrict X, const float* 
 AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& out, const FramePointOptions& options) {
   const int w = o.width, h = o.height;
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
-  if (out.width != w || out.height != h || out.p_W.size() != n) {
+  if (out.width != w || out.height != h || out.x.size() != n) {
     out.width = w, out.height = h;
-    out.p_W.assign(n, Eigen::Vector3f::Zero());
-    out.n_W.assign(n, Eigen::Vector3f::Zero());
     out.valid.assign(n, 0);
-    out.x_.assign(n, 0.0f), out.y_.assign(n, 0.0f), out.z_.assign(n, 0.0f);
+    out.x.assign(n, 0.0f), out.y.assign(n, 0.0f), out.z.assign(n, 0.0f);
     out.turn_u_.assign(n, 2.0f);
     out.turn_v_.assign(n, 2.0f);
     out.column_.assign(static_cast<size_t>(w), 0.0f);
-    out.nx_.assign(n, 0.0f), out.ny_.assign(n, 0.0f), out.nz_.assign(n, 0.0f), out.valid_f_.assign(n, 0.0f);
+    out.nx.assign(n, 0.0f), out.ny.assign(n, 0.0f), out.nz.assign(n, 0.0f), out.valid_f_.assign(n, 0.0f);
   }
   const float f = static_cast<float>(o.intrinsics.focal_px());
   const float cx = 0.5f * static_cast<float>(w), cy = 0.5f * static_cast<float>(h);
@@ -105,9 +103,9 @@ AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& 
   const Eigen::Vector3f t = o.X_WC.translation().cast<float>();
   out.camera_W = t;
   out.focal_px = f;
-  float* X = out.x_.data();
-  float* Y = out.y_.data();
-  float* Z = out.z_.data();
+  float* X = out.x.data();
+  float* Y = out.y.data();
+  float* Z = out.z.data();
   const float* depth = o.depth.data();
   for (int u = 0; u < w; ++u) out.column_[u] = (static_cast<float>(u) + 0.5f - cx) / f;
   // p_W = z * (a_u R.col(0) + b_v R.col(1) + R.col(2)) + t, a_u and b_v the pixel's
@@ -124,7 +122,6 @@ AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& 
       X[i] = ok ? x : NAN;
       Y[i] = ok ? y : NAN;
       Z[i] = ok ? zz : NAN;
-      out.p_W[i] = Eigen::Vector3f(X[i], Y[i], Z[i]);
     }
   }
   // turn_u_[i]: the turn of pixels i, i+1, i+2 (pixel i's right side, pixel i+2's left
@@ -160,9 +157,9 @@ AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& 
   // through the general code below. Both do the same arithmetic.
   const float skip = options.skip_below_m;
   const float tx = t.x(), ty = t.y(), tz = t.z();
-  float* NX = out.nx_.data();
-  float* NY = out.ny_.data();
-  float* NZ = out.nz_.data();
+  float* NX = out.nx.data();
+  float* NY = out.ny.data();
+  float* NZ = out.nz.data();
   float* VF = out.valid_f_.data();
   for (int v = 2; v + 2 < h; ++v) {
     interior_normals_row(X, Y, Z, TU, TV, depth, NX, NY, NZ, VF, static_cast<size_t>(v) * w, w, skip, tx, ty, tz);
@@ -214,10 +211,8 @@ AOS_HOT_LOOPS void compute_frame_points(const sim::Observation& o, FramePoints& 
       for (int u = std::max(2, w - 2); u < w; ++u) border(u, v);
     }
   }
-  for (size_t i = 0; i < n; ++i) {
-    out.n_W[i] = Eigen::Vector3f(NX[i], NY[i], NZ[i]);
-    out.valid[i] = static_cast<std::uint8_t>(VF[i]);
-  }
+  std::uint8_t* valid = out.valid.data();
+  for (size_t i = 0; i < n; ++i) valid[i] = static_cast<std::uint8_t>(static_cast<int>(VF[i]));  // via int: vectorises
 }
 
 }  // namespace aos::detect

@@ -16,16 +16,26 @@ namespace aos::detect {
 
 struct FramePoints {
   int width = 0, height = 0;
-  std::vector<Eigen::Vector3f> p_W;     ///< World point of each pixel (metres); NaN if no depth.
-  std::vector<Eigen::Vector3f> n_W;     ///< Unit normal facing the camera; 0 if unknown.
+  // Struct of arrays, one value a pixel (row-major), so that the per-pixel loops vectorise
+  // and stream: the world point (metres; NaN if no depth) and the unit normal facing the
+  // camera (0 if unknown).
+  std::vector<float> x, y, z;
+  std::vector<float> nx, ny, nz;
   /// 0: no depth or no normal; 1: a normal, but the pixel lies on a face at most a pixel
   /// or two wide (its neighbours turn by more than 5 deg on both sides); 2: reliable.
   std::vector<std::uint8_t> valid;
   Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();  ///< Camera centre, world frame.
   float focal_px = 1.0f;
 
+  size_t size() const { return x.size(); }
+  Eigen::Vector3f p_W(size_t i) const { return {x[i], y[i], z[i]}; }  ///< World point of pixel i.
+  Eigen::Vector3f n_W(size_t i) const { return {nx[i], ny[i], nz[i]}; }  ///< Its normal.
+  /// Squared distance between the world points of pixels i and j (Eigen's squaredNorm,
+  /// whose order of additions the detector's bits depend on).
+  float distance2(size_t i, size_t j) const { return (p_W(j) - p_W(i)).squaredNorm(); }
+
   // Scratch of compute_frame_points, kept to avoid allocating per frame.
-  std::vector<float> x_, y_, z_, nx_, ny_, nz_, valid_f_, turn_u_, turn_v_, column_;
+  std::vector<float> valid_f_, turn_u_, turn_v_, column_;
 };
 
 struct FramePointOptions {

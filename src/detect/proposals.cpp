@@ -55,6 +55,72 @@ AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict
   }
 }
 
+// structure[i] = 1 for the floor, by height alone (a pixel next to a crease has no reliable
+// normal, and nothing the agent looks for is thinner than a few millimetres above it), the
+// ceiling by height and a downward (or unreliable) normal, and pixels without a normal.
+AOS_HOT_LOOPS void mark_structure(const float* __restrict Y, const float* __restrict NY,
+                                  const std::uint8_t* __restrict valid, size_t n, float floor_h, float ceiling_h,
+                                  std::uint8_t* __restrict structure) {
+  for (size_t i = 0; i < n; ++i) {
+    const bool ceiling = (Y[i] > ceiling_h) & ((NY[i] < -0.9f) | (valid[i] != 2));
+    structure[i] = static_cast<std::uint8_t>((valid[i] == 0) | (Y[i] < floor_h) | ceiling);
+  }
+}
+
+// Calls visit(s, v, u_begin, u_end) for each run of a row's pixels that belong to one
+// segment, in raster order.
+template <typename Visit>
+inline void for_each_segment_run(const int* segment, int w, int h, Visit&& visit) {
+  for (int v = 0; v < h; ++v) {
+    const int* row = segment + static_cast<size_t>(v) * w;
+    for (int u = 0; u < w;) {
+      const int s = row[u];
+      int end = u + 1;
+      while (end < w && row[end] == s) ++end;
+      if (s >= 0) visit(s, v, u, end);
+      u = end;
+    }
+  }
+}
+
+// Writes the indices of the pixels that are not structure and have an unreliable normal
+// (valid 1) to out, in order, and returns their count: a compaction without branches.
+AOS_HOT_LOOPS size_t collect_unreliable(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
+                                        size_t n, int* __restrict out) {
+  size_t count = 0;
+  for (size_t i = 0; i < n; ++i) {
+    out[count] = static_cast<int>(i);
+    count += static_cast<size_t>((structure[i] == 0) & (valid[i] == 1));
+  }
+  return count;
+}
+
+// candidate[i] = 1 for a pixel with a reliable normal that is not structure.
+AOS_HOT_LOOPS void mark_candidates(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
+                                   size_t n, std::uint8_t* __restrict candidate) {
+  for (size_t i = 0; i < n; ++i) candidate[i] = static_cast<std::uint8_t>((valid[i] == 2) & (structure[i] == 0));
+}
+
+// The terms of accumulate_stats that need a division or a square root, for one run of
+// pixels [first, first + count), into area[k] and normal_xz[k]: a loop that vectorises,
+// before the run's sums add them in order. The same operations, in the same order, as
+// Eigen's dot() and squaredNorm() on the pixel's vectors (a0 + (a1 + a2)).
+AOS_HOT_LOOPS void run_terms(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
+                             const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
+                             const float* __restrict depth, size_t first, int count, float cx, float cy, float cz,
+                             float f2, float* __restrict area, double* __restrict normal_xz) {
+  for (int k = 0; k < count; ++k) {
+    const size_t i = first + static_cast<size_t>(k);
+    const float rx = X[i] - cx, ry = Y[i] - cy, rz = Z[i] - cz;
+    const float dot = NX[i] * rx + (NY[i] * ry + NZ[i] * rz);
+    const float cos_incidence = std::abs(dot) / std::sqrt(rx * rx + (ry * ry + rz * rz));
+    const float z = depth[i];
+    area[k] = z * z / f2 / std::max(cos_incidence, 0.2f);
+    const double hx = NX[i], hz = NZ[i];
+    normal_xz[k] = std::sqrt(hx * hx + hz * hz);
+  }
+}
+
 }  // namespace
 
 void RegionStats::add(const RegionStats& o) {
@@ -186,18 +252,10 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
   const sim::Observation& o = *source;
   compute_frame_points(o, points_, FramePointOptions{options_.floor_height_m});
   depth_ = options_.depth_smoothing_px > 0 ? &smoothed_span_ : &frame.depth;
-  const size_t n = points_.p_W.size();
+  const size_t n = points_.size();
   structure_.resize(n);
-  const float floor_h = options_.floor_height_m, ceiling_h = options_.ceiling_height_m;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = points_.p_W[i];
-    const Eigen::Vector3f& nn = points_.n_W[i];
-    // The floor by height alone (a pixel next to a crease has no reliable normal, and nothing
-    // the agent looks for is thinner than a few millimetres above it); the ceiling by
-    // height and a downward (or unreliable) normal.
-    structure_[i] = !points_.valid[i] || p.y() < floor_h ||
-                    (p.y() > ceiling_h && (nn.y() < -0.9f || points_.valid[i] != 2));
-  }
+  mark_structure(points_.y.data(), points_.ny.data(), points_.valid.data(), n, options_.floor_height_m,
+                 options_.ceiling_height_m, structure_.data());
   label_segments();
   accumulate_stats(o);
   group();
@@ -208,7 +266,7 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
 // first pixel. Returns the new segment count; segment_offset_ gets their pixel counts.
 int ProposalGenerator::small_part_segments(int segments) {
   const int w = points_.width, h = points_.height;
-  const size_t n = points_.p_W.size();
+  const size_t n = points_.size();
   // 1: a loose pixel not yet reached by a flood fill, 2: reached, 0: not loose (or in a
   // small-part segment already); set in one pass that vectorises.
   loose_.resize(n);
@@ -227,13 +285,12 @@ int ProposalGenerator::small_part_segments(int segments) {
       const size_t i = static_cast<size_t>(component_queue_[q]);
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
       const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
-      const Eigen::Vector3f p = points_.p_W[i];
       int inside = 0;
       for (int k = 0; k < 4; ++k) {
         const int uu = u + du[k], vv = v + dv[k];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
         const size_t j = static_cast<size_t>(vv) * w + uu;
-        if (loose_[j] == 0 || (points_.p_W[j] - p).squaredNorm() > gap * gap) continue;
+        if (loose_[j] == 0 || points_.distance2(i, j) > gap * gap) continue;
         ++inside;
         if (loose_[j] == 1) {
           loose_[j] = 2;
@@ -258,7 +315,7 @@ int ProposalGenerator::small_part_segments(int segments) {
           const int uu = u + du[k], vv = v + dv[k];
           if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
           const size_t j = static_cast<size_t>(vv) * w + uu;
-          core = loose_[j] == 3 && (points_.p_W[j] - points_.p_W[i]).squaredNorm() <= gap * gap;
+          core = loose_[j] == 3 && points_.distance2(i, j) <= gap * gap;
         }
         component_core_[q] = core;
       }
@@ -280,19 +337,19 @@ int ProposalGenerator::small_part_segments(int segments) {
 
 AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   const int w = points_.width, h = points_.height;
-  const size_t n = points_.p_W.size();
+  const size_t n = points_.size();
   // Join flags first, in a loop without branches that vectorises: join_left_[i] says pixel
   // i joins i - 1, join_up_[i] that it joins i - w. Two pixels join when both are
   // candidates (reliable normal, not structure), their 3D step is at most the gap, and
   // each lies on or behind the other's tangent plane (local convexity).
-  const float* X = points_.x_.data();
-  const float* Y = points_.y_.data();
-  const float* Z = points_.z_.data();
-  const float* NX = points_.nx_.data();
-  const float* NY = points_.ny_.data();
-  const float* NZ = points_.nz_.data();
+  const float* X = points_.x.data();
+  const float* Y = points_.y.data();
+  const float* Z = points_.z.data();
+  const float* NX = points_.nx.data();
+  const float* NY = points_.ny.data();
+  const float* NZ = points_.nz.data();
   candidate_.resize(n);
-  for (size_t i = 0; i < n; ++i) candidate_[i] = points_.valid[i] == 2 && !structure_[i];
+  mark_candidates(structure_.data(), points_.valid.data(), n, candidate_.data());
   join_left_.resize(n);
   join_up_.resize(n);
   const JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m,
@@ -310,67 +367,67 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
       for (int u = 0; u < w; ++u) join_up_[row + u] = 0;
     }
   }
-  // Two-pass labelling: a provisional label per pixel, joined to its left and upper
-  // neighbours, with union-find on the labels (far fewer than pixels). Labels grow with
-  // the first pixel, and a union keeps the smaller one, so a component's root is the
-  // label of its first pixel in raster order.
+  // Labelling by runs: a row's candidates split into runs that join_left_ chains. A run
+  // takes the label of the pixels above it that it joins, uniting their labels (union-find
+  // on the labels, far fewer than pixels), or a new label when it joins none. Labels grow
+  // with the first run of a component and a union keeps the smaller one, so a component's
+  // root is the label of its first pixel in raster order.
   label_.resize(n);  // read only where candidate_ is set
   parent_.clear();
+  label_pixels_.clear();
+  runs_.clear();
+  int* label = label_.data();
+  const std::uint8_t* candidate = candidate_.data();
+  const std::uint8_t* left = join_left_.data();
+  const std::uint8_t* up = join_up_.data();
   for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      if (!candidate_[i]) continue;
-      const bool left = join_left_[i] != 0;
-      const bool up = join_up_[i] != 0;
-      int l;
-      if (left && up) {
-        // Inside a segment both neighbours usually carry the same label: nothing to join.
-        // (A set's root is always its smallest label, so the final labels do not depend on
-        // which provisional label a pixel gets.)
-        const int la = label_[i - 1], lb = label_[i - w];
-        if (la == lb) {
-          l = la;
-        } else {
-          const int a = find(la), b = find(lb);
-          l = std::min(a, b);
-          parent_[std::max(a, b)] = l;
+    const size_t row = static_cast<size_t>(v) * w;
+    for (int u = 0; u < w;) {
+      if (!candidate[row + u]) {
+        ++u;
+        continue;
+      }
+      int end = u + 1;
+      while (end < w && left[row + end]) ++end;
+      int l = -1, last_above = -1;
+      for (size_t i = row + u; i < row + end; ++i) {
+        if (!up[i] || label[i - w] == last_above) continue;
+        last_above = label[i - w];
+        const int root = find(last_above);
+        if (l < 0) {
+          l = root;
+        } else if (root != l) {
+          parent_[std::max(root, l)] = std::min(root, l);
+          l = std::min(root, l);
         }
-      } else if (left) {
-        l = label_[i - 1];
-      } else if (up) {
-        l = label_[i - w];
-      } else {
+      }
+      if (l < 0) {
         l = static_cast<int>(parent_.size());
         parent_.push_back(l);
+        label_pixels_.push_back(0);
       }
-      label_[i] = l;
+      std::fill(label + row + u, label + row + end, l);
+      label_pixels_[l] += end - u;
+      runs_.push_back(Run{static_cast<int>(row) + u, end - u, l});
+      u = end;
     }
   }
-  // Component sizes, then ids for components of at least min_segment_pixels, in the order
-  // of their first pixel (deterministic).
+  // Component sizes, then ids for components of at least min_segment_pixels in the order
+  // of their roots, which is that of their first pixels (deterministic).
   const size_t labels = parent_.size();
   root_size_.assign(labels, 0);
+  for (size_t l = 0; l < labels; ++l) root_size_[find(static_cast<int>(l))] += label_pixels_[l];
   root_segment_.assign(labels, -1);
-  // Runs of one provisional label are common (a row inside a segment): one find per run,
-  // and the size counted in a register until the run ends.
-  int run_label = -1, run_root = -1, run_pixels = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (!candidate_[i]) continue;
-    if (label_[i] != run_label) {
-      if (run_pixels > 0) root_size_[run_root] += run_pixels;
-      run_label = label_[i], run_root = find(run_label), run_pixels = 0;
-    }
-    label_[i] = run_root;
-    ++run_pixels;
-  }
-  if (run_pixels > 0) root_size_[run_root] += run_pixels;
   int segments = 0;
+  for (size_t r = 0; r < labels; ++r) {
+    if (parent_[r] == static_cast<int>(r) && root_size_[r] >= options_.min_segment_pixels) root_segment_[r] = segments++;
+  }
+  std::vector<int>& segment_of_label = label_pixels_;  // free now
+  for (size_t l = 0; l < labels; ++l) segment_of_label[l] = root_segment_[find(static_cast<int>(l))];
   segment_of_pixel_.assign(n, -1);
-  for (size_t i = 0; i < n; ++i) {
-    if (!candidate_[i]) continue;
-    const int r = label_[i];
-    if (root_segment_[r] < 0 && root_size_[r] >= options_.min_segment_pixels) root_segment_[r] = segments++;
-    segment_of_pixel_[i] = root_segment_[r];
+  for (const Run& run : runs_) {
+    const int s = segment_of_label[run.label];
+    if (s >= 0) std::fill_n(segment_of_pixel_.begin() + run.first, run.count, s);
   }
   // Pixel counts per segment (segment_offset_[s + 1]), completed by the fill below; the
   // prefix sum then gives each segment's range of pixel_order_.
@@ -381,14 +438,12 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   if (options_.small_part_interior_pixels > 0) segments = small_part_segments(segments);
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
-  unreliable_.clear();
-  for (size_t i = 0; i < n; ++i) {
-    if (!structure_[i] && points_.valid[i] == 1) unreliable_.push_back(static_cast<int>(i));
-  }
+  unreliable_.resize(n);
+  const size_t unreliable = collect_unreliable(structure_.data(), points_.valid.data(), n, unreliable_.data());
   for (int pass = 0; pass < 4; ++pass) {
     const bool forward = pass % 2 == 0;
-    for (size_t k = 0; k < unreliable_.size(); ++k) {
-      const size_t i = static_cast<size_t>(unreliable_[forward ? k : unreliable_.size() - 1 - k]);
+    for (size_t k = 0; k < unreliable; ++k) {
+      const size_t i = static_cast<size_t>(unreliable_[forward ? k : unreliable - 1 - k]);
       if (segment_of_pixel_[i] >= 0) continue;
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
       const float z = (*depth_)[i];
@@ -400,7 +455,7 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
         const size_t j = static_cast<size_t>(vv) * w + uu;
         if (segment_of_pixel_[j] < 0) continue;
-        const float d = (points_.p_W[j] - points_.p_W[i]).squaredNorm();
+        const float d = points_.distance2(i, j);
         if (d < best) best = d, segment_of_pixel_[i] = segment_of_pixel_[j];
       }
       if (segment_of_pixel_[i] >= 0) ++segment_offset_[segment_of_pixel_[i] + 1];
@@ -412,10 +467,13 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   std::vector<int>& cursor = root_size_;  // free now
   cursor.resize(std::max<size_t>(cursor.size(), static_cast<size_t>(segments)));
   for (int s = 0; s < segments; ++s) cursor[s] = segment_offset_[s];
-  for (size_t i = 0; i < n; ++i) {
-    const int s = segment_of_pixel_[i];
-    if (s >= 0) pixel_order_[cursor[s]++] = static_cast<int>(i);
-  }
+  segment_runs_.clear();
+  for_each_segment_run(segment_of_pixel_.data(), w, h, [&](int s, int v, int u_begin, int u_end) {
+    segment_runs_.push_back(SegmentRun{s, v, u_begin, u_end});
+    int* out = pixel_order_.data() + cursor[s];
+    for (int u = u_begin; u < u_end; ++u) *out++ = v * w + u;
+    cursor[s] += u_end - u_begin;
+  });
   segment_stats_.assign(segments, RegionStats{});
 }
 
@@ -435,46 +493,64 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     const std::uint8_t* c = &o.rgb[3 * i];
     grey_[i] = (0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]) * (1.0f / 255.0f);
   }
-  const std::vector<float>& grey = grey_;
+  const float* grey = grey_.data();
+  const float* X = points_.x.data();
+  const float* Y = points_.y.data();
+  const float* Z = points_.z.data();
+  const int* segment = segment_of_pixel_.data();
+  // Both passes visit the pixels in raster order, one run of a segment's pixels at a time
+  // (segment_runs_), so that the frame's arrays stream through the cache; a run continues
+  // its segment's sums from where the last one left them, so each segment still takes its
+  // pixels in the order of segment_pixels() (raster order) and its sums have the same bits.
+  //
   // Bounds first: segments that can never be proposals (walls, large furniture, rugs) get
   // their bounds only, which is all eligible() looks at.
   for (int s = 0; s < segments; ++s) {
+    segment_stats_[s].segments = 1;
+    segment_stats_[s].pixels = static_cast<double>(segment_offset_[s + 1] - segment_offset_[s]);
+  }
+  for (const auto [s, v, u_begin, u_end] : segment_runs_) {
     RegionStats& st = segment_stats_[s];
-    st.segments = 1;
-    const auto [begin, end] = segment_pixels(s);
-    st.pixels = static_cast<double>(end - begin);
     // In locals: through the reference the compiler stored every minimum back each pixel.
     float x_min = st.x_min, x_max = st.x_max, y_min = st.y_min, y_max = st.y_max, z_min = st.z_min, z_max = st.z_max;
-    for (const int* it = begin; it != end; ++it) {
-      const Eigen::Vector3f& p = points_.p_W[static_cast<size_t>(*it)];
-      y_min = std::min(y_min, p.y()), y_max = std::max(y_max, p.y());
-      x_min = std::min(x_min, p.x()), x_max = std::max(x_max, p.x());
-      z_min = std::min(z_min, p.z()), z_max = std::max(z_max, p.z());
+    const size_t row = static_cast<size_t>(v) * w;
+    for (size_t i = row + u_begin; i < row + u_end; ++i) {
+      y_min = std::min(y_min, Y[i]), y_max = std::max(y_max, Y[i]);
+      x_min = std::min(x_min, X[i]), x_max = std::max(x_max, X[i]);
+      z_min = std::min(z_min, Z[i]), z_max = std::max(z_max, Z[i]);
     }
     st.x_min = x_min, st.x_max = x_max, st.y_min = y_min, st.y_max = y_max, st.z_min = z_min, st.z_max = z_max;
   }
+  eligible_.resize(static_cast<size_t>(segments));
+  run_area_.resize(static_cast<size_t>(w));
+  run_normal_xz_.resize(static_cast<size_t>(w));
   for (int s = 0; s < segments; ++s) {
-    if (!eligible(segment_stats_[s])) continue;
-    // A local accumulator (not a reference into the vector) so that the sums can stay in
-    // registers across the pixel loop; the world bounds are the first pass's.
-    RegionStats st;
-    st.segments = 1;
     const RegionStats& bounds = segment_stats_[s];
+    eligible_[s] = eligible(bounds);
+    if (!eligible_[s]) continue;
+    RegionStats st;  // the sums from zero, the first pass's world bounds
+    st.segments = 1;
     st.y_min = bounds.y_min, st.y_max = bounds.y_max, st.x_min = bounds.x_min, st.x_max = bounds.x_max;
     st.z_min = bounds.z_min, st.z_max = bounds.z_max;
+    segment_stats_[s] = st;
+  }
+  for (const auto [s, v, u_begin, u_end] : segment_runs_) {
+    if (!eligible_[s]) continue;
+    // A local accumulator (not a reference into the vector) so that the sums can stay in
+    // registers across the run.
+    RegionStats st = segment_stats_[s];
     int last_link = -1;
-    const auto [begin, end] = segment_pixels(s);
-    for (const int* it = begin; it != end; ++it) {
-      const size_t i = static_cast<size_t>(*it);
-      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
-      const Eigen::Vector3f& p = points_.p_W[i];
-      const Eigen::Vector3f& nn = points_.n_W[i];
+    const size_t first = static_cast<size_t>(v) * w + u_begin;
+    run_terms(X, Y, Z, points_.nx.data(), points_.ny.data(), points_.nz.data(), o.depth.data(), first,
+              u_end - u_begin, cam.x(), cam.y(), cam.z(), f2, run_area_.data(), run_normal_xz_.data());
+    for (int u = u_begin; u < u_end; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      const Eigen::Vector3f p = points_.p_W(i);
+      const Eigen::Vector3f nn = points_.n_W(i);
       const float z = o.depth[i];
-      const Eigen::Vector3f ray = p - cam;
-      const float cos_incidence = std::abs(nn.dot(ray)) / std::sqrt(ray.squaredNorm());
       st.pixels += 1;
       st.depth_sum += z;
-      st.area_m2 += z * z / f2 / std::max(cos_incidence, 0.2f);
+      st.area_m2 += run_area_[u - u_begin];
       const Eigen::Vector3d pd = p.cast<double>();
       st.p_sum += pd;
       st.pp_sum(0, 0) += pd.x() * pd.x(), st.pp_sum(0, 1) += pd.x() * pd.y(), st.pp_sum(0, 2) += pd.x() * pd.z();
@@ -483,16 +559,17 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
       else if (nn.y() < -0.9f) st.down += 1;
       else if (std::abs(nn.y()) < 0.2f) st.horizontal += 1;
       st.ny_sum += nn.y();
-      const double hx = nn.x(), hz = nn.z(), hl = std::sqrt(hx * hx + hz * hz);
+      const double hx = nn.x(), hz = nn.z();
       st.nx_sum += hx, st.nz_sum += hz, st.nxx_sum += hx * hx, st.nzz_sum += hz * hz, st.nxz_sum += hx * hz;
-      st.nh_len_sum += hl;
+      st.nh_len_sum += run_normal_xz_[u - u_begin];
       const ColourTerms& colour = colour_terms(&o.rgb[3 * i]);
       st.rgb_sum += colour.rgb;
       st.rgb2_sum += colour.rgb2;
       if (colour.hue_bin < 0) st.low_saturation += 1;
       else st.hue[colour.hue_bin] += colour.saturation;
       st.value[colour.value_bin] += 1;
-      if (u > 0 && v > 0 && u + 1 < w && v + 1 < h) {
+      const bool interior = u > 0 && v > 0 && u + 1 < w && v + 1 < h;
+      if (interior) {
         const float gx = grey[i + 1] - grey[i - 1], gy = grey[i + w] - grey[i - w];
         const float ax = std::abs(gx), ay = std::abs(gy);
         st.gradient_sum += ax + ay;
@@ -503,9 +580,8 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
       st.u_min = std::min(st.u_min, u), st.u_max = std::max(st.u_max, u);
       st.v_min = std::min(st.v_min, v), st.v_max = std::max(st.v_max, v);
       // Boundary. Most pixels of a segment lie inside it, with all four neighbours in it.
-      const bool inside = u > 0 && v > 0 && u + 1 < w && v + 1 < h && segment_of_pixel_[i + 1] == s &&
-                          segment_of_pixel_[i - 1] == s && segment_of_pixel_[i + w] == s &&
-                          segment_of_pixel_[i - w] == s;
+      const bool inside = interior && segment[i + 1] == s && segment[i - 1] == s && segment[i + w] == s &&
+                          segment[i - w] == s;
       if (inside) continue;
       const float gap = options_.gap_m + options_.gap_per_m * z;
       const float touch = options_.touch_m + options_.touch_per_m * z;
@@ -517,15 +593,14 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
           continue;
         }
         const size_t j = static_cast<size_t>(vv) * w + uu;
-        const int t = segment_of_pixel_[j];
+        const int t = segment[j];
         if (t == s) continue;
         st.boundary += 1;
         const float zj = o.depth[j];
         const bool behind = zj > 0.0f && zj < z - gap;
         if (behind) st.boundary_behind += 1;
-        const Eigen::Vector3f& pj = points_.p_W[j];
-        const bool touching = zj > 0.0f && (pj - p).squaredNorm() < touch * touch;
-        const bool rests = touching && points_.n_W[j].y() > 0.9f && p.y() > pj.y() + 0.002f;
+        const bool touching = zj > 0.0f && points_.distance2(i, j) < touch * touch;
+        const bool rests = touching && points_.ny[j] > 0.9f && p.y() > Y[j] + 0.002f;
         if (rests) st.boundary_rests += 1;
         if (t < 0) continue;
         if (last_link < 0 || links_[s][last_link].other != t) {

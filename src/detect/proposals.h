@@ -155,14 +155,26 @@ class ProposalGenerator {
   std::vector<float> grey_;
   std::vector<ColourTerms> colour_cache_;  // direct-mapped, kColourCacheSize entries
   std::vector<std::uint8_t> structure_;
-  std::vector<int> label_, parent_, root_size_, root_segment_, unreliable_;  // labelling
+  struct Run {  // a run of one row's pixels with one provisional label
+    int first, count, label;
+  };
+  std::vector<int> label_, parent_, label_pixels_, root_size_, root_segment_;  // labelling
+  std::vector<Run> runs_;
+  std::vector<int> unreliable_;  // the first collect_unreliable() entries are used
   std::vector<int> component_queue_;
   std::vector<std::uint8_t> component_core_;                                        // small parts
   std::vector<std::uint8_t> loose_;
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;
+  struct SegmentRun {  // pixels u_begin..u_end - 1 of row v, all of segment s
+    int s, v, u_begin, u_end;
+  };
+  std::vector<SegmentRun> segment_runs_;  // in raster order
   std::vector<RegionStats> segment_stats_;
+  std::vector<std::uint8_t> eligible_;  // per segment, from its bounds (accumulate_stats)
+  std::vector<float> run_area_;         // accumulate_stats: one run's terms (run_terms)
+  std::vector<double> run_normal_xz_;
   // Region graph during grouping (segments first, then merged regions).
   std::vector<RegionStats> region_stats_;
   std::vector<std::vector<Link>> links_;
