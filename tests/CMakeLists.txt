@@ -158,6 +158,10 @@ if(Python3_EXECUTABLE)
   add_test(NAME Scripts.tuning_choices
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_tuning.py)
   set_tests_properties(Scripts.tuning_choices PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # scripts/frontier_settings.py: the frontier's settings file and its choice on val.
+  add_test(NAME Scripts.frontier_settings
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_frontier_settings.py)
+  set_tests_properties(Scripts.frontier_settings PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   # The crash campaign, short (docs/reliability.md), one test a long tool so that ctest runs
   # them side by side: 2 SIGKILLs at uniform moments with resumes, 1 SIGTERM, a full tmpfs
   # during a checkpoint (as root) and the refused checkpoints; every resume must give the

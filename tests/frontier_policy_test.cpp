@@ -1,12 +1,15 @@
 // The frontier-exploration baseline (src/plan/frontier_policy.h): its map agrees with the
 // room's true geometry, it maps a room faster than random actions, it seldom
 // walks into an obstacle (and learns from a bump), it is deterministic, and with the learned
-// detector and stop it finds more targets than random actions on the same episodes.
+// detector and stop it finds more targets than random actions on the same episodes; its
+// settings file (src/plan/frontier_settings.h) round-trips, refuses bad files in one line
+// naming the field, and is refused on the other world.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/evaluation.h"
@@ -16,6 +19,7 @@
 #include "src/detect/detector_model.h"
 #include "tests/shipped_models.h"
 #include "src/plan/frontier_policy.h"
+#include "src/plan/frontier_settings.h"
 #include "src/plan/methods.h"
 
 namespace aos::plan {
@@ -124,6 +128,103 @@ TEST(FrontierPolicyTest, NeedsTheLearnedDetector) {
   options.policy = "frontier";
   options.stop = "gt";
   EXPECT_THROW(benchmark::check_evaluation_options(options), InputError);
+}
+
+// The message of the InputError that parsing `text` throws ("" when it parses).
+std::string refusal(const std::string& text) {
+  try {
+    parse_frontier_settings(text, "f.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// `text` with the first `from` replaced by `to` (which must be there).
+std::string edited(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+TEST(FrontierSettings, RoundTripEveryOption) {
+  FrontierSettings s;
+  s.world = 2;
+  s.chosen_on = "a test";
+  s.options.report_confidence = 0.3f, s.options.view_min_m = 1.5, s.options.view_max_m = 2.5;
+  s.options.patience_steps = 5, s.options.floor_m = 0.08, s.options.max_expansions = 5000;
+  const FrontierSettings back = parse_frontier_settings(frontier_settings_json(s), "f.json");
+  EXPECT_EQ(back.world, 2);
+  EXPECT_EQ(back.chosen_on, "a test");
+  EXPECT_EQ(back.options.report_confidence, 0.3f);  // the same float
+  EXPECT_EQ(back.options.view_min_m, 1.5);
+  EXPECT_EQ(back.options.view_max_m, 2.5);
+  EXPECT_EQ(back.options.patience_steps, 5);
+  EXPECT_EQ(back.options.floor_m, 0.08);
+  EXPECT_EQ(back.options.max_expansions, 5000);
+  EXPECT_EQ(back.options.cell_m, FrontierOptions{}.cell_m);
+  EXPECT_EQ(frontier_settings_json(back), frontier_settings_json(s));
+}
+
+TEST(FrontierSettings, BadFilesAreRefusedNamingTheField) {
+  const std::string good = frontier_settings_json(FrontierSettings{});
+  EXPECT_EQ(refusal(good), "");
+  EXPECT_EQ(refusal(good.substr(0, good.size() / 2)), "f.json: not valid JSON (truncated or corrupt model file?)");
+  EXPECT_EQ(refusal(edited(good, "aos-frontier", "aos-track")),
+            "f.json: not a frontier settings file (field 'format' is not \"aos-frontier\")");
+  // A value changed by hand no longer matches the checksum.
+  EXPECT_NE(refusal(edited(good, "\"patience_steps\": 3", "\"patience_steps\": 4")).find("field 'checksum'"),
+            std::string::npos);
+  // The same edits with the checksum dropped (a file written before checksums is read as it is):
+  const std::string plain = good.substr(0, good.find(",\n \"checksum\"")) + "\n}\n";
+  EXPECT_EQ(refusal(plain), "");
+  EXPECT_EQ(refusal(edited(plain, "\"patience_steps\": 3", "\"patience_steps\": 0")),
+            "f.json: field 'options.patience_steps': must be in 1..100, got 0");
+  EXPECT_EQ(refusal(edited(plain, "\"view_min_m\": 1.0", "\"view_min_m\": 3.0")),
+            "f.json: field 'options.view_max_m': must be at least view_min_m (3)");
+  EXPECT_EQ(refusal(edited(plain, "\"cell_m\"", "\"cell_size\"")), "f.json: field 'options.cell_size': unknown option");
+  EXPECT_EQ(refusal(edited(plain, "\"report_confidence\"", "\"report\"")), "f.json: field 'options.report': unknown option");
+  EXPECT_EQ(refusal(edited(plain, "\"map_cells\": 256", "\"map_cells\": 25.6")),
+            "f.json: field 'options.map_cells': expected an integer");
+  EXPECT_EQ(refusal(edited(plain, "\"world\": 1", "\"world\": 3")), "f.json: field 'world': must be 1 or 2, got 3");
+}
+
+// The shipped files were written by scripts/frontier_settings.py: the C++ reader accepts
+// their checksums, and world 1's are FrontierOptions' defaults (the settings chosen there).
+TEST(FrontierSettings, TheShippedFilesVerify) {
+  const FrontierSettings w1 = read_frontier_settings(fs::path(AOS_SOURCE_DIR) / "models/frontier.json");
+  EXPECT_EQ(w1.world, 1);
+  EXPECT_EQ(frontier_settings_json(FrontierSettings{FrontierOptions{}, 1, w1.chosen_on}), frontier_settings_json(w1));
+  const fs::path w2 = fs::path(AOS_SOURCE_DIR) / "models/world2/frontier.json";
+  if (fs::exists(w2)) {
+    EXPECT_EQ(read_frontier_settings(w2).world, 2);
+  }
+}
+
+TEST(FrontierSettings, SettingsOfTheOtherWorldAreRefused) {
+  const fs::path path = fs::temp_directory_path() / "aos_frontier_world2_test.json";
+  FrontierSettings s;
+  s.world = 2;
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    const std::string text = frontier_settings_json(s);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  benchmark::EvaluationOptions options;
+  apply_method(find_method("frontier"), &options);
+  AgentFiles files = method_files(find_method("frontier"), fs::path(AOS_SOURCE_DIR) / "models");
+  files.planner_model = path;
+  files.world = 1, files.benchmark = "B";
+  try {
+    attach_learned_agent(files, &options);
+    ADD_FAILURE() << "world-2 settings were accepted on world 1";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frontier settings chosen on world 2, but B is world 1"), std::string::npos)
+        << e.what();
+  }
+  fs::remove(path);
 }
 
 }  // namespace

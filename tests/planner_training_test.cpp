@@ -227,6 +227,11 @@ TEST(PlannerConfigTest, EachMethodsConfigChangesOneSettingOfTheDefaultsAndMatche
       EXPECT_EQ(method.config, "configs/baselines/" + std::string(method.policy == "dnn-rl" ? "dnn_rl" : method.policy) + ".yaml");
       continue;
     }
+    if (method.policy == "frontier") {  // its model file is its settings, chosen on val (no config)
+      EXPECT_EQ(method.planner_model, "frontier.json");
+      EXPECT_TRUE(method.config.empty());
+      continue;
+    }
     if (method.policy != "learned") {
       EXPECT_TRUE(method.planner_model.empty() && method.config.empty()) << method.name;
       continue;

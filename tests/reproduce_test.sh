@@ -126,4 +126,22 @@ scripts/reproduce --quick --bin "$bin" --benchmark "$work/benchmark" --work "$wo
   --results "$work/d/results.md" --figures "$work/d/figures" > /dev/null 2> "$work/d.err"; code=$?
 [ $code != 0 ] && grep -qF "$work/d/reports/csasr.json: a diagnostic run, not a result (detector mismatch allowed: x)" "$work/d.err" \
   || { cat "$work/d.err"; fail "a diagnostic report made a table: $code"; }
-echo "reproduce --quick: same tables twice, the trainings of --train, bad options refused"
+
+# scripts/tune-frontier on the small benchmark's val: two grid points, the better kept, a
+# file that verifies and that aos_eval --method frontier then reads from its models folder.
+f="$work/f"
+mkdir -p "$f/models"
+cp models/detector.json "$f/models/detector.json"
+scripts/tune-frontier --benchmark "$work/benchmark" --bin "$bin" --threads 2 --grid 0.15:1:2,0.3:1.5:2.5 \
+  --work "$f/work" --out "$f/models/frontier.json" 2> "$f/tune.err" || { cat "$f/tune.err"; fail "tune-frontier"; }
+"$bin/aos_eval" --verify-model "$f/models/frontier.json" | grep -qF "frontier settings (world 1)" || fail "tune-frontier: the file does not verify"
+grep -qF "(kept: the best mean)" "$f/models/frontier.json" || fail "tune-frontier: no point kept"
+[ "$(ls "$f/models")" = "$(printf 'detector.json\nfrontier.json')" ] || fail "tune-frontier: a temporary outlived the run"
+"$bin/aos_eval" --benchmark "$work/benchmark" --split val --method frontier --models "$f/models" --threads 2 > "$f/eval.txt" \
+  || fail "aos_eval --method frontier on the tuned settings"
+set +e
+out=$(scripts/tune-frontier --benchmark "$work/benchmark" --bin "$bin" --grid 0.15:2:1 --out "$f/x.json" 2>&1); code=$?
+set -e
+[ $code = 2 ] && [ "$out" = "tune-frontier: --grid: '0.15:2:1': need 0 <= CONF <= 1 and 0 < MIN <= MAX" ] \
+  || fail "tune-frontier --grid 0.15:2:1: $code '$out'"
+echo "reproduce --quick: same tables twice, the trainings of --train, bad options refused; tune-frontier"

@@ -174,7 +174,9 @@ int main(int argc, char** argv) {
                  "--stop learned or tracked: stop when the controller's predicted IoU exceeds this (default: 0.25, "
                  "the paper's; tracked: the track model's, chosen on val)");
   app.add_option("--detector-model", detector_model, "Learned detector model (default models/detector.json)");
-  app.add_option("--planner-model", planner_model, "Learned planner for --policy learned (default models/planner.bin)");
+  app.add_option("--planner-model", planner_model,
+                 "Learned planner for --policy learned (default models/planner.bin); for --policy frontier its "
+                 "settings (default the world's frontier.json, models/frontier.json or models/world2/frontier.json)");
   app.add_option("--track-model", track_model, "Track model for --stop tracked (default models/track.json)");
   app.add_option("--test-epsilon", options.test_epsilon,
                  "--policy dqn or dnn-rl: the loop breaker's probability of a random action (default: the model's)");
@@ -261,6 +263,10 @@ int main(int argc, char** argv) {
       files.detector_model = detector_model;
       files.planner_model = planner_model;
       files.track_model = track_model;
+      // The frontier's model file is its settings, one per world.
+      if (options.policy == "frontier" && app.count("--planner-model") == 0) {
+        files.planner_model = aos::plan::world_models_dir(world) / "frontier.json";
+      }
     }
     files.allow_detector_mismatch = allow_detector_mismatch;
     options.stop_threshold_set = app.count("--stop-threshold") > 0;

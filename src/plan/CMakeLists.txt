@@ -9,6 +9,7 @@ add_library(aos_plan STATIC
   dqn_policy.cpp
   egocentric_map.cpp
   frontier_policy.cpp
+  frontier_settings.cpp
   methods.cpp
   model_files.cpp
   conv_encoder.cpp

@@ -13,6 +13,7 @@
 #include "src/plan/dnn_rl_policy.h"
 #include "src/plan/dqn_policy.h"
 #include "src/plan/frontier_policy.h"
+#include "src/plan/frontier_settings.h"
 #include "src/plan/planner_model.h"
 #include "src/plan/planner_policy.h"
 
@@ -87,10 +88,11 @@ std::vector<Method> make_methods() {
                                  std::string("configs/lambda/planner_lambda_") + lambda + ".yaml"));
   }
   // The paper's competitors (docs/baselines.md), models in models/baselines/.
-  all.push_back(plain_method("frontier", "frontier exploration",
-                             "classical frontier exploration on an occupancy map from depth and pose (no learning in "
-                             "the policy), approaching what the learned detector reports; the learned stop",
-                             "frontier"));
+  // Its model file is its settings, chosen on the world's val split (scripts/tune-frontier).
+  all.push_back(baseline_method("frontier", "frontier exploration",
+                                "classical frontier exploration on an occupancy map from depth and pose (no learning "
+                                "in the policy), approaching what the learned detector reports; the learned stop",
+                                "frontier", "frontier.json", ""));
   all.push_back(planner_method("nav", "Nav",
                                "the Nav baseline [26]: CSASR's network and training with a navigation reward "
                                "(reaching a view of the target) instead of the active search reward",
@@ -215,6 +217,10 @@ void check_method_files(const Method& method, const AgentFiles& files, int world
                      " --model " + files.detector_model.string() + " --out " + files.track_model.string() +
                      "; docs/detector.md, \"The target track\")");
   }
+  if (method.policy == "frontier" && !std::filesystem::exists(files.planner_model)) {
+    throw InputError(where + files.planner_model.string() + " (choose its settings on val: scripts/tune-frontier " +
+                     "--benchmark " + benchmark + " --out " + files.planner_model.string() + "; docs/baselines.md)");
+  }
   if (!method.planner_model.empty() && !std::filesystem::exists(files.planner_model)) {
     const bool baseline = method.policy == "dnn-rl" || method.policy == "dqn" || method.policy == "cmp";
     throw InputError(where + files.planner_model.string() + " (train it: " +
@@ -299,9 +305,21 @@ void attach_learned_agent(const AgentFiles& files, benchmark::EvaluationOptions*
   };
   const std::string path = files.planner_model.string();
   if (frontier) {
-    // The frontier policy approaches the learned detector's reports.
+    // The frontier policy approaches the learned detector's reports, with the settings
+    // chosen on the world's val split.
+    const FrontierSettings settings = read_frontier_settings(files.planner_model);
+    if (settings.world != files.world) {
+      throw InputError(path + ": frontier settings chosen on world " + std::to_string(settings.world) + ", but " +
+                       files.benchmark + " is world " + std::to_string(files.world) + " (use " +
+                       (world_models_dir(files.world) / "frontier.json").string() + ")");
+    }
+    options->model_files.push_back({"frontier", path, file_hash(files.planner_model)});
+    const FrontierOptions frontier_options = settings.options;
     attach_policy_on_detector(
-        model, track, [](std::shared_ptr<detect::ObjectDetector> d) { return std::make_unique<FrontierPolicy>(std::move(d)); },
+        model, track,
+        [frontier_options](std::shared_ptr<detect::ObjectDetector> d) {
+          return std::make_unique<FrontierPolicy>(std::move(d), frontier_options);
+        },
         options);
     return;
   }

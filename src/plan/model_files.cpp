@@ -7,6 +7,7 @@
 #include "src/plan/cmp_policy.h"
 #include "src/plan/dnn_rl_policy.h"
 #include "src/plan/dqn_policy.h"
+#include "src/plan/frontier_settings.h"
 #include "src/plan/planner_model.h"
 
 namespace aos::plan {
@@ -36,7 +37,12 @@ std::string verify_model_file(const std::filesystem::path& path) {
            " env steps), config hash " + m.config_hash + ", detector " + m.detector_model_hash;
   }
   if (!bytes.empty() && bytes.front() == '{') {
-    // The two JSON models: a track model names its detector, a detector model does not.
+    // The JSON models: frontier settings, a track model (which names its detector) and a
+    // detector model.
+    if (bytes.find("\"aos-frontier\"") != std::string::npos) {
+      const FrontierSettings s = parse_frontier_settings(bytes, source);
+      return "frontier settings (world " + std::to_string(s.world) + ")";
+    }
     if (bytes.find("\"detector_hash\"") != std::string::npos) {
       const detect::TrackModel m = detect::parse_track_model(bytes, source);
       return "track model, config hash " + m.config_hash + ", detector " + m.detector_hash;
