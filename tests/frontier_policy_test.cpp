@@ -14,6 +14,7 @@
 #include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/evaluation.h"
 #include "src/benchmark/sample.h"
+#include "src/common/atomic_file.h"
 #include "src/common/error.h"
 #include "src/detect/detector.h"
 #include "src/detect/detector_model.h"
@@ -205,13 +206,7 @@ TEST(FrontierSettings, SettingsOfTheOtherWorldAreRefused) {
   const fs::path path = fs::temp_directory_path() / "aos_frontier_world2_test.json";
   FrontierSettings s;
   s.world = 2;
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    const std::string text = frontier_settings_json(s);
-    std::fwrite(text.data(), 1, text.size(), f);
-    std::fclose(f);
-  }
+  write_file_atomically(path, frontier_settings_json(s));
   benchmark::EvaluationOptions options;
   apply_method(find_method("frontier"), &options);
   AgentFiles files = method_files(find_method("frontier"), fs::path(AOS_SOURCE_DIR) / "models");

@@ -497,6 +497,9 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
   const float* X = points_.x.data();
   const float* Y = points_.y.data();
   const float* Z = points_.z.data();
+  const float* NX = points_.nx.data();
+  const float* NY = points_.ny.data();
+  const float* NZ = points_.nz.data();
   const int* segment = segment_of_pixel_.data();
   // Both passes visit the pixels in raster order, one run of a segment's pixels at a time
   // (segment_runs_), so that the frame's arrays stream through the cache; a run continues
@@ -541,8 +544,8 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     RegionStats st = segment_stats_[s];
     int last_link = -1;
     const size_t first = static_cast<size_t>(v) * w + u_begin;
-    run_terms(X, Y, Z, points_.nx.data(), points_.ny.data(), points_.nz.data(), o.depth.data(), first,
-              u_end - u_begin, cam.x(), cam.y(), cam.z(), f2, run_area_.data(), run_normal_xz_.data());
+    run_terms(X, Y, Z, NX, NY, NZ, o.depth.data(), first, u_end - u_begin, cam.x(), cam.y(), cam.z(), f2,
+              run_area_.data(), run_normal_xz_.data());
     for (int u = u_begin; u < u_end; ++u) {
       const size_t i = static_cast<size_t>(v) * w + u;
       const Eigen::Vector3f p = points_.p_W(i);
@@ -600,7 +603,7 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
         const bool behind = zj > 0.0f && zj < z - gap;
         if (behind) st.boundary_behind += 1;
         const bool touching = zj > 0.0f && points_.distance2(i, j) < touch * touch;
-        const bool rests = touching && points_.ny[j] > 0.9f && p.y() > Y[j] + 0.002f;
+        const bool rests = touching && NY[j] > 0.9f && p.y() > Y[j] + 0.002f;
         if (rests) st.boundary_rests += 1;
         if (t < 0) continue;
         if (last_link < 0 || links_[s][last_link].other != t) {
