@@ -162,6 +162,11 @@ if(Python3_EXECUTABLE)
   add_test(NAME Scripts.frontier_settings
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_frontier_settings.py)
   set_tests_properties(Scripts.frontier_settings PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # scripts/check_docs.py: every link and image of the docs names a file that exists, and no
+  # heading is titled by a session.
+  add_test(NAME Scripts.docs_links
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_check_docs.py)
+  set_tests_properties(Scripts.docs_links PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   # The crash campaign, short (docs/reliability.md), one test a long tool so that ctest runs
   # them side by side: 2 SIGKILLs at uniform moments with resumes, 1 SIGTERM, a full tmpfs
   # during a checkpoint (as root) and the refused checkpoints; every resume must give the
