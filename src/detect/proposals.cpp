@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
 #include "src/common/error.h"
 #include "src/common/hot_loops.h"
@@ -99,6 +101,13 @@ AOS_HOT_LOOPS size_t collect_unreliable(const std::uint8_t* __restrict structure
 AOS_HOT_LOOPS void mark_candidates(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
                                    size_t n, std::uint8_t* __restrict candidate) {
   for (size_t i = 0; i < n; ++i) candidate[i] = static_cast<std::uint8_t>((valid[i] == 2) & (structure[i] == 0));
+}
+
+// loose[i] = 1 for a pixel with depth and a normal that is not structure and in no segment:
+// the pixels small_part_segments grows components from.
+AOS_HOT_LOOPS void mark_loose(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
+                              const int* __restrict segment, size_t n, std::uint8_t* __restrict loose) {
+  for (size_t i = 0; i < n; ++i) loose[i] = static_cast<std::uint8_t>((structure[i] == 0) & (valid[i] != 0) & (segment[i] < 0));
 }
 
 // The terms of accumulate_stats that need a division or a square root, for one run of
@@ -209,23 +218,67 @@ namespace {
 
 // One pass of the edge-aware mean: out[i] = the mean of in[i + k * stride], |k| <= r, within
 // the line [begin, end) of i, over the values > 0 within ratio * in[i] of in[i]; 0 stays 0.
-void smooth_line(const float* in, float* out, int count, int stride, int r, float ratio) {
+// The edge-aware mean of ProposalOptions::depth_smoothing_px over one line of `count`
+// pixels, `stride` apart: out[a] is the mean of in[k], k in [a - r, a + r] inside the line,
+// over the k whose depth is within `ratio` of in[a]'s (in[a] itself when it has no
+// depth). The lines are done `lines` at a time, `line_step` apart (contiguous when the
+// stride is not 1), with the window's offsets outermost, so that the loops run over
+// contiguous memory and vectorise; each pixel's terms are still added in increasing k.
+AOS_HOT_LOOPS void smooth_lines(const float* __restrict in, float* __restrict out, int count, int stride, int lines,
+                                int r, float ratio) {
+  constexpr int kChunk = 256;  // pixels of the lines' stretch summed at once, on the stack
+  float sum[kChunk], near_count[kChunk];
+  if (stride == 1) {
+    // One line (a row): the stretch is a chunk of the line itself.
+    for (int a0 = 0; a0 < count; a0 += kChunk) {
+      const int len = std::min(kChunk, count - a0);
+      const float* z = in + a0;
+      for (int i = 0; i < len; ++i) sum[i] = 0.0f, near_count[i] = 0.0f;
+      for (int d = -r; d <= r; ++d) {
+        const int lo = std::max(0, -d - a0), hi = std::min(len, count - d - a0);
+        const float* y = z + d;
+        for (int i = lo; i < hi; ++i) {
+          const bool near = (y[i] > 0.0f) & (std::abs(y[i] - z[i]) <= ratio * z[i]);
+          sum[i] += near ? y[i] : 0.0f;
+          near_count[i] += near ? 1.0f : 0.0f;
+        }
+      }
+      for (int i = 0; i < len; ++i) out[a0 + i] = z[i] > 0.0f ? sum[i] / near_count[i] : z[i];
+    }
+    return;
+  }
+  // Columns: pixel a of `lines` neighbouring columns is a stretch of row a.
   for (int a = 0; a < count; ++a) {
-    const float z = in[a * stride];
-    if (!(z > 0.0f)) {
-      out[a * stride] = z;
-      continue;
+    for (int c0 = 0; c0 < lines; c0 += kChunk) {
+      const int len = std::min(kChunk, lines - c0);
+      const float* z = in + static_cast<size_t>(a) * stride + c0;
+      for (int i = 0; i < len; ++i) sum[i] = 0.0f, near_count[i] = 0.0f;
+      for (int k = std::max(0, a - r); k <= std::min(count - 1, a + r); ++k) {
+        const float* y = in + static_cast<size_t>(k) * stride + c0;
+        for (int i = 0; i < len; ++i) {
+          const bool near = (y[i] > 0.0f) & (std::abs(y[i] - z[i]) <= ratio * z[i]);
+          sum[i] += near ? y[i] : 0.0f;
+          near_count[i] += near ? 1.0f : 0.0f;
+        }
+      }
+      float* o = out + static_cast<size_t>(a) * stride + c0;
+      for (int i = 0; i < len; ++i) o[i] = z[i] > 0.0f ? sum[i] / near_count[i] : z[i];
     }
-    const float tolerance = ratio * z;
-    float sum = 0.0f;
-    int n = 0;
-    for (int k = std::max(0, a - r); k <= std::min(count - 1, a + r); ++k) {
-      const float y = in[k * stride];
-      const bool near = y > 0.0f && std::abs(y - z) <= tolerance;
-      sum += near ? y : 0.0f;
-      n += near;
-    }
-    out[a * stride] = sum / static_cast<float>(n);
+  }
+}
+
+// near[i] |= bit when pixel i's world point is within the 3D gap (gap_m + gap_per_m *
+// depth[i]) of pixel i + offset's, for i in [begin, end): the test of small_part_segments,
+// with FramePoints::distance2's arithmetic (Eigen's squaredNorm: x^2 + (y^2 + z^2)).
+AOS_HOT_LOOPS void near_links(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
+                              const float* __restrict depth, size_t begin, size_t end, std::ptrdiff_t offset,
+                              float gap_m, float gap_per_m, std::uint8_t bit, std::uint8_t* __restrict near) {
+  for (size_t i = begin; i < end; ++i) {
+    const size_t j = static_cast<size_t>(static_cast<std::ptrdiff_t>(i) + offset);
+    const float dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
+    const float d2 = dx * dx + (dy * dy + dz * dz);
+    const float gap = gap_m + gap_per_m * depth[i];
+    near[i] |= static_cast<std::uint8_t>(!(d2 > gap * gap) ? bit : 0);
   }
 }
 
@@ -240,10 +293,10 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
     smoothing_rows_.resize(frame.depth.size());
     smoothed_.resize(frame.depth.size());
     for (int v = 0; v < h; ++v) {
-      smooth_line(frame.depth.data() + static_cast<size_t>(v) * w, smoothing_rows_.data() + static_cast<size_t>(v) * w, w,
-                  1, r, ratio);
+      smooth_lines(frame.depth.data() + static_cast<size_t>(v) * w, smoothing_rows_.data() + static_cast<size_t>(v) * w,
+                   w, 1, 1, r, ratio);
     }
-    for (int u = 0; u < w; ++u) smooth_line(smoothing_rows_.data() + u, smoothed_.data() + u, h, w, r, ratio);
+    smooth_lines(smoothing_rows_.data(), smoothed_.data(), h, w, w, r, ratio);
     smoothed_frame = frame;
     smoothed_frame.depth = smoothed_;
     smoothed_span_ = smoothed_;
@@ -270,12 +323,32 @@ int ProposalGenerator::small_part_segments(int segments) {
   // 1: a loose pixel not yet reached by a flood fill, 2: reached, 0: not loose (or in a
   // small-part segment already); set in one pass that vectorises.
   loose_.resize(n);
-  const std::uint8_t* valid = points_.valid.data();
-  const int* segment = segment_of_pixel_.data();
-  for (size_t i = 0; i < n; ++i) loose_[i] = static_cast<std::uint8_t>(!structure_[i] & (valid[i] != 0) & (segment[i] < 0));
-  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  mark_loose(structure_.data(), points_.valid.data(), segment_of_pixel_.data(), n, loose_.data());
+  // The 3D-gap test of every pixel against its four neighbours, first, in loops that
+  // vectorise: bit k of near_links_[i] is set when neighbour k (right, left, down, up; none
+  // beyond the image's border) is within pixel i's gap. The fills below read only the bits
+  // of loose pixels, so rows without one are skipped.
+  near_links_.assign(n, 0);
+  const float* X = points_.x.data();
+  const float* Y = points_.y.data();
+  const float* Z = points_.z.data();
+  const float* D = depth_->data();
+  const float gap_m = options_.gap_m, gap_per_m = options_.gap_per_m;
+  std::uint8_t* links = near_links_.data();
+  for (int v = 0; v < h; ++v) {
+    const size_t row = static_cast<size_t>(v) * w;
+    if (std::memchr(loose_.data() + row, 1, static_cast<size_t>(w)) == nullptr) continue;
+    near_links(X, Y, Z, D, row, row + w - 1, 1, gap_m, gap_per_m, 1, links);
+    near_links(X, Y, Z, D, row + 1, row + w, -1, gap_m, gap_per_m, 2, links);
+    if (v + 1 < h) near_links(X, Y, Z, D, row, row + w, w, gap_m, gap_per_m, 4, links);
+    if (v > 0) near_links(X, Y, Z, D, row, row + w, -static_cast<std::ptrdiff_t>(w), gap_m, gap_per_m, 8, links);
+  }
+  const std::ptrdiff_t step[4] = {1, -1, w, -static_cast<std::ptrdiff_t>(w)};
   for (size_t start = 0; start < n; ++start) {
-    if (loose_[start] != 1) continue;
+    // The next loose pixel not yet reached (memchr scans many bytes at a time).
+    const void* next = std::memchr(loose_.data() + start, 1, n - start);
+    if (next == nullptr) break;
+    start = static_cast<size_t>(static_cast<const std::uint8_t*>(next) - loose_.data());
     // Flood fill from `start`; component_queue_ holds the component's pixels afterwards.
     component_queue_.clear();
     component_queue_.push_back(static_cast<int>(start));
@@ -283,14 +356,11 @@ int ProposalGenerator::small_part_segments(int segments) {
     int interior = 0;
     for (size_t q = 0; q < component_queue_.size(); ++q) {
       const size_t i = static_cast<size_t>(component_queue_[q]);
-      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
-      const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
       int inside = 0;
       for (int k = 0; k < 4; ++k) {
-        const int uu = u + du[k], vv = v + dv[k];
-        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-        const size_t j = static_cast<size_t>(vv) * w + uu;
-        if (loose_[j] == 0 || points_.distance2(i, j) > gap * gap) continue;
+        if (!(links[i] >> k & 1)) continue;
+        const size_t j = static_cast<size_t>(static_cast<std::ptrdiff_t>(i) + step[k]);
+        if (loose_[j] == 0) continue;
         ++inside;
         if (loose_[j] == 1) {
           loose_[j] = 2;
@@ -309,14 +379,7 @@ int ProposalGenerator::small_part_segments(int segments) {
       for (size_t q = 0; q < component_queue_.size(); ++q) {
         const size_t i = static_cast<size_t>(component_queue_[q]);
         bool core = loose_[i] == 3;
-        const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
-        const float gap = options_.gap_m + options_.gap_per_m * (*depth_)[i];
-        for (int k = 0; k < 4 && !core; ++k) {
-          const int uu = u + du[k], vv = v + dv[k];
-          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-          const size_t j = static_cast<size_t>(vv) * w + uu;
-          core = loose_[j] == 3 && points_.distance2(i, j) <= gap * gap;
-        }
+        for (int k = 0; k < 4 && !core; ++k) core = (links[i] >> k & 1) && loose_[static_cast<size_t>(static_cast<std::ptrdiff_t>(i) + step[k])] == 3;
         component_core_[q] = core;
       }
     }

@@ -164,6 +164,7 @@ class ProposalGenerator {
   std::vector<int> component_queue_;
   std::vector<std::uint8_t> component_core_;                                        // small parts
   std::vector<std::uint8_t> loose_;
+  std::vector<std::uint8_t> near_links_;  // small parts: bit k, the 3D step to neighbour k is within the gap
   std::vector<std::uint8_t> candidate_, join_left_, join_up_;
   std::vector<int> segment_of_pixel_;
   std::vector<int> pixel_order_, segment_offset_;

@@ -1,6 +1,7 @@
 // Detector speed on one core: proposals alone, detect + confidence per frame, and detect +
 // track + track controller per frame (the tracked stop), on 300 x 300 frames from a fixed
-// set of views (the oracle-like best views of six scenes and their start views). Uses the
+// set of views (the oracle-like best views of six scenes and their start views; world 2 has
+// its own six, with its light, clutter and sensor noise). Uses the
 // shipped model when AOS_DETECTOR_MODEL names one (and AOS_TRACK_MODEL a track model),
 // else models with random weights (the same work per frame).
 #include <cstdlib>
@@ -28,13 +29,14 @@ struct Frames {
   std::vector<sim::Category> targets;
 };
 
-const Frames& frames() {
-  static const Frames f = [] {
+Frames make_frames(int world) {
     Frames out;
+    sim::WorldOptions world_options;
+    world_options.world = world;
     for (int k = 0; k < 6; ++k) {
       const sim::Category c = sim::target_categories()[k];
       sim::Env env;
-      auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({3 + 4 * k, 17u + k, c}));
+      auto scene = std::make_shared<const sim::Scene>(sim::generate_scene({3 + 4 * k, 17u + k, c, world_options}));
       env.reset(scene);
       const auto best = sim::TargetViews(*scene, env.options().camera).best_view(sim::EnvGroundTruth::free_space(env));
       for (int view = 0; view < 2; ++view) {
@@ -50,7 +52,16 @@ const Frames& frames() {
       out.obs[i].depth = out.depth[i];
     }
     return out;
-  }();
+}
+
+const Frames& frames() {
+  static const Frames f = make_frames(1);
+  return f;
+}
+
+// World 2's frames (light, clutter, the sensor's noise; docs/simulator.md, "World 2").
+const Frames& world2_frames() {
+  static const Frames f = make_frames(2);
   return f;
 }
 
@@ -74,8 +85,7 @@ std::shared_ptr<const detect::DetectorModel> model() {
   return std::make_shared<const detect::DetectorModel>(m);
 }
 
-void run_proposals(benchmark::State& state, const detect::ProposalOptions& options) {
-  const Frames& f = frames();
+void run_proposals(benchmark::State& state, const detect::ProposalOptions& options, const Frames& f = frames()) {
   detect::ProposalGenerator gen(options);
   // Over the frame set once: the mean proposal count, and a checksum that changes
   // whenever the segmentation or grouping does.
@@ -111,6 +121,17 @@ void BM_ProposalsNext300(benchmark::State& state) {
   run_proposals(state, options);
 }
 BENCHMARK(BM_ProposalsNext300)->Unit(benchmark::kMillisecond);
+
+// World 2: configs/detector_world2.yaml's proposal options on world-2 frames.
+void BM_ProposalsWorld2_300(benchmark::State& state) {
+  detect::ProposalOptions o;
+  o.floor_height_m = 0.015f, o.plane_tolerance_m = 0.003f, o.plane_tolerance_per_m = 0.004f;
+  o.gap_m = 0.04f, o.gap_per_m = 0.03f, o.touch_m = 0.05f, o.touch_per_m = 0.04f;
+  o.small_part_interior_pixels = 4, o.small_part_trim = true, o.sharp_crease_deg = 45.0f;
+  o.depth_smoothing_px = 2, o.depth_smoothing_ratio = 0.05f;
+  run_proposals(state, o, world2_frames());
+}
+BENCHMARK(BM_ProposalsWorld2_300)->Unit(benchmark::kMillisecond);
 
 void BM_DetectAndConfidence300(benchmark::State& state) {
   const Frames& f = frames();

@@ -15,6 +15,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "src/benchmark/benchmark_config.h"
 #include "src/benchmark/sample.h"
 #include "src/common/random.h"
 #include "train/planner_config.h"
@@ -85,19 +86,25 @@ void BM_InferenceStep(benchmark::State& state) {
 
 // A training environment with the shipped detector (AOS_DETECTOR_MODEL overrides it) and
 // six train samples to draw episodes from.
+// World 2 (its own benchmark config and shipped detector) when `world` is 2.
 struct TrainingSetup {
   std::vector<aos::benchmark::Sample> train;  // before the sampler, which refers to it
   aos::train::EpisodeSampler sampler;
   aos::train::SearchEnvironment env;
-  TrainingSetup() : train(samples()), sampler(train), env(detector(), aos::train::RewardConfig{}, false) {}
+  explicit TrainingSetup(int world = 1)
+      : train(samples(world)), sampler(train), env(detector(world), aos::train::RewardConfig{}, false) {}
 
-  static std::shared_ptr<const aos::detect::DetectorModel> detector() {
+  static std::shared_ptr<const aos::detect::DetectorModel> detector(int world = 1) {
     const char* path = std::getenv("AOS_DETECTOR_MODEL");
-    const std::string model_path = path ? path : std::string(AOS_SOURCE_DIR) + "/models/detector.json";
+    const std::string model_path = path && world == 1 ? path
+                                   : std::string(AOS_SOURCE_DIR) + (world == 1 ? "/models/detector.json"
+                                                                               : "/models/world2/detector.json");
     return std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(model_path));
   }
-  static std::vector<aos::benchmark::Sample> samples() {
-    aos::benchmark::BenchmarkConfig config;
+  static std::vector<aos::benchmark::Sample> samples(int world = 1) {
+    const aos::benchmark::BenchmarkConfig config =
+        world == 1 ? aos::benchmark::BenchmarkConfig{}
+                   : aos::benchmark::read_benchmark_config(std::string(AOS_SOURCE_DIR) + "/configs/benchmark_world2.yaml");
     std::vector<aos::benchmark::Sample> out;
     for (int i = 0; i < 6; ++i) out.push_back(aos::benchmark::make_sample(config, config.splits[0], i * 20));
     return out;
@@ -106,6 +113,18 @@ struct TrainingSetup {
 
 void BM_TrainingEnvironmentStep(benchmark::State& state) {
   TrainingSetup setup;
+  aos::Random rng(5);
+  aos::train::begin_training_episode(setup.env, setup.sampler, rng);
+  for (auto _ : state) {
+    const aos::train::SearchStep st = setup.env.step(rng.index(8));
+    if (st.done) aos::train::begin_training_episode(setup.env, setup.sampler, rng);
+  }
+}
+
+// The same on world 2: its light, clutter and sensor noise, its detector (depth smoothing,
+// wider tolerances) and several times the proposals a frame.
+void BM_TrainingEnvironmentStepWorld2(benchmark::State& state) {
+  TrainingSetup setup(2);
   aos::Random rng(5);
   aos::train::begin_training_episode(setup.env, setup.sampler, rng);
   for (auto _ : state) {
@@ -167,6 +186,7 @@ BENCHMARK(BM_NetworkStepBatch8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SegmentForwardBackwardPerEnvStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InferenceStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TrainingEnvironmentStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrainingEnvironmentStepWorld2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainingEnvironmentStepChunk8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainingEpisodeStart)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EncodeObservation)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
