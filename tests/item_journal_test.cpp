@@ -72,7 +72,7 @@ TEST(ItemJournal, ATornLastRecordIsCutOffAtEveryLength) {
     j.add(0, 1, "second item");
   }
   const std::string whole = read_text_file(path);
-  const size_t last_record = 8 + 8 + 1 + (4 + 4 + 8 + 10 + 8);
+  const size_t last_record = 8 + 8 + 1 + (4 + 4 + 8 + 8 + 10 + 8);
   // Every cut inside the second record (as a kill during its write leaves it).
   for (size_t cut = last_record; cut < whole.size(); ++cut) {
     write_bytes(path, whole.substr(0, cut));
@@ -98,13 +98,45 @@ TEST(ItemJournal, RefusesOtherWorkCorruptionAndAMissingFile) {
             path.string() + ": made for other work (its key is not 'labels 9999'): start afresh without --resume");
   std::string bytes = read_text_file(path);
   std::string flipped = bytes;
-  flipped[8 + 8 + 11 + 16 + 2] ^= 0x10;  // inside the first record's item
+  flipped[8 + 8 + 11 + 24 + 2] ^= 0x10;  // inside the first record's item
   write_bytes(path, flipped);
   EXPECT_EQ(refusal(path, "labels 1234", true),
             path.string() + ": record at byte 27 fails its checksum: the journal is corrupted");
   write_bytes(path, "AOSPCKP1 something else");
   EXPECT_EQ(refusal(path, "labels 1234", true),
-            path.string() + ": not an item journal (it does not start with 'AOSJRNL1')");
+            path.string() + ": not an item journal (it does not start with 'AOSJRNL2')");
+  write_bytes(path, "AOSJRNL1" + bytes.substr(8));
+  EXPECT_EQ(refusal(path, "labels 1234", true),
+            path.string() + ": an item journal of format 1 (AOSJRNL1), which this build does not read: start afresh "
+                            "without --resume");
+  fs::remove_all(path.parent_path());
+}
+
+// A bit flipped in a record's length must not pass for a torn last record (which would
+// drop every item after it without a word): the header's own checksum refuses it, in the
+// middle of the journal and in its last record alike.
+TEST(ItemJournal, AFlippedLengthIsRefusedNotTakenForATornRecord) {
+  const fs::path path = scratch("len.journal");
+  {
+    ItemJournal j(path, "k", false);
+    for (std::uint32_t i = 0; i < 3; ++i) j.add(0, i, "item number " + std::to_string(i));
+  }
+  const std::string whole = read_text_file(path);
+  const size_t record = 4 + 4 + 8 + 8 + 13 + 8, first = 8 + 8 + 1;
+  for (size_t r = 0; r < 3; ++r) {
+    for (size_t byte = 0; byte < 8; ++byte) {
+      std::string flipped = whole;
+      flipped[first + r * record + 8 + byte] ^= 0x04;  // the length: larger or smaller, past the end or not
+      write_bytes(path, flipped);
+      EXPECT_EQ(refusal(path, "k", true), path.string() + ": the header of the record at byte " +
+                                              std::to_string(first + r * record) +
+                                              " fails its checksum: the journal is corrupted")
+          << "record " << r << ", byte " << byte;
+    }
+  }
+  write_bytes(path, whole);
+  ItemJournal j(path, "k", true);
+  EXPECT_EQ(j.resumed(), 3u);
   fs::remove_all(path.parent_path());
 }
 

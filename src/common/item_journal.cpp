@@ -19,7 +19,10 @@ static_assert(std::endian::native == std::endian::little, "the journal is little
 
 namespace {
 
-constexpr std::string_view kMagic = "AOSJRNL1";
+constexpr std::string_view kMagic = "AOSJRNL2";
+// Format 1 had no checksum of a record's header, so a bit flipped in a length field read
+// as a torn last record and the items after it were silently dropped.
+constexpr std::string_view kMagicFormat1 = "AOSJRNL1";
 
 template <class T>
 void put(std::string& out, T v) {
@@ -59,6 +62,10 @@ ItemJournal::ItemJournal(std::filesystem::path path, std::string key, bool resum
       throw InputError(source + ": no journal to resume from (run without --resume to start afresh)");
     }
     const std::string bytes = read_text_file(path_);
+    if (bytes.compare(0, kMagicFormat1.size(), kMagicFormat1) == 0) {
+      throw InputError(source + ": an item journal of format 1 (" + std::string(kMagicFormat1) +
+                       "), which this build does not read: start afresh without --resume");
+    }
     if (bytes.size() < kMagic.size() || bytes.compare(0, kMagic.size(), kMagic) != 0) {
       throw InputError(source + ": not an item journal (it does not start with '" + std::string(kMagic) + "')");
     }
@@ -72,11 +79,17 @@ ItemJournal::ItemJournal(std::filesystem::path path, std::string key, bool resum
     while (at < bytes.size()) {
       const std::size_t begin = at;
       std::uint32_t phase = 0, index = 0;
-      std::uint64_t length = 0, stored = 0;
-      if (!get(bytes, at, phase) || !get(bytes, at, index) || !get(bytes, at, length) ||
-          length > bytes.size() - at) {
-        break;  // a torn last record
+      std::uint64_t length = 0, header_sum = 0, stored = 0;
+      if (!get(bytes, at, phase) || !get(bytes, at, index) || !get(bytes, at, length) || !get(bytes, at, header_sum)) {
+        break;  // a torn last record, cut inside its header
       }
+      // A kill cuts a record, it never changes its bytes: a whole header that fails its
+      // checksum is corruption, wherever it is.
+      if (fnv1a_64(std::string_view(bytes.data() + begin, 16)) != header_sum) {
+        throw InputError(source + ": the header of the record at byte " + std::to_string(begin) +
+                         " fails its checksum: the journal is corrupted");
+      }
+      if (length > bytes.size() - at) break;  // a torn last record, cut inside its item
       const std::string_view body(bytes.data() + at, length);
       at += length;
       if (!get(bytes, at, stored)) break;
@@ -121,8 +134,9 @@ const std::string* ItemJournal::find(std::uint32_t phase, std::uint32_t index) c
 
 void ItemJournal::add(std::uint32_t phase, std::uint32_t index, const std::string& bytes) {
   std::string record;
-  record.reserve(bytes.size() + 24);
+  record.reserve(bytes.size() + 32);
   put(record, phase), put(record, index), put<std::uint64_t>(record, bytes.size());
+  put(record, fnv1a_64(record));  // the header's own checksum
   record += bytes;
   put(record, fnv1a_64(record));
   std::lock_guard<std::mutex> lock(mutex_);

@@ -5,13 +5,14 @@
 // progress, and `--resume` does only the others. The results do not depend on which items
 // came from the journal: each item is a pure function of its index.
 //
-//   8 bytes  magic "AOSJRNL1"
+//   8 bytes  magic "AOSJRNL2"
 //   u64      key length n, then n bytes: what the items were made with (config and
 //            detector hashes, the phase); a journal with another key is refused
-//   records  u32 phase, u32 index, u64 length, length bytes, u64 FNV-1a 64 of the
-//            record's bytes before it
+//   records  u32 phase, u32 index, u64 length, u64 FNV-1a 64 of those 16 bytes,
+//            length bytes, u64 FNV-1a 64 of the record's bytes before it
 // Little-endian. A kill can leave a torn last record; opening the journal cuts it off.
-// Every other fault (a bad checksum before the end, another key) is refused.
+// Every other fault (a header that fails its checksum anywhere, a record that fails its
+// checksum before the end, another key, format 1) is refused.
 
 #include <cstdint>
 #include <filesystem>

@@ -21,20 +21,22 @@ namespace {
 const std::string kKey = "fuzz: config 0123456789abcdef";
 
 std::string header() {
-  std::string h = "AOSJRNL1";
+  std::string h = "AOSJRNL2";
   const std::uint64_t n = kKey.size();
   h.append(reinterpret_cast<const char*>(&n), 8);
   return h + kKey;
 }
 
-// Rewrites each whole record's checksum after `start`.
+// Rewrites each whole record's two checksums (its header's and its own) after `start`.
 void fix_checksums(std::string& bytes, size_t start) {
   size_t at = start;
-  while (bytes.size() - at >= 16) {
+  while (bytes.size() - at >= 24) {
     std::uint64_t length = 0;
     std::memcpy(&length, bytes.data() + at + 8, 8);
-    if (length > bytes.size() - at - 16 || bytes.size() - at - 16 - length < 8) return;
-    const size_t end = at + 16 + length;
+    const std::uint64_t header_sum = aos::fnv1a_64(std::string_view(bytes).substr(at, 16));
+    std::memcpy(bytes.data() + at + 16, &header_sum, 8);
+    if (length > bytes.size() - at - 24 || bytes.size() - at - 24 - length < 8) return;
+    const size_t end = at + 24 + length;
     const std::uint64_t sum = aos::fnv1a_64(std::string_view(bytes).substr(at, end - at));
     std::memcpy(bytes.data() + end, &sum, 8);
     at = end + 8;

@@ -108,17 +108,22 @@ put("planner_model", "checkpoint", b"\3" + planner_file(b"AOSPCKP1", {"kind": "a
 
 # Item journals (src/common/item_journal.h): the mode byte's bit 0 adds the harness's own
 # header, bit 1 recomputes the records' checksums.
-def journal_record(phase, index, body):
-    rec = struct.pack("<IIQ", phase, index, len(body)) + body
+def fnv1a_64(data):
     h = 14695981039346656037
-    for byte in rec:
+    for byte in data:
         h = ((h ^ byte) * 1099511628211) % (1 << 64)
-    return rec + struct.pack("<Q", h)
+    return h
+
+
+def journal_record(phase, index, body):
+    head = struct.pack("<IIQ", phase, index, len(body))
+    rec = head + struct.pack("<Q", fnv1a_64(head)) + body
+    return rec + struct.pack("<Q", fnv1a_64(rec))
 
 
 journal_key = b"fuzz: config 0123456789abcdef"
 records = journal_record(0, 0, b"first item") + journal_record(0, 1, b"second") + journal_record(2, 3, b"")
-put("item_journal", "whole", b"\0" + b"AOSJRNL1" + struct.pack("<Q", len(journal_key)) + journal_key + records)
+put("item_journal", "whole", b"\0" + b"AOSJRNL2" + struct.pack("<Q", len(journal_key)) + journal_key + records)
 put("item_journal", "records", b"\3" + records)
 put("item_journal", "torn", b"\1" + records[:-5])
-put("item_journal", "other_key", b"\0" + b"AOSJRNL1" + struct.pack("<Q", 5) + b"other" + records)
+put("item_journal", "other_key", b"\0" + b"AOSJRNL2" + struct.pack("<Q", 5) + b"other" + records)
