@@ -410,7 +410,7 @@ TEST(TrackTraining, TheShippedTrackModelIsConfigsTrackYamlsOnTheShippedDetector)
   const TrackFitConfig world2 = load_track_fit_config(root / "configs" / "track_world2.yaml");
   const auto world2_model = nlohmann::json::parse(std::ifstream(root / "models" / "world2" / "track.json"));
   EXPECT_EQ(world2_model["config_hash"].get<std::string>(), benchmark::hash_hex(world2.canonical()));
-  EXPECT_EQ(world2_model["detector_hash"], "7b82f2c5a49cc407");
+  EXPECT_EQ(world2_model["detector_hash"], "ecb3565a873c7c1a");
   EXPECT_EQ(world2_model["world"], 2);
 }
 
