@@ -5,6 +5,7 @@ add_library(aos_detect STATIC
   detector.cpp
   detector_model.cpp
   frame_points.cpp
+  pixel_loops.cpp
   proposals.cpp
   region_features.cpp
   target_track.cpp

@@ -7,67 +7,21 @@
 
 #include "src/common/error.h"
 #include "src/common/hot_loops.h"
+#include "src/detect/pixel_loops.h"
 
 namespace aos::detect {
 
 namespace {
 
-struct JoinParameters {
-  float gap_m, gap_per_m, tolerance_m, tolerance_per_m;
-  /// cos of ProposalOptions::sharp_crease_deg; -2 (no pair is sharp) when off.
-  float sharp_cos = -2.0f;
-};
-
-// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end). Two copies
-// of the loop, with and without the sharp-crease rule, so that the models without it pay
-// nothing for it (measured: 2-8 % of the proposals' time in one loop).
-AOS_HOT_LOOPS void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
-                const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
-                const float* __restrict depth, const std::uint8_t* __restrict candidate, size_t begin, size_t end,
-                size_t stride, const JoinParameters& p, std::uint8_t* __restrict flags) {
-  if (p.sharp_cos < -1.0f) {
-    for (size_t b = begin; b < end; ++b) {
-      const size_t a = b - stride;
-      const float z = depth[a];
-      const float dx = X[b] - X[a], dy = Y[b] - Y[a], dz = Z[b] - Z[a];
-      const float gap = p.gap_m + p.gap_per_m * z;
-      const float tol = p.tolerance_m + p.tolerance_per_m * z;
-      const float along_a = NX[a] * dx + NY[a] * dy + NZ[a] * dz;
-      const float along_b = NX[b] * dx + NY[b] * dy + NZ[b] * dz;
-      const bool near = !(dx * dx + dy * dy + dz * dz > gap * gap);
-      flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol));
-    }
-    return;
-  }
-  for (size_t b = begin; b < end; ++b) {
-    const size_t a = b - stride;
-    const float z = depth[a];
-    const float dx = X[b] - X[a], dy = Y[b] - Y[a], dz = Z[b] - Z[a];
-    const float gap = p.gap_m + p.gap_per_m * z;
-    const float tol = p.tolerance_m + p.tolerance_per_m * z;
-    const float along_a = NX[a] * dx + NY[a] * dy + NZ[a] * dz;
-    const float along_b = NX[b] * dx + NY[b] * dy + NZ[b] * dz;
-    const bool near = !(dx * dx + dy * dy + dz * dz > gap * gap);
-    // A sharp crease joins only when convex by a margin: (n_a - n_b) . (p_a - p_b) > tol.
-    // Points on a concave crease's line sit on both planes and give ~0 there.
-    const bool sharp = NX[a] * NX[b] + NY[a] * NY[b] + NZ[a] * NZ[b] < p.sharp_cos;
-    const bool convex = along_b - along_a > tol;
-    flags[b] = static_cast<std::uint8_t>(candidate[a] & candidate[b] & near & (along_a < tol) & (-along_b < tol) &
-                                         (!sharp | convex));
-  }
-}
-
-// structure[i] = 1 for the floor, by height alone (a pixel next to a crease has no reliable
-// normal, and nothing the agent looks for is thinner than a few millimetres above it), the
-// ceiling by height and a downward (or unreliable) normal, and pixels without a normal.
-AOS_HOT_LOOPS void mark_structure(const float* __restrict Y, const float* __restrict NY,
-                                  const std::uint8_t* __restrict valid, size_t n, float floor_h, float ceiling_h,
-                                  std::uint8_t* __restrict structure) {
-  for (size_t i = 0; i < n; ++i) {
-    const bool ceiling = (Y[i] > ceiling_h) & ((NY[i] < -0.9f) | (valid[i] != 2));
-    structure[i] = static_cast<std::uint8_t>((valid[i] == 0) | (Y[i] < floor_h) | ceiling);
-  }
-}
+using pixel_loops::collect_unreliable;
+using pixel_loops::join_flags;
+using pixel_loops::JoinParameters;
+using pixel_loops::mark_candidates;
+using pixel_loops::mark_loose;
+using pixel_loops::mark_structure;
+using pixel_loops::near_links;
+using pixel_loops::run_terms;
+using pixel_loops::smooth_lines;
 
 // Calls visit(s, v, u_begin, u_end) for each run of a row's pixels that belong to one
 // segment, in raster order.
@@ -82,51 +36,6 @@ inline void for_each_segment_run(const int* segment, int w, int h, Visit&& visit
       if (s >= 0) visit(s, v, u, end);
       u = end;
     }
-  }
-}
-
-// Writes the indices of the pixels that are not structure and have an unreliable normal
-// (valid 1) to out, in order, and returns their count: a compaction without branches.
-AOS_HOT_LOOPS size_t collect_unreliable(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
-                                        size_t n, int* __restrict out) {
-  size_t count = 0;
-  for (size_t i = 0; i < n; ++i) {
-    out[count] = static_cast<int>(i);
-    count += static_cast<size_t>((structure[i] == 0) & (valid[i] == 1));
-  }
-  return count;
-}
-
-// candidate[i] = 1 for a pixel with a reliable normal that is not structure.
-AOS_HOT_LOOPS void mark_candidates(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
-                                   size_t n, std::uint8_t* __restrict candidate) {
-  for (size_t i = 0; i < n; ++i) candidate[i] = static_cast<std::uint8_t>((valid[i] == 2) & (structure[i] == 0));
-}
-
-// loose[i] = 1 for a pixel with depth and a normal that is not structure and in no segment:
-// the pixels small_part_segments grows components from.
-AOS_HOT_LOOPS void mark_loose(const std::uint8_t* __restrict structure, const std::uint8_t* __restrict valid,
-                              const int* __restrict segment, size_t n, std::uint8_t* __restrict loose) {
-  for (size_t i = 0; i < n; ++i) loose[i] = static_cast<std::uint8_t>((structure[i] == 0) & (valid[i] != 0) & (segment[i] < 0));
-}
-
-// The terms of accumulate_stats that need a division or a square root, for one run of
-// pixels [first, first + count), into area[k] and normal_xz[k]: a loop that vectorises,
-// before the run's sums add them in order. The same operations, in the same order, as
-// Eigen's dot() and squaredNorm() on the pixel's vectors (a0 + (a1 + a2)).
-AOS_HOT_LOOPS void run_terms(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
-                             const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
-                             const float* __restrict depth, size_t first, int count, float cx, float cy, float cz,
-                             float f2, float* __restrict area, double* __restrict normal_xz) {
-  for (int k = 0; k < count; ++k) {
-    const size_t i = first + static_cast<size_t>(k);
-    const float rx = X[i] - cx, ry = Y[i] - cy, rz = Z[i] - cz;
-    const float dot = NX[i] * rx + (NY[i] * ry + NZ[i] * rz);
-    const float cos_incidence = std::abs(dot) / std::sqrt(rx * rx + (ry * ry + rz * rz));
-    const float z = depth[i];
-    area[k] = z * z / f2 / std::max(cos_incidence, 0.2f);
-    const double hx = NX[i], hz = NZ[i];
-    normal_xz[k] = std::sqrt(hx * hx + hz * hz);
   }
 }
 
@@ -214,75 +123,6 @@ int ProposalGenerator::find(int i) {
   return i;
 }
 
-namespace {
-
-// One pass of the edge-aware mean: out[i] = the mean of in[i + k * stride], |k| <= r, within
-// the line [begin, end) of i, over the values > 0 within ratio * in[i] of in[i]; 0 stays 0.
-// The edge-aware mean of ProposalOptions::depth_smoothing_px over one line of `count`
-// pixels, `stride` apart: out[a] is the mean of in[k], k in [a - r, a + r] inside the line,
-// over the k whose depth is within `ratio` of in[a]'s (in[a] itself when it has no
-// depth). The lines are done `lines` at a time, `line_step` apart (contiguous when the
-// stride is not 1), with the window's offsets outermost, so that the loops run over
-// contiguous memory and vectorise; each pixel's terms are still added in increasing k.
-AOS_HOT_LOOPS void smooth_lines(const float* __restrict in, float* __restrict out, int count, int stride, int lines,
-                                int r, float ratio) {
-  constexpr int kChunk = 256;  // pixels of the lines' stretch summed at once, on the stack
-  float sum[kChunk], near_count[kChunk];
-  if (stride == 1) {
-    // One line (a row): the stretch is a chunk of the line itself.
-    for (int a0 = 0; a0 < count; a0 += kChunk) {
-      const int len = std::min(kChunk, count - a0);
-      const float* z = in + a0;
-      for (int i = 0; i < len; ++i) sum[i] = 0.0f, near_count[i] = 0.0f;
-      for (int d = -r; d <= r; ++d) {
-        const int lo = std::max(0, -d - a0), hi = std::min(len, count - d - a0);
-        const float* y = z + d;
-        for (int i = lo; i < hi; ++i) {
-          const bool near = (y[i] > 0.0f) & (std::abs(y[i] - z[i]) <= ratio * z[i]);
-          sum[i] += near ? y[i] : 0.0f;
-          near_count[i] += near ? 1.0f : 0.0f;
-        }
-      }
-      for (int i = 0; i < len; ++i) out[a0 + i] = z[i] > 0.0f ? sum[i] / near_count[i] : z[i];
-    }
-    return;
-  }
-  // Columns: pixel a of `lines` neighbouring columns is a stretch of row a.
-  for (int a = 0; a < count; ++a) {
-    for (int c0 = 0; c0 < lines; c0 += kChunk) {
-      const int len = std::min(kChunk, lines - c0);
-      const float* z = in + static_cast<size_t>(a) * stride + c0;
-      for (int i = 0; i < len; ++i) sum[i] = 0.0f, near_count[i] = 0.0f;
-      for (int k = std::max(0, a - r); k <= std::min(count - 1, a + r); ++k) {
-        const float* y = in + static_cast<size_t>(k) * stride + c0;
-        for (int i = 0; i < len; ++i) {
-          const bool near = (y[i] > 0.0f) & (std::abs(y[i] - z[i]) <= ratio * z[i]);
-          sum[i] += near ? y[i] : 0.0f;
-          near_count[i] += near ? 1.0f : 0.0f;
-        }
-      }
-      float* o = out + static_cast<size_t>(a) * stride + c0;
-      for (int i = 0; i < len; ++i) o[i] = z[i] > 0.0f ? sum[i] / near_count[i] : z[i];
-    }
-  }
-}
-
-// near[i] |= bit when pixel i's world point is within the 3D gap (gap_m + gap_per_m *
-// depth[i]) of pixel i + offset's, for i in [begin, end): the test of small_part_segments,
-// with FramePoints::distance2's arithmetic (Eigen's squaredNorm: x^2 + (y^2 + z^2)).
-AOS_HOT_LOOPS void near_links(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
-                              const float* __restrict depth, size_t begin, size_t end, std::ptrdiff_t offset,
-                              float gap_m, float gap_per_m, std::uint8_t bit, std::uint8_t* __restrict near) {
-  for (size_t i = begin; i < end; ++i) {
-    const size_t j = static_cast<size_t>(static_cast<std::ptrdiff_t>(i) + offset);
-    const float dx = X[j] - X[i], dy = Y[j] - Y[i], dz = Z[j] - Z[i];
-    const float d2 = dx * dx + (dy * dy + dz * dz);
-    const float gap = gap_m + gap_per_m * depth[i];
-    near[i] |= static_cast<std::uint8_t>(!(d2 > gap * gap) ? bit : 0);
-  }
-}
-
-}  // namespace
 
 AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
   const sim::Observation* source = &frame;
