@@ -620,10 +620,10 @@ void ProposalGenerator::group() {
     for (int a = 0; a < regions; ++a) {
       if (!active_[a]) continue;
       for (size_t q = 0; q < links_[a].size(); ++q) {
-        const Link& l = links_[a][q];
+        Link& l = links_[a][q];
         if (l.other <= a || !active_[l.other] || l.stats.touch < 2) continue;
-        const double sim = similarity(a, l.other, l.stats);
-        if (sim > best) best = sim, best_a = a, best_link = static_cast<int>(q);
+        if (!l.scored) l.similarity = similarity(a, l.other, l.stats), l.scored = true;
+        if (l.similarity > best) best = l.similarity, best_a = a, best_link = static_cast<int>(q);
       }
     }
     if (best_a < 0) break;
@@ -653,8 +653,11 @@ void ProposalGenerator::group() {
       for (const Link& l : links_[src]) {
         if (l.other == a || l.other == b) continue;
         auto it = std::find_if(links_[m].begin(), links_[m].end(), [&](const Link& x) { return x.other == l.other; });
-        if (it == links_[m].end()) links_[m].push_back(l);
-        else it->stats.add(l.stats);
+        if (it == links_[m].end()) {
+          links_[m].push_back(Link{l.other, l.stats});
+        } else {
+          it->stats.add(l.stats);
+        }
         // The neighbour now links to m instead of src.
         auto& nb = links_[l.other];
         auto back = std::find_if(nb.begin(), nb.end(), [&](const Link& x) { return x.other == src; });
@@ -662,8 +665,11 @@ void ProposalGenerator::group() {
         const PairStats moved = back->stats;
         nb.erase(back);
         auto to_m = std::find_if(nb.begin(), nb.end(), [&](const Link& x) { return x.other == m; });
-        if (to_m == nb.end()) nb.push_back(Link{m, moved});
-        else to_m->stats.add(moved);
+        if (to_m == nb.end()) {
+          nb.push_back(Link{m, moved});
+        } else {
+          to_m->stats.add(moved), to_m->scored = false;
+        }
       }
     }
     active_[a] = active_[b] = 0;

@@ -126,6 +126,10 @@ class ProposalGenerator {
   struct Link {
     int other;
     PairStats stats;
+    // group()'s similarity of the pair, kept once computed: it depends only on the two
+    // regions' statistics and the link's, which never change while both regions live.
+    double similarity = 0;
+    bool scored = false;
   };
   // What accumulate_stats adds for one RGB value, memoised: a rendered frame has few
   // distinct colours (flat shading), and the divisions of the hue dominated the loop.
