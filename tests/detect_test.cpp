@@ -232,30 +232,30 @@ TEST(Proposals, TrimmedSmallPartsLeaveTheThinStripsTheyReach) {
   EXPECT_GE(w.on, w.off + 3) << "of " << w.views << " views";
 }
 
-// The per-pixel loops run as AVX2 clones where the CPU has AVX2 (src/common/hot_loops.h)
-// and must give the bits of the x86-64 baseline. The constant is the baseline's: this
-// test's hash from a build configured with -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (and the same
-// from the clones, checked when it was set; the hash's offset basis was corrected later,
-// which changed the constant but not the bytes hashed). A deliberate change of the
-// detector changes it: regenerate it that way. (Last regenerated for the small-part
-// detector, 3c665a90b2764b41: the baseline and the clones builds both gave this value.)
-TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-  GTEST_SKIP() << "the constant is the Release build's (the sanitizer build is clang -O1)";
-#endif
-#endif
-  auto model = std::make_shared<const DetectorModel>(read_detector_model(std::string(AOS_SOURCE_DIR) + "/models/detector.json"));
+// The per-pixel loops (and the renderer's and the sensor noise's) run as AVX2 clones where
+// the CPU has AVX2 (src/common/hot_loops.h) and must give the bits of the x86-64 baseline.
+// The constants are the baseline's: these tests' hashes from a build configured with
+// -DCMAKE_CXX_FLAGS=-DAOS_NO_CLONES (or the five files that use AOS_HOT_LOOPS compiled so
+// and linked in), and the same from the clones, checked when each was set; the hash's
+// offset basis was corrected later, which changed world 1's constant but not the bytes
+// hashed. A deliberate change of the detector or of a shipped model changes them:
+// regenerate them that way. (World 1's last regenerated for the small-part detector,
+// 3c665a90b2764b41; world 2's set on 2026-12-25 for the shipped models/world2/detector.json,
+// ecb3565a873c7c1a, whose options include every world-2 path: depth smoothing, small parts,
+// sharp creases.)
+std::uint64_t digest_of_every_value(const std::string& model_file, const sim::WorldOptions& world) {
+  auto model = std::make_shared<const DetectorModel>(read_detector_model(std::string(AOS_SOURCE_DIR) + model_file));
   ObjectDetector detector(model);
   Fnv1a64 hash;  // over the bytes of every value the detector computes from a frame
   for (int k = 0; k < 3; ++k) {
     const sim::Category c = sim::target_categories()[2 * k];
     sim::Env env;
-    const sim::SceneSpec spec{4 + 5 * k, 11u + k, c};
+    const sim::SceneSpec spec{4 + 5 * k, 11u + k, c, world};
     env.reset(spec);
     const auto best = sim::TargetViews(sim::EnvGroundTruth::scene(env), env.options().camera)
                           .best_view(sim::EnvGroundTruth::free_space(env));
-    ASSERT_TRUE(best.has_value());
+    EXPECT_TRUE(best.has_value());
+    if (!best) return 0;
     for (const sim::Observation& o : {env.reset(spec), env.reset(spec, best->pose)}) {
       detector.analyse(o);
       const FramePoints& fp = detector.proposals().points();
@@ -270,7 +270,31 @@ TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
       if (d) hash.value(d->box.center), hash.value(d->box.size), hash.value(d->confidence);
     }
   }
-  EXPECT_EQ(hash.digest(), 0x3979780aeda257cull) << "hash 0x" << std::hex << hash.digest();
+  return hash.digest();
+}
+
+bool sanitized_build() {
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return true;
+#endif
+#endif
+  return false;
+}
+
+TEST(Detector, EveryValueOfAFrameHasTheBaselineBuildsBits) {
+  if (sanitized_build()) GTEST_SKIP() << "the constant is the Release build's (the sanitizer build is clang -O1)";
+  const std::uint64_t digest = digest_of_every_value("/models/detector.json", sim::WorldOptions{});
+  EXPECT_EQ(digest, 0x3979780aeda257cull) << "hash 0x" << std::hex << digest;
+}
+
+// World 2: lit, noisy, cluttered frames and the shipped world-2 detector.
+TEST(Detector, EveryValueOfAWorld2FrameHasTheBaselineBuildsBits) {
+  if (sanitized_build()) GTEST_SKIP() << "the constant is the Release build's (the sanitizer build is clang -O1)";
+  sim::WorldOptions world;
+  world.world = 2;
+  const std::uint64_t digest = digest_of_every_value("/models/world2/detector.json", world);
+  EXPECT_EQ(digest, 0xe69108abef25f0fcull) << "hash 0x" << std::hex << digest;
 }
 
 TEST(Detector, PredictionDependsOnTheObservationBytesAlone) {

@@ -7,8 +7,8 @@
 // Both clones give the same bits: neither may use FMA (the list names avx2 alone), the
 // build does not contract a * b + c (ISO C++ mode), and vectorised adds, multiplies,
 // divisions, square roots and comparisons are exact IEEE operations in every width.
-// tests/detect_test.cpp (Detector.EveryValueOfAFrameHasTheBaselineBuildsBits) holds the
-// clones to the baseline build's bits on real frames.
+// tests/detect_test.cpp (Detector.EveryValueOf{A,AWorld2}FrameHasTheBaselineBuildsBits)
+// holds the clones to the baseline build's bits on real frames of both worlds.
 //
 // Off under the sanitizers (their runtime starts after ifunc resolution) and where the
 // attribute does not exist; AOS_NO_CLONES turns it off by hand.

@@ -15,8 +15,8 @@ struct JoinParameters {
   float sharp_cos = -2.0f;
 };
 
-// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end). Two copies
-// of the loop, with and without the sharp-crease rule, so that the models without it pay
+// flags[b] = 1 when pixel b joins pixel a = b - stride, for b in [begin, end). The loop is
+// compiled with and without the sharp-crease rule, so that the models without it pay
 // nothing for it (measured: 2-8 % of the proposals' time in one loop).
 void join_flags(const float* __restrict X, const float* __restrict Y, const float* __restrict Z,
                 const float* __restrict NX, const float* __restrict NY, const float* __restrict NZ,
@@ -52,15 +52,14 @@ void run_terms(const float* __restrict X, const float* __restrict Y, const float
                const float* __restrict depth, size_t first, int count, float cx, float cy, float cz, float f2,
                float* __restrict area, double* __restrict normal_xz);
 
-// The edge-aware mean of ProposalOptions::depth_smoothing_px along lines of `count` pixels,
-// `stride` apart: out[a] is the mean of in[k], k in [a - r, a + r] inside the line, over
-// the k whose depth is within `ratio` of in[a]'s (in[a] itself when it has no depth). With
-// stride 1, one line (a row); otherwise `lines` neighbouring columns at once, whose pixel a
-// is a stretch of row a. The window's offsets are the outer loop and the pixels the inner,
-// over contiguous memory, so that it vectorises; each pixel's terms are still added in
-// increasing k.
-void smooth_lines(const float* __restrict in, float* __restrict out, int count, int stride, int lines, int r,
-                  float ratio);
+// The edge-aware mean of ProposalOptions::depth_smoothing_px over a width x height depth
+// image, along the rows into `rows` and then along the columns of `rows` into `out`: a
+// pixel's mean is over the pixels at most r from it in the line whose depth is within
+// `ratio` of its own (the pixel itself when it has no depth). The window's offsets are the
+// outer loop and the pixels the inner, over contiguous memory, so that it vectorises; each
+// pixel's terms are still added in increasing offset.
+void smooth_depth(const float* __restrict in, float* __restrict rows, float* __restrict out, int width, int height,
+                  int r, float ratio);
 
 // near[i] |= bit when pixel i's world point is within the 3D gap (gap_m + gap_per_m *
 // depth[i]) of pixel i + offset's, for i in [begin, end): the test of small_part_segments,

@@ -13,15 +13,7 @@ namespace aos::detect {
 
 namespace {
 
-using pixel_loops::collect_unreliable;
-using pixel_loops::join_flags;
-using pixel_loops::JoinParameters;
-using pixel_loops::mark_candidates;
-using pixel_loops::mark_loose;
-using pixel_loops::mark_structure;
-using pixel_loops::near_links;
-using pixel_loops::run_terms;
-using pixel_loops::smooth_lines;
+namespace pl = pixel_loops;
 
 // Calls visit(s, v, u_begin, u_end) for each run of a row's pixels that belong to one
 // segment, in raster order.
@@ -132,11 +124,7 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
     const float ratio = options_.depth_smoothing_ratio;
     smoothing_rows_.resize(frame.depth.size());
     smoothed_.resize(frame.depth.size());
-    for (int v = 0; v < h; ++v) {
-      smooth_lines(frame.depth.data() + static_cast<size_t>(v) * w, smoothing_rows_.data() + static_cast<size_t>(v) * w,
-                   w, 1, 1, r, ratio);
-    }
-    smooth_lines(smoothing_rows_.data(), smoothed_.data(), h, w, w, r, ratio);
+    pl::smooth_depth(frame.depth.data(), smoothing_rows_.data(), smoothed_.data(), w, h, r, ratio);
     smoothed_frame = frame;
     smoothed_frame.depth = smoothed_;
     smoothed_span_ = smoothed_;
@@ -147,7 +135,7 @@ AOS_HOT_LOOPS void ProposalGenerator::run(const sim::Observation& frame) {
   depth_ = options_.depth_smoothing_px > 0 ? &smoothed_span_ : &frame.depth;
   const size_t n = points_.size();
   structure_.resize(n);
-  mark_structure(points_.y.data(), points_.ny.data(), points_.valid.data(), n, options_.floor_height_m,
+  pl::mark_structure(points_.y.data(), points_.ny.data(), points_.valid.data(), n, options_.floor_height_m,
                  options_.ceiling_height_m, structure_.data());
   label_segments();
   accumulate_stats(o);
@@ -163,7 +151,7 @@ int ProposalGenerator::small_part_segments(int segments) {
   // 1: a loose pixel not yet reached by a flood fill, 2: reached, 0: not loose (or in a
   // small-part segment already); set in one pass that vectorises.
   loose_.resize(n);
-  mark_loose(structure_.data(), points_.valid.data(), segment_of_pixel_.data(), n, loose_.data());
+  pl::mark_loose(structure_.data(), points_.valid.data(), segment_of_pixel_.data(), n, loose_.data());
   // The 3D-gap test of every pixel against its four neighbours, first, in loops that
   // vectorise: bit k of near_links_[i] is set when neighbour k (right, left, down, up; none
   // beyond the image's border) is within pixel i's gap. The fills below read only the bits
@@ -178,10 +166,10 @@ int ProposalGenerator::small_part_segments(int segments) {
   for (int v = 0; v < h; ++v) {
     const size_t row = static_cast<size_t>(v) * w;
     if (std::memchr(loose_.data() + row, 1, static_cast<size_t>(w)) == nullptr) continue;
-    near_links(X, Y, Z, D, row, row + w - 1, 1, gap_m, gap_per_m, 1, links);
-    near_links(X, Y, Z, D, row + 1, row + w, -1, gap_m, gap_per_m, 2, links);
-    if (v + 1 < h) near_links(X, Y, Z, D, row, row + w, w, gap_m, gap_per_m, 4, links);
-    if (v > 0) near_links(X, Y, Z, D, row, row + w, -static_cast<std::ptrdiff_t>(w), gap_m, gap_per_m, 8, links);
+    pl::near_links(X, Y, Z, D, row, row + w - 1, 1, gap_m, gap_per_m, 1, links);
+    pl::near_links(X, Y, Z, D, row + 1, row + w, -1, gap_m, gap_per_m, 2, links);
+    if (v + 1 < h) pl::near_links(X, Y, Z, D, row, row + w, w, gap_m, gap_per_m, 4, links);
+    if (v > 0) pl::near_links(X, Y, Z, D, row, row + w, -static_cast<std::ptrdiff_t>(w), gap_m, gap_per_m, 8, links);
   }
   const std::ptrdiff_t step[4] = {1, -1, w, -static_cast<std::ptrdiff_t>(w)};
   for (size_t start = 0; start < n; ++start) {
@@ -252,19 +240,19 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   const float* NY = points_.ny.data();
   const float* NZ = points_.nz.data();
   candidate_.resize(n);
-  mark_candidates(structure_.data(), points_.valid.data(), n, candidate_.data());
+  pl::mark_candidates(structure_.data(), points_.valid.data(), n, candidate_.data());
   join_left_.resize(n);
   join_up_.resize(n);
-  const JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m,
+  const pl::JoinParameters jp{options_.gap_m, options_.gap_per_m, options_.plane_tolerance_m, options_.plane_tolerance_per_m,
                           options_.sharp_crease_deg > 0.0f
                               ? static_cast<float>(std::cos(options_.sharp_crease_deg * 3.14159265358979323846 / 180.0))
                               : -2.0f};
   for (int v = 0; v < h; ++v) {
     const size_t row = static_cast<size_t>(v) * w;
-    join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row + 1, row + w, 1, jp, join_left_.data());
+    pl::join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row + 1, row + w, 1, jp, join_left_.data());
     join_left_[row] = 0;
     if (v > 0) {
-      join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row, row + w, static_cast<size_t>(w), jp,
+      pl::join_flags(X, Y, Z, NX, NY, NZ, depth_->data(), candidate_.data(), row, row + w, static_cast<size_t>(w), jp,
                  join_up_.data());
     } else {
       for (int u = 0; u < w; ++u) join_up_[row + u] = 0;
@@ -342,7 +330,7 @@ AOS_HOT_LOOPS void ProposalGenerator::label_segments() {
   // Pixels on faces too narrow for a reliable normal never bridge two segments: they join
   // the nearest (in 3D) labelled neighbour afterwards, sweeping forwards and backwards.
   unreliable_.resize(n);
-  const size_t unreliable = collect_unreliable(structure_.data(), points_.valid.data(), n, unreliable_.data());
+  const size_t unreliable = pl::collect_unreliable(structure_.data(), points_.valid.data(), n, unreliable_.data());
   for (int pass = 0; pass < 4; ++pass) {
     const bool forward = pass % 2 == 0;
     for (size_t k = 0; k < unreliable; ++k) {
@@ -447,7 +435,7 @@ AOS_HOT_LOOPS void ProposalGenerator::accumulate_stats(const sim::Observation& o
     RegionStats st = segment_stats_[s];
     int last_link = -1;
     const size_t first = static_cast<size_t>(v) * w + u_begin;
-    run_terms(X, Y, Z, NX, NY, NZ, o.depth.data(), first, u_end - u_begin, cam.x(), cam.y(), cam.z(), f2,
+    pl::run_terms(X, Y, Z, NX, NY, NZ, o.depth.data(), first, u_end - u_begin, cam.x(), cam.y(), cam.z(), f2,
               run_area_.data(), run_normal_xz_.data());
     for (int u = u_begin; u < u_end; ++u) {
       const size_t i = static_cast<size_t>(v) * w + u;
