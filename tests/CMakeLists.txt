@@ -61,7 +61,8 @@ add_dependencies(fault_tests aos_iou aos_sim aos_make_benchmark aos_eval)
 gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_executable(planner_tests planner_network_test.cpp conv_encoder_test.cpp planner_training_test.cpp frontier_policy_test.cpp dnn_rl_test.cpp dqn_test.cpp
-  td_rl_test.cpp value_iteration_test.cpp egocentric_map_test.cpp cmp_test.cpp staged_work_test.cpp item_journal_test.cpp atomic_file_test.cpp)
+  td_rl_test.cpp value_iteration_test.cpp egocentric_map_test.cpp cmp_test.cpp staged_work_test.cpp item_journal_test.cpp atomic_file_test.cpp
+  output_lock_test.cpp)
 target_link_libraries(planner_tests PRIVATE aos_train GTest::gtest_main aos_warnings)
 target_compile_definitions(planner_tests PRIVATE AOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(planner_tests DISCOVERY_TIMEOUT 60)

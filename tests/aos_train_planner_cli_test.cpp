@@ -411,6 +411,16 @@ TEST_F(TrainPlannerCli, BadInputsExitTwoWithOneLine) {
   o = run(common() + " --out " + path("none.bin") + " --resume");
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err, "aos_train_planner: " + path("none.bin.ckpt") + ": cannot open for reading\n");
+  // A second run on an output that another process writes (flock(1) holds its lock here):
+  // refused before it trains or writes anything.
+  o = run_captured("flock " + path("busy.bin.lock") + " " + AOS_TRAIN_PLANNER_BINARY + " " + common() + " --out " +
+                       path("busy.bin"),
+                   dir);
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "aos_train_planner: " + path("busy.bin") + ": another run is writing it (a process holds " +
+                       path("busy.bin.lock") + "); wait for it to end, or write elsewhere\n");
+  EXPECT_FALSE(fs::exists(dir / "busy.bin.ckpt"));
+  EXPECT_FALSE(fs::exists(dir / "busy.bin"));
   // The shipped benchmark config is not the one the tiny benchmark was made with.
   o = run(common() + " --pretrain --out " + path("p.bin") + " --benchmark-config " + AOS_SOURCE_DIR +
           "/configs/benchmark.yaml");

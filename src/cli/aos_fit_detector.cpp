@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "src/benchmark/sample.h"
@@ -15,6 +16,7 @@
 #include "src/common/distributed.h"
 #include "src/common/error.h"
 #include "src/common/item_journal.h"
+#include "src/common/output_lock.h"
 #include "src/common/stop_signal.h"
 #include "src/detect/detector_model.h"
 #include "src/detect/track_model.h"
@@ -140,6 +142,7 @@ int main(int argc, char** argv) {
       aos::detect::check_model_world(detector, model_path, train.front().world.world, benchmark_dir);
       if (!root) return 0;  // one process's work
       aos::check_output_writable(out);
+      const aos::OutputLock lock(out);
       aos::train::TrackFitOptions options;
       options.threads = threads;
       options.progress = [&](const std::string& stage, int d, int t) { bar(stage, d, t); };
@@ -200,7 +203,9 @@ int main(int argc, char** argv) {
     // The fit's journal is its checkpoint: the views, the detections and the fits done so
     // far, and the fitted model (phase 5) before its val metrics.
     std::unique_ptr<aos::ItemJournal> journal;
+    std::optional<aos::OutputLock> lock;  // one run writes OUT and OUT.ckpt
     if (root) {
+      lock.emplace(out);
       journal = std::make_unique<aos::ItemJournal>(out + ".ckpt", aos::train::detector_journal_key(train, config), resume);
       if (journal->resumed() > 0) std::printf("resumed from %s (%zu items)\n", journal->path().c_str(), journal->resumed());
     }

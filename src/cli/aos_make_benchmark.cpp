@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "src/benchmark/sample.h"
@@ -13,6 +14,7 @@
 #include "src/common/distributed.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+#include "src/common/output_lock.h"
 
 namespace {
 bool g_progress_open = false;  // a "\r" progress line is on stderr and needs a newline
@@ -60,6 +62,8 @@ int main(int argc, char** argv) {
       if (done == total) std::fprintf(stderr, "\n");
     };
     if (root) aos::create_output_folder(out);  // before the long run: a bad --out fails at once
+    std::optional<aos::OutputLock> lock;  // one run writes DIR's samples and their journal
+    if (root) lock.emplace(std::filesystem::path(out) / "samples.jsonl");
     // One process: every sample is journaled as it is made (the run's checkpoint), and
     // SIGTERM ends the run with what is made kept.
     const std::filesystem::path journal_path = std::filesystem::path(out) / "samples.jsonl.ckpt";

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "src/benchmark/benchmark_config.h"
@@ -18,6 +19,7 @@
 #include "src/detect/detector_model.h"
 #include "src/plan/planner_model.h"
 #include "src/common/item_journal.h"
+#include "src/common/output_lock.h"
 #include "train/baselines/cmp_training.h"
 #include "train/checkpoint_clock.h"
 #include "train/baselines/dnn_rl_training.h"
@@ -68,6 +70,8 @@ int main(int argc, char** argv) {
     if (config_path.empty()) config_path = "configs/baselines/" + stem + ".yaml";
     if (out.empty()) out = "models/baselines/" + stem + ".bin";
     if (root && std::filesystem::path(out).has_parent_path()) std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+    std::optional<aos::OutputLock> lock;  // one run writes OUT and OUT.ckpt
+    if (root) lock.emplace(out);
     auto detector = std::make_shared<const aos::detect::DetectorModel>(aos::detect::read_detector_model(detector_path));
     const std::filesystem::path samples_path = std::filesystem::path(benchmark_dir) / "samples.jsonl";
     std::vector<aos::benchmark::Sample> train;

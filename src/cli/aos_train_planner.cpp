@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "src/common/distributed.h"
 #include "src/common/atomic_file.h"
 #include "src/common/error.h"
+#include "src/common/output_lock.h"
 #include "src/common/text_file.h"
 #include "src/detect/detector_model.h"
 #include "train/planner_config.h"
@@ -115,6 +117,8 @@ int main(int argc, char** argv) {
     options.out = out;
     const bool root = aos::dist::is_root();  // rank 0 alone prints and writes
     if (root) aos::check_output_writable(out);  // before training, not after it
+    std::optional<aos::OutputLock> lock;  // one run writes OUT and OUT.ckpt
+    if (root) lock.emplace(out);
     options.threads = threads;
     options.resume = resume;
     options.checkpoint_seconds = checkpoint_minutes * 60.0;

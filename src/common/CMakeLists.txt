@@ -4,6 +4,7 @@ add_library(aos_common STATIC
   text_file.cpp
   stop_signal.cpp
   item_journal.cpp
+  output_lock.cpp
 )
 target_include_directories(aos_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aos_common PRIVATE aos_warnings)
