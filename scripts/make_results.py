@@ -332,7 +332,7 @@ def main():
         figures(out, args.figures_dir, os.path.dirname(os.path.abspath(args.out)))
     if args.timings:
         timings = load_json(args.timings, "timings file")
-        out.append("## How long each stage took (wall time, this run)\n")
+        out.append("## How long each stage took (wall time of the run that did it)\n")
         out.append("| stage | seconds |")
         out.append("|---|---|")
         for stage, seconds in timings:

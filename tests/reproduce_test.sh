@@ -84,11 +84,17 @@ r="$work/r/models"
 mkdir -p "$r"
 cp models/detector.json "$r/detector.json"
 : > "$r/planner_bc.bin.journal"  # the imitation was running when the pipeline stopped
+printf 'train: the detector (configs/detector.yaml)\t1234567\n' > "$work/r/timings.tsv"  # the earlier run's
 scripts/reproduce --train --resume --dry-run --bin "$bin" --benchmark "$work/benchmark" --work "$work/r" --threads 2 \
   > "$work/resume.txt" 2> "$work/resume.err" || { cat "$work/resume.err"; fail "--train --resume --dry-run"; }
 grep -qF "reproduce: $r/detector.json: done before, kept (detector model (world 1), config hash" "$work/resume.err" \
   || { cat "$work/resume.err"; fail "--resume: the finished detector was not kept"; }
 [ "$(wc -l < "$work/resume.txt")" = 20 ] || { cat "$work/resume.txt"; fail "--resume: expected 20 trainings left"; }
+# The kept detector's time is the earlier run's row, not its check's; the resumed imitation's is marked.
+[ "$(grep -c '^train: the detector' "$work/r/timings.tsv")" = 1 ] && grep -qxF "$(printf 'train: the detector (configs/detector.yaml)\t1234567')" "$work/r/timings.tsv" \
+  || { cat "$work/r/timings.tsv"; fail "--resume: the kept stage's time was not kept"; }
+grep -qF "train: imitation pretraining (configs/planner_paper.yaml) (resumed: the part after the last stop)" "$work/r/timings.tsv" \
+  || { cat "$work/r/timings.tsv"; fail "--resume: the resumed stage is not marked"; }
 grep -qxF -- "$bin/aos_train_planner --benchmark $work/benchmark --pretrain --config configs/planner_paper.yaml --detector-model $r/detector.json --out $r/planner_bc.bin --threads 2 --resume" \
   "$work/resume.txt" || { cat "$work/resume.txt"; fail "--resume: the running imitation does not resume"; }
 head -c 200 models/planner.bin > "$r/planner.bin"  # a cut output (not made by the tools)
