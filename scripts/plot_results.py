@@ -169,8 +169,8 @@ def learning_curves(specs, path):
         ax.set_xlabel("A2C environment steps (thousands)")
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8, loc="lower right")
-    fig.suptitle("A2C from the imitation pretraining (models/planner_bc.bin; TD-RL, TD-RL (features) and csasr-cnn "
-                 "from their own)", fontsize=11)
+    fig.suptitle("A2C from the imitation pretraining (the world's planner_bc.bin; TD-RL, TD-RL (features) and "
+                 "csasr-cnn from their own; csasr-a2c-only from fresh weights)", fontsize=11)
     fig.tight_layout()
     save(fig, path)
 
