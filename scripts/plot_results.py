@@ -158,11 +158,14 @@ def read_curves(spec):
 
 def learning_curves(specs, path):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
-    for spec in specs:
+    palette = plt.get_cmap("tab10").colors
+    for k, spec in enumerate(specs):
         label, rows = read_curves(spec)
         steps = [int(r["env_steps"]) / 1000 for r in rows]
-        axes[0].plot(steps, [float(r["val_recall_30"]) for r in rows], linewidth=1.3, label=label)
-        axes[1].plot(steps, [float(r["success_rate"]) for r in rows], linewidth=1.3, label=label)
+        # Ten colours, then the same ten dashed: every run keeps a style of its own.
+        style = dict(linewidth=1.3, label=label, color=palette[k % 10], linestyle="-" if k < 10 else "--")
+        axes[0].plot(steps, [float(r["val_recall_30"]) for r in rows], **style)
+        axes[1].plot(steps, [float(r["success_rate"]) for r in rows], **style)
     axes[0].set_ylabel("val R@30 on the training's 96-episode subset (%)")
     axes[1].set_ylabel("training success rate, last 200 episodes (%)")
     for ax in axes:
