@@ -47,10 +47,10 @@ OutputLock::OutputLock(const std::filesystem::path& output) : path_(output.strin
     struct stat held {}, at_path {};
     if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &at_path) == 0 && held.st_ino == at_path.st_ino &&
         held.st_dev == at_path.st_dev) {
+      // The pid is only for another run's message; the lock holds without it.
       const std::string pid = std::to_string(static_cast<long>(::getpid())) + "\n";
-      if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-        // The pid is only for the message; the lock holds without it.
-      }
+      [[maybe_unused]] const bool written =
+          ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
       fd_ = fd;
       return;
     }
