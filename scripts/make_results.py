@@ -167,7 +167,7 @@ def table2_note(out, reports):
              "At R@30 no significant difference from: " + ", ".join(level) + ".")
     missing = [row for name, row in TABLE2 if not reports.get(name)]
     if missing:
-        text += " Not re-implemented yet: " + ", ".join(missing) + "."
+        text += " Not measured (no shipped model): " + ", ".join(missing) + "."
     out.append(text + " What each keeps of its paper: docs/baselines.md.\n")
 
 
