@@ -14,6 +14,7 @@ so that two runs give the same file apart from that section. Written atomically.
 import argparse
 import json
 import os
+import re
 import tempfile
 
 import claims
@@ -191,6 +192,41 @@ def table3_note(out, reports):
     if missing:
         text += "Not measured (no shipped model): " + ", ".join(missing) + "."
     out.append(text.strip() + "\n")
+    if reports.get("lambda-1e-1"):
+        lambda_1e1_note(out, reports)
+
+
+def config_number(path, key):
+    """The number after `key:` in a shipped YAML config (the planner configs' reward and a2c keys are unique)."""
+    with open(path) as f:
+        for line in f:
+            m = re.match(rf"\s*{key}:\s*([0-9.eE+-]+)", line)
+            if m:
+                return float(m.group(1))
+    fail(f"{path}: no '{key}:'")
+
+
+def lambda_1e1_note(out, reports):
+    """Why lambda = 1e-1 need not fall here as in the paper: how much step cost an episode can hold."""
+    diff, low, high = paired.difference(reports.episode_log("csasr"), reports.episode_log("lambda-1e-1"), 30,
+                                        names=("csasr", "lambda-1e-1"))
+    if low > 0:
+        return  # 1e-1 falls significantly, as in the paper
+    config = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "configs", "lambda",
+                          "planner_lambda_1e-1.yaml")
+    steps, gamma = int(config_number(config, "timeout_at")), config_number(config, "gamma")
+    ours = 0.1 * (1 - gamma ** steps) / (1 - gamma)
+    paper = 0.1 * (1 - 0.99 ** 100) / (1 - 0.99)
+    out.append(
+        f"Where the ordering differs from the paper's: the paper's lambda = 1e-1 falls by 14.86 points at R@30 "
+        f"below lambda = 1e-3; here CSASR minus lambda = 1e-1 is {diff:+.2f} [{low:+.2f}, {high:+.2f}]. What "
+        f"differs from the paper's setting (design facts, not a measured cause): an episode here ends after "
+        f"{steps} actions with gamma {gamma:g} (`reward.timeout_at`, `a2c.gamma` in "
+        f"configs/lambda/planner_lambda_1e-1.yaml), so at lambda = 1e-1 the discounted step cost of a whole "
+        f"episode is at most {ours:.2f}, less than a success earns once its IoU is above {(ours - 0.5) / 2:.2f} "
+        f"(R_a = IoU / 0.5 + 0.5, at most 2.50); the paper's T_max = 100 and gamma 0.99 allow {paper:.2f}, more "
+        f"than the largest success reward, so there a long search can cost more than finding the target earns. "
+        f"Only a lambda = 1e-1 run with the paper's timeout and gamma would measure that part.\n")
 
 
 def table4(out, reports, paper):

@@ -102,3 +102,32 @@ def claims_paper():
     import json
     with open(os.path.join(os.path.dirname(__file__), "..", "..", "docs", "paper_tables.json")) as f:
         return json.load(f)
+
+
+def test_the_lambda_note_states_the_step_cost_bound_only_when_1e1_does_not_fall():
+    import make_results
+    half, always, never = log([True, False] * 100), log([True] * 200), log([False] * 200)
+    out = []
+    make_results.lambda_1e1_note(out, FakeReports({"csasr": half, "lambda-1e-1": half}))
+    assert len(out) == 1
+    note = out[0]
+    # configs/lambda/planner_lambda_1e-1.yaml: 30 actions, gamma 0.95: 0.1 (1 - 0.95^30) / 0.05 = 1.57;
+    # the paper's 100 at 0.99: 6.34; a success earns more than 1.57 above IoU (1.57 - 0.5) / 2 = 0.54.
+    assert "is +0.00 [+0.00, +0.00]" in note
+    assert "ends after 30 actions with gamma 0.95" in note
+    assert "at most 1.57, less than a success earns once its IoU is above 0.54" in note
+    assert "allow 6.34" in note
+    out = []
+    make_results.lambda_1e1_note(out, FakeReports({"csasr": always, "lambda-1e-1": never}))
+    assert out == []  # 1e-1 falls significantly, as in the paper: nothing to explain
+
+
+def test_a_config_number_names_the_file_and_the_missing_key(tmp_path):
+    import make_results
+    config = tmp_path / "planner.yaml"
+    config.write_text("reward:\n  timeout_at: 30\na2c:\n  gae_lambda: 0.9\n  gamma: 0.95\n")
+    assert make_results.config_number(str(config), "gamma") == 0.95
+    assert make_results.config_number(str(config), "timeout_at") == 30
+    with pytest.raises(SystemExit) as e:
+        make_results.config_number(str(config), "entropy")
+    assert str(e.value).endswith(f"{config}: no 'entropy:'")
